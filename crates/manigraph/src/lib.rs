@@ -1,0 +1,10 @@
+//! manigraph: learning manipulation graphs from demonstrations with multimodal sensory
+//! signals (after Su, Kroemer, Loeb, Sukhatme & Schaal, ICRA 2018).
+//!
+//! The modules follow the pipeline: [`io`] reads recordings into [`signals`], [`segment`]
+//! finds changepoints in them, [`score`] measures segmentations against labels.
+
+pub mod io;
+pub mod score;
+pub mod segment;
+pub mod signals;

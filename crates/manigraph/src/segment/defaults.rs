@@ -1,0 +1,1 @@
+//! Documented default settings of the segmenter.

@@ -1,0 +1,67 @@
+//! Multi-rate recordings made of timestamped streams.
+
+/// What a stream measures; decides how it becomes features.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum StreamKind {
+    /// End-effector pose: x y z (m) and a unit quaternion w x y z (`world_from_tool`).
+    Pose,
+    /// Object pose from motion capture, same layout as [`StreamKind::Pose`].
+    ObjectPose,
+    /// Tactile electrode values (counts), one channel per electrode.
+    Electrodes,
+    /// DC pressure (counts).
+    Pressure,
+    /// Raw vibration (AC pressure) samples at a high rate (counts).
+    Vibration,
+    /// Wrench: Fx Fy Fz (N), Mx My Mz (N·m).
+    Wrench,
+    /// Anything else: used as it is.
+    Other,
+}
+
+/// One timestamped stream: `times.len()` rows of `channels.len()` values, row-major.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Stream {
+    /// Stream name, e.g. `"tip0/electrodes"`.
+    pub name: String,
+    /// What it measures.
+    pub kind: StreamKind,
+    /// Channel names.
+    pub channels: Vec<String>,
+    /// Time of each row (s), strictly increasing.
+    pub times: Vec<f64>,
+    /// Row-major values.
+    pub values: Vec<f64>,
+}
+
+impl Stream {
+    /// Number of channels.
+    pub fn dim(&self) -> usize {
+        self.channels.len()
+    }
+    /// Row `i`.
+    pub fn row(&self, i: usize) -> &[f64] {
+        let d = self.dim();
+        &self.values[i * d..(i + 1) * d]
+    }
+    /// Mean sampling rate (Hz), from the first and last timestamps.
+    pub fn rate(&self) -> Option<f64> {
+        let (first, last) = (self.times.first()?, self.times.last()?);
+        (self.times.len() > 1 && last > first)
+            .then(|| (self.times.len() - 1) as f64 / (last - first))
+    }
+}
+
+/// A recording: streams sharing one clock.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Recording {
+    /// Streams, in the order they were read.
+    pub streams: Vec<Stream>,
+}
+
+impl Recording {
+    /// The first stream of a kind.
+    pub fn stream(&self, kind: StreamKind) -> Option<&Stream> {
+        self.streams.iter().find(|s| s.kind == kind)
+    }
+}
