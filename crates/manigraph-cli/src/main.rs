@@ -1,1 +1,42 @@
-fn main() {}
+//! `manigraph`: learn manipulation graphs from multimodal demonstrations.
+//!
+//! Subcommands follow the pipeline; each prints JSON or a table and names the file, line or
+//! setting at fault when something is wrong.
+
+mod segment;
+
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(
+    name = "manigraph",
+    version,
+    about = "Learn manipulation graphs from multimodal demonstrations"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Find changepoints in a recording (TCPD JSON, CSV or a HIRO trial folder).
+    Segment(segment::SegmentArgs),
+    /// Segment every TCPD series below DIR with the default setting and score it.
+    ScoreTcpd(segment::ScoreArgs),
+}
+
+fn main() -> std::process::ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Segment(args) => segment::run_segment(&args),
+        Command::ScoreTcpd(args) => segment::run_score(&args),
+    };
+    match result {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}

@@ -90,6 +90,8 @@ fn naive_predictive(spec: &ModelSpec, run: &[(usize, Vec<f64>)], age: usize, x: 
 }
 
 /// Dense log posteriors over (start) for each t, for a mixture of models.
+// Indexed loops on purpose: the reference should read like the equations.
+#[allow(clippy::needless_range_loop)]
 fn naive_posteriors(models: &[(ModelSpec, f64)], lambda: f64, data: &[Vec<f64>]) -> Vec<Vec<f64>> {
     let h = 1.0 / lambda;
     let total: f64 = models.iter().map(|m| m.1).sum();
@@ -213,7 +215,7 @@ fn check(models: Vec<(ModelSpec, f64)>, d: usize, nan_at: Option<usize>) {
 
 #[test]
 fn full_constant_model_matches_naive_reference() {
-    for d in [1, 2, 4] {
+    for d in [1, 2, 4, 9] {
         check(vec![(ModelSpec::full(prior(d)), 1.0)], d, None);
     }
 }

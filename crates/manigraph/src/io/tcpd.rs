@@ -89,3 +89,21 @@ pub fn parse(path: &Path, text: &str) -> Result<Series, ReadError> {
         times: None,
     })
 }
+
+/// Every annotator's changepoints, per series: `annotations.json` of the TCPD layout,
+/// `{"series": {"annotator": [i, ...]}}`.
+pub type Annotations =
+    std::collections::BTreeMap<String, std::collections::BTreeMap<String, Vec<usize>>>;
+
+/// Reads `annotations.json`.
+pub fn read_annotations(path: &Path) -> Result<Annotations, ReadError> {
+    let text = read_text(path)?;
+    serde_json::from_str(&text).map_err(|e| {
+        let err = ReadError::new(path, e.to_string());
+        if e.line() > 0 {
+            err.at_line(e.line()).at_column(e.column(), None)
+        } else {
+            err
+        }
+    })
+}

@@ -18,9 +18,10 @@ use super::prior::ModelSpec;
 
 /// Drops run-length hypotheses that cannot matter.
 ///
-/// A hypothesis is dropped when its log posterior is more than `log_ratio` below the best
-/// one's, and the lowest are dropped while more than `max_hypotheses` remain. The newest
-/// hypothesis (r = 0), the MAP and the best Viterbi path are always kept.
+/// A hypothesis is dropped when both its log posterior and its Viterbi score are more than
+/// `log_ratio` below the best ones, and the lowest are dropped while more than
+/// `max_hypotheses` remain. The newest hypothesis (r = 0), the MAP and the head of the best
+/// Viterbi path are always kept.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pruning {
     /// Log-ratio to the best hypothesis below which a hypothesis is dropped (nats, > 0).
@@ -207,7 +208,7 @@ impl Bocpd {
             });
         }
         if let Some(p) = params.pruning {
-            if !(p.log_ratio > 0.0) || p.max_hypotheses < 3 {
+            if p.log_ratio.is_nan() || p.log_ratio <= 0.0 || p.max_hypotheses < 3 {
                 return Err(SegmentError::Setting(
                     "pruning: log_ratio must be > 0 and max_hypotheses ≥ 3".into(),
                 ));
@@ -358,29 +359,32 @@ impl Bocpd {
         let map = self.best_slot(|c| &c.log_post);
         let vit = self.best_slot(|c| &c.viterbi);
         let best = map.map_or(0.0, |(m, i)| self.components[m].log_post[i]);
-        let floor = best - pruning.log_ratio;
+        // A hypothesis's standing: its log-ratio to the best, by filtering posterior or by
+        // Viterbi score (normalised to a maximum of 0), whichever is better — so both the
+        // posterior and the MAP path keep what they need.
+        let standing = |c: &Component, i: usize| (c.log_post[i] - best).max(c.viterbi[i]);
         let protected = |m: usize, i: usize, start: usize| {
             start == t || Some((m, i)) == map || Some((m, i)) == vit
         };
         let mut kept: Vec<f64> = Vec::new();
         for (m, c) in self.components.iter_mut().enumerate() {
             c.keep.clear();
-            for (i, (&l, &s)) in c.log_post.iter().zip(&c.starts).enumerate() {
-                let k = l >= floor || protected(m, i, s);
+            for i in 0..c.starts.len() {
+                let k = standing(c, i) >= -pruning.log_ratio || protected(m, i, c.starts[i]);
                 c.keep.push(k);
                 if k {
-                    kept.push(l);
+                    kept.push(standing(c, i));
                 }
             }
         }
         if kept.len() > pruning.max_hypotheses {
-            // Keep the `max_hypotheses` largest (plus the protected ones).
+            // Keep the `max_hypotheses` best standing (plus the protected ones).
             let cut = kept.len() - pruning.max_hypotheses;
             kept.select_nth_unstable_by(cut, |a, b| a.total_cmp(b));
             let threshold = kept[cut];
             for (m, c) in self.components.iter_mut().enumerate() {
                 for i in 0..c.keep.len() {
-                    if c.keep[i] && c.log_post[i] < threshold && !protected(m, i, c.starts[i]) {
+                    if c.keep[i] && standing(c, i) < threshold && !protected(m, i, c.starts[i]) {
                         c.keep[i] = false;
                     }
                 }

@@ -86,7 +86,7 @@ impl Alignment {
             .iter()
             .filter_map(|s| s.times.last())
             .fold(f64::INFINITY, |a, &b| a.min(b));
-        if !(end > start) {
+        if end.partial_cmp(&start) != Some(std::cmp::Ordering::Greater) {
             return None;
         }
         let frame_times: Vec<f64> = match self.rate {

@@ -1,0 +1,219 @@
+//! `manigraph segment` and `manigraph score-tcpd`.
+
+use anyhow::{Context, Result, bail};
+use clap::{Args, ValueEnum};
+use manigraph::io::{Format, csv, hiro, tcpd, write_atomic};
+use manigraph::score::tcpd::{SeriesScore, counts_in_summary, evaluate};
+use manigraph::segment::defaults::{Hazard, MeanModel, SegmentSettings};
+use manigraph::segment::{Bocpd, Covariance};
+use manigraph::signals::Series;
+use manigraph::signals::align::Alignment;
+use std::path::{Path, PathBuf};
+
+#[derive(Clone, Copy, ValueEnum)]
+pub(crate) enum FormatArg {
+    Tcpd,
+    Csv,
+    Hiro,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+pub(crate) enum ModelArg {
+    /// Full covariance: the multivariate Student-t of a Normal-Inverse-Wishart prior.
+    Niw,
+    /// Independent dimensions.
+    Diag,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+pub(crate) enum MeanArg {
+    Constant,
+    Linear,
+    Mixed,
+}
+
+/// Options shared by every command that segments.
+#[derive(Args)]
+pub(crate) struct ModelOptions {
+    /// Expected segment length: samples (`250`) or seconds (`2.5s`). Default 30 samples
+    /// without a time base, 2 s with one.
+    #[arg(long, value_parser = Hazard::parse)]
+    hazard: Option<Hazard>,
+    /// Observation model.
+    #[arg(long, value_enum, default_value = "niw")]
+    model: ModelArg,
+    /// Mean inside a segment: constant, linear trend, or either (mixed).
+    #[arg(long, value_enum, default_value = "mixed")]
+    mean: MeanArg,
+    /// Run the exact recursion (no pruning of run-length hypotheses).
+    #[arg(long)]
+    exact: bool,
+}
+
+impl ModelOptions {
+    fn settings(&self, base: SegmentSettings) -> SegmentSettings {
+        SegmentSettings {
+            hazard: self.hazard.unwrap_or(base.hazard),
+            covariance: match self.model {
+                ModelArg::Niw => Covariance::Full,
+                ModelArg::Diag => Covariance::Diagonal,
+            },
+            mean: match self.mean {
+                MeanArg::Constant => MeanModel::Constant,
+                MeanArg::Linear => MeanModel::Linear,
+                MeanArg::Mixed => MeanModel::Mixed,
+            },
+            pruning: if self.exact { None } else { base.pruning },
+            ..base
+        }
+    }
+}
+
+#[derive(Args)]
+pub(crate) struct SegmentArgs {
+    /// A TCPD .json file, a .csv file, or a HIRO trial folder.
+    path: PathBuf,
+    /// Input format; inferred from the extension or folder contents when not given.
+    #[arg(long, value_enum)]
+    format: Option<FormatArg>,
+    #[command(flatten)]
+    model: ModelOptions,
+    /// Report the changepoints decided online (each a fixed lag after it happened) instead
+    /// of the offline MAP segmentation.
+    #[arg(long)]
+    online: bool,
+    /// Write the JSON here (atomically) instead of printing it.
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+/// Reads a series in any supported format.
+pub(crate) fn read_series(path: &Path, format: Option<FormatArg>) -> Result<Series> {
+    let format = match format {
+        Some(FormatArg::Tcpd) => Format::Tcpd,
+        Some(FormatArg::Csv) => Format::Csv,
+        Some(FormatArg::Hiro) => Format::Hiro,
+        None => match Format::infer(path) {
+            Some(f) => f,
+            None if !path.exists() => bail!("{}: no such file or folder", path.display()),
+            None => bail!(
+                "{}: cannot tell the format (a .json, a .csv, or a folder with {}); give --format",
+                path.display(),
+                hiro::TORQUES
+            ),
+        },
+    };
+    Ok(match format {
+        Format::Tcpd => tcpd::read(path)?,
+        Format::Csv => csv::read(path)?,
+        Format::Hiro => {
+            let recording = hiro::read_trial(path)?;
+            Alignment {
+                rate: None,
+                ..Alignment::default()
+            }
+            .align(&recording)
+            .with_context(|| format!("{}: the streams share no time span", path.display()))?
+        }
+    })
+}
+
+#[derive(serde::Serialize)]
+struct SegmentOutput {
+    n_obs: usize,
+    changepoints: Vec<usize>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    times: Option<Vec<f64>>,
+}
+
+pub(crate) fn run_segment(args: &SegmentArgs) -> Result<()> {
+    let series = read_series(&args.path, args.format)?.standardized();
+    let settings = args.model.settings(SegmentSettings::default_for(&series));
+    let params = settings.params_for(&series).context("segment")?;
+    let mut detector: Bocpd = params.build()?;
+    for i in 0..series.n_obs() {
+        detector
+            .step(series.row(i))
+            .with_context(|| format!("{}", args.path.display()))?;
+    }
+    let changepoints = if args.online {
+        detector.finish_online()
+    } else {
+        detector.map_changepoints()
+    };
+    let times = series
+        .times
+        .as_ref()
+        .map(|t| changepoints.iter().map(|&i| t[i]).collect());
+    let output = SegmentOutput {
+        n_obs: series.n_obs(),
+        changepoints,
+        times,
+    };
+    let json = serde_json::to_string(&output)?;
+    match &args.out {
+        Some(path) => write_atomic(path, format!("{json}\n").as_bytes())
+            .with_context(|| format!("{}: cannot write", path.display()))?,
+        None => println!("{json}"),
+    }
+    Ok(())
+}
+
+#[derive(Args)]
+pub(crate) struct ScoreArgs {
+    /// A folder with TCPD series (`*/NAME.json`) and `annotations.json`.
+    dir: PathBuf,
+    #[command(flatten)]
+    model: ModelOptions,
+    /// Also write the per-series scores as JSON here.
+    #[arg(long)]
+    json: Option<PathBuf>,
+}
+
+fn mean_of(scores: &[&SeriesScore]) -> (f64, f64) {
+    let n = scores.len() as f64;
+    (
+        scores.iter().map(|s| s.f1).sum::<f64>() / n,
+        scores.iter().map(|s| s.cover).sum::<f64>() / n,
+    )
+}
+
+pub(crate) fn run_score(args: &ScoreArgs) -> Result<()> {
+    let settings = args.model.settings(SegmentSettings::index_default());
+    let scores = evaluate(&args.dir, &settings)?;
+    println!(
+        "{:<24} {:>6} {:>4} {:>6} {:>6}  changepoints",
+        "series", "n_obs", "dim", "F1", "cover"
+    );
+    for s in &scores {
+        println!(
+            "{:<24} {:>6} {:>4} {:>6.3} {:>6.3}  {:?}",
+            s.name, s.n_obs, s.n_dim, s.f1, s.cover, s.changepoints
+        );
+    }
+    let univariate: Vec<&SeriesScore> = scores
+        .iter()
+        .filter(|s| s.n_dim == 1 && counts_in_summary(s))
+        .collect();
+    let multivariate: Vec<&SeriesScore> = scores.iter().filter(|s| s.n_dim > 1).collect();
+    if !univariate.is_empty() {
+        let (f, c) = mean_of(&univariate);
+        println!(
+            "mean over {} univariate series (quality_control_* excluded): F1 {f:.3} cover {c:.3}",
+            univariate.len()
+        );
+    }
+    if !multivariate.is_empty() {
+        let (f, c) = mean_of(&multivariate);
+        println!(
+            "mean over {} multivariate series: F1 {f:.3} cover {c:.3}",
+            multivariate.len()
+        );
+    }
+    if let Some(path) = &args.json {
+        let json = serde_json::to_string_pretty(&scores)?;
+        write_atomic(path, json.as_bytes())
+            .with_context(|| format!("{}: cannot write", path.display()))?;
+    }
+    Ok(())
+}

@@ -1,0 +1,173 @@
+//! The command-line contract, run through the built binary.
+
+use rand::{SeedableRng, rngs::StdRng};
+use rand_distr::{Distribution, Normal};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn manigraph(args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_manigraph"))
+        .args(args)
+        .output()
+        .expect("runs");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn fixtures() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("manigraph-cli-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    dir
+}
+
+fn changepoints(json: &str) -> (serde_json::Value, Vec<usize>) {
+    let v: serde_json::Value = serde_json::from_str(json.trim()).expect("one JSON object");
+    let cps = v["changepoints"]
+        .as_array()
+        .expect("changepoints")
+        .iter()
+        .map(|x| x.as_u64().expect("index") as usize)
+        .collect();
+    (v, cps)
+}
+
+#[test]
+fn segment_finds_mean_shifts_in_a_32_channel_csv() {
+    let (n, d) = (1000, 32);
+    let mut rng = StdRng::seed_from_u64(2026);
+    let noise = Normal::new(0.0, 1.0).expect("valid");
+    let mut text = (0..d)
+        .map(|j| format!("ch{j}"))
+        .collect::<Vec<_>>()
+        .join(",")
+        + "\n";
+    for t in 0..n {
+        let level = if (t / 200) % 2 == 1 { 3.0 } else { 0.0 };
+        let row: Vec<String> = (0..d)
+            .map(|j| {
+                format!(
+                    "{:.6}",
+                    noise.sample(&mut rng) + if j < d / 2 { level } else { 0.0 }
+                )
+            })
+            .collect();
+        text += &(row.join(",") + "\n");
+    }
+    let path = scratch("shifts").join("shifts.csv");
+    std::fs::write(&path, text).expect("write");
+    let (ok, stdout, stderr) = manigraph(&["segment", path.to_str().expect("utf-8")]);
+    assert!(ok, "{stderr}");
+    let (v, cps) = changepoints(&stdout);
+    assert_eq!(v["n_obs"], 1000);
+    assert!(v.get("times").is_none(), "no time column, no times");
+    assert_eq!(cps.len(), 4, "{cps:?}");
+    for (c, truth) in cps.iter().zip([200, 400, 600, 800]) {
+        assert!(c.abs_diff(truth) <= 2, "{cps:?}");
+    }
+}
+
+#[test]
+fn segment_reads_a_hiro_trial_and_reports_times() {
+    let trial = fixtures().join("hiro_snap/success/S-02");
+    let out = scratch("hiro").join("seg.json");
+    let (ok, stdout, stderr) = manigraph(&[
+        "segment",
+        trial.to_str().expect("utf-8"),
+        "--out",
+        out.to_str().expect("utf-8"),
+    ]);
+    assert!(ok, "{stderr}");
+    assert!(stdout.is_empty());
+    let (v, cps) = changepoints(&std::fs::read_to_string(&out).expect("written"));
+    assert_eq!(v["n_obs"], 6659);
+    let times = v["times"].as_array().expect("times");
+    assert_eq!(times.len(), cps.len());
+    assert!(!cps.is_empty() && cps.iter().all(|&c| c > 0 && c < 6659));
+    // 200 Hz from t = 0: index i is at i / 200 s.
+    for (c, t) in cps.iter().zip(times) {
+        assert!((t.as_f64().expect("seconds") - *c as f64 / 200.0).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn segment_online_and_offline_agree_on_a_clear_change() {
+    let path = scratch("online").join("step.csv");
+    let mut text = String::from("t,a\n");
+    for i in 0..300 {
+        let v = if i < 150 { 0.0 } else { 5.0 } + 0.1 * ((i * 7919) % 13) as f64 / 13.0;
+        text += &format!("{},{v}\n", i as f64 * 0.01);
+    }
+    std::fs::write(&path, text).expect("write");
+    let p = path.to_str().expect("utf-8");
+    let (_, offline, _) = manigraph(&["segment", p, "--hazard", "100"]);
+    let (ok, online, stderr) = manigraph(&["segment", p, "--hazard", "1s", "--online"]);
+    assert!(ok, "{stderr}");
+    let (v, cps) = changepoints(&online);
+    assert_eq!(cps, vec![150]);
+    assert!((v["times"][0].as_f64().expect("time") - 1.5).abs() < 1e-9);
+    assert_eq!(changepoints(&offline).1, vec![150]);
+}
+
+#[test]
+fn bad_input_is_a_clear_error_naming_the_place() {
+    let dir = scratch("bad");
+    let path = dir.join("bad.csv");
+    std::fs::write(&path, "t,a\n0,1\n1,oops\n").expect("write");
+    let (ok, _, stderr) = manigraph(&["segment", path.to_str().expect("utf-8")]);
+    assert!(!ok);
+    assert!(
+        stderr.contains("bad.csv") && stderr.contains("line 3") && stderr.contains("column 2 (a)"),
+        "{stderr}"
+    );
+    let (ok, _, stderr) = manigraph(&["segment", dir.join("missing.csv").to_str().expect("utf-8")]);
+    assert!(!ok && stderr.contains("missing.csv"), "{stderr}");
+    let (ok, _, stderr) =
+        manigraph(&["segment", path.to_str().expect("utf-8"), "--hazard", "soon"]);
+    assert!(!ok && stderr.contains("--hazard"), "{stderr}");
+    let tcpd = fixtures().join("tcpd/bank/bank.json");
+    let (ok, _, stderr) = manigraph(&["segment", tcpd.to_str().expect("utf-8"), "--hazard", "2s"]);
+    assert!(!ok && stderr.contains("time base"), "{stderr}");
+    // A failed --out leaves nothing behind.
+    let out = dir.join("no-such-dir").join("out.json");
+    let (ok, _, _) = manigraph(&[
+        "segment",
+        tcpd.to_str().expect("utf-8"),
+        "--out",
+        out.to_str().expect("utf-8"),
+    ]);
+    assert!(!ok && !out.exists());
+}
+
+#[test]
+fn score_tcpd_meets_the_quality_bar_on_the_fixtures() {
+    let (ok, stdout, stderr) = manigraph(&[
+        "score-tcpd",
+        fixtures().join("tcpd").to_str().expect("utf-8"),
+    ]);
+    assert!(ok, "{stderr}");
+    let summary = stdout
+        .lines()
+        .find(|l| l.starts_with("mean over 14 univariate"))
+        .expect("summary line");
+    let numbers: Vec<f64> = summary
+        .split_whitespace()
+        .filter_map(|w| w.parse().ok())
+        .collect();
+    let (f1, cover) = (numbers[numbers.len() - 2], numbers[numbers.len() - 1]);
+    assert!(f1 >= 0.70 && cover >= 0.65, "{summary}");
+    assert_eq!(
+        stdout
+            .lines()
+            .filter(|l| l.starts_with("quality_control"))
+            .count(),
+        2,
+        "listed but not counted"
+    );
+}
