@@ -198,7 +198,7 @@ fn check(models: Vec<(ModelSpec, f64)>, d: usize, nan_at: Option<usize>) {
     let mut detector = params.build().expect("valid settings");
     for (t, x) in data.iter().enumerate() {
         let post = detector.step(x).expect("step");
-        let dense = post.to_dense(t);
+        let dense = post.to_dense();
         let total: f64 = dense.iter().map(|l| l.exp()).sum();
         assert!(
             (total - 1.0).abs() < 1e-12,

@@ -79,7 +79,7 @@ fn pruned_and_exact_agree_on_known_changepoints_at_d32() {
     // The pruned detector really did prune.
     let mut detector = pruned.build().expect("build");
     for row in data.chunks(d) {
-        detector.step(row).expect("step");
+        detector.observe(row).expect("step");
     }
     assert!(
         detector.hypotheses() <= 51,
@@ -120,7 +120,7 @@ fn online_read_out_decides_each_change_after_the_lag() {
     let mut decided_at = Vec::new();
     for (t, row) in data.chunks(d).enumerate() {
         let before = detector.online_changepoints().len();
-        detector.step(row).expect("step");
+        detector.observe(row).expect("step");
         if detector.online_changepoints().len() > before {
             decided_at.push((t, *detector.online_changepoints().last().expect("one")));
         }

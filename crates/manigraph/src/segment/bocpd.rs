@@ -104,6 +104,7 @@ type Slot = (usize, usize);
 ///     assert!((total - 1.0).abs() < 1e-9);
 /// }
 /// assert_eq!(detector.map_changepoints(), vec![50]);
+/// assert_eq!(detector.online_changepoints(), &[50]);
 /// ```
 #[derive(Debug, Clone)]
 pub struct Bocpd {
@@ -119,33 +120,59 @@ pub struct Bocpd {
     best_predecessor: Vec<usize>,
     online: Vec<usize>,
     max_pruned_mass: f64,
-    dense: Vec<f64>,
-    run_lengths: Vec<usize>,
+    /// The MAP hypothesis and the head of the best Viterbi path after the last step.
+    map_slot: Option<Slot>,
+    vit_slot: Option<Slot>,
 }
 
-/// The log run-length posterior after one step.
+/// The log run-length posterior after one step, computed on demand from the detector.
 #[derive(Debug, Clone, Copy)]
 pub struct RunLengthPosterior<'a> {
-    run_lengths: &'a [usize],
-    log_probs: &'a [f64],
+    detector: &'a Bocpd,
 }
 
 impl RunLengthPosterior<'_> {
-    /// Run lengths with a hypothesis, ascending (r = 0 first).
-    pub fn run_lengths(&self) -> &[usize] {
-        self.run_lengths
+    /// `(r, ln p(r))` for every run length with a hypothesis, ascending in r (models summed).
+    pub fn entries(&self) -> Vec<(usize, f64)> {
+        let now = self.detector.t - 1;
+        let mut by_start: Vec<(usize, f64)> = self
+            .detector
+            .components
+            .iter()
+            .flat_map(|c| c.starts.iter().copied().zip(c.log_post.iter().copied()))
+            .collect();
+        by_start.sort_by(|a, b| b.0.cmp(&a.0));
+        let mut out: Vec<(usize, f64)> = Vec::with_capacity(by_start.len());
+        for (start, l) in by_start {
+            let r = now - start;
+            match out.last_mut() {
+                Some(last) if last.0 == r => last.1 = log_sum_exp([last.1, l].into_iter()),
+                _ => out.push((r, l)),
+            }
+        }
+        out
     }
-    /// Log posterior of each run length in [`Self::run_lengths`] (models summed).
-    pub fn log_probs(&self) -> &[f64] {
-        self.log_probs
+    /// Run lengths with a hypothesis, ascending (r = 0 first).
+    pub fn run_lengths(&self) -> Vec<usize> {
+        self.entries().into_iter().map(|e| e.0).collect()
+    }
+    /// Log posterior of each run length in [`Self::run_lengths`].
+    pub fn log_probs(&self) -> Vec<f64> {
+        self.entries().into_iter().map(|e| e.1).collect()
     }
     /// The posterior as a dense vector over r = 0..=t, `−∞` where a hypothesis was pruned.
-    pub fn to_dense(&self, t: usize) -> Vec<f64> {
-        let mut out = vec![f64::NEG_INFINITY; t + 1];
-        for (&r, &l) in self.run_lengths.iter().zip(self.log_probs) {
+    pub fn to_dense(&self) -> Vec<f64> {
+        let mut out = vec![f64::NEG_INFINITY; self.detector.t];
+        for (r, l) in self.entries() {
             out[r] = l;
         }
         out
+    }
+    /// The most probable run length (of the MAP hypothesis).
+    pub fn map_run_length(&self) -> usize {
+        self.detector
+            .map_start()
+            .map_or(0, |s| self.detector.t - 1 - s)
     }
 }
 
@@ -227,8 +254,8 @@ impl Bocpd {
             best_predecessor: Vec::new(),
             online: Vec::new(),
             max_pruned_mass: 0.0,
-            dense: Vec::new(),
-            run_lengths: Vec::new(),
+            map_slot: None,
+            vit_slot: None,
         })
     }
 
@@ -267,6 +294,12 @@ impl Bocpd {
     /// A sample containing a NaN carries no evidence: the hypotheses age (and a changepoint may
     /// still occur there) but no model is updated.
     pub fn step(&mut self, x: &[f64]) -> Result<RunLengthPosterior<'_>, SegmentError> {
+        self.observe(x)?;
+        Ok(RunLengthPosterior { detector: self })
+    }
+
+    /// Adds one sample, like [`Bocpd::step`], without building the posterior.
+    pub fn observe(&mut self, x: &[f64]) -> Result<(), SegmentError> {
         if x.len() != self.dim {
             return Err(SegmentError::Dimension {
                 expected: self.dim,
@@ -274,24 +307,25 @@ impl Bocpd {
             });
         }
         let t = self.t;
-        let missing = x.iter().any(|v| v.is_nan());
         if let Some(v) = x.iter().find(|v| v.is_infinite()) {
             return Err(SegmentError::Data(format!(
                 "sample {t}: value {v} is not finite"
             )));
         }
-        // Best Viterbi score before this sample, and the start it belongs to.
-        let best_before = self.best_slot(|c| &c.viterbi);
-        let best_v = best_before.map_or(0.0, |(m, i)| self.components[m].viterbi[i]);
-        self.best_predecessor
-            .push(best_before.map_or(0, |(m, i)| self.components[m].starts[i]));
+        let missing = x.iter().any(|v| v.is_nan());
+        // The best Viterbi path so far ends in `vit_slot`, normalised to a score of 0.
+        self.best_predecessor.push(
+            self.vit_slot
+                .map_or(0, |(m, i)| self.components[m].starts[i]),
+        );
         let (log_h, log_1mh) = if t == 0 {
             (0.0, f64::NEG_INFINITY)
         } else {
             (self.log_h, self.log_1mh)
         };
-
-        for c in &mut self.components {
+        let mut lp_max = (f64::NEG_INFINITY, (0, 0));
+        let mut v_max = (f64::NEG_INFINITY, (0, 0));
+        for (m, c) in self.components.iter_mut().enumerate() {
             c.bank.push_prior();
             c.starts.push(t);
             c.log_post.push(0.0);
@@ -305,25 +339,43 @@ impl Bocpd {
                 c.ages.extend(c.starts.iter().map(|s| t - s));
                 c.bank.predict_and_update(x, &c.ages, &mut c.log_pred);
             }
-            for i in 0..n - 1 {
-                c.log_post[i] += log_1mh + c.log_pred[i];
-                c.viterbi[i] += log_1mh + c.log_pred[i];
+            // The previous posterior is normalised, so p(y_1:t−1) contributes ln 1 = 0; the
+            // best Viterbi score before this sample is 0 too.
+            let old = n - 1;
+            let fresh = log_h + c.log_weight + c.log_pred[old];
+            let (post, vit) = (&mut c.log_post[..old], &mut c.viterbi[..old]);
+            for (i, ((lp, v), pred)) in post
+                .iter_mut()
+                .zip(vit.iter_mut())
+                .zip(&c.log_pred)
+                .enumerate()
+            {
+                *lp += log_1mh + pred;
+                *v += log_1mh + pred;
+                if *lp > lp_max.0 {
+                    lp_max = (*lp, (m, i));
+                }
+                if *v > v_max.0 {
+                    v_max = (*v, (m, i));
+                }
             }
-            // The previous posterior is normalised, so p(y_1:t−1) contributes ln 1 = 0.
-            c.log_post[n - 1] = log_h + c.log_weight + c.log_pred[n - 1];
-            c.viterbi[n - 1] = best_v + log_h + c.log_weight + c.log_pred[n - 1];
+            c.log_post[old] = fresh;
+            c.viterbi[old] = fresh;
+            if fresh > lp_max.0 {
+                lp_max = (fresh, (m, old));
+            }
+            if fresh > v_max.0 {
+                v_max = (fresh, (m, old));
+            }
         }
-        let norm = log_sum_exp(
-            self.components
-                .iter()
-                .flat_map(|c| c.log_post.iter().copied()),
-        );
-        let v_max = self
+        let sum: f64 = self
             .components
             .iter()
-            .flat_map(|c| c.viterbi.iter().copied())
-            .fold(f64::NEG_INFINITY, f64::max);
-        if !norm.is_finite() || !v_max.is_finite() {
+            .flat_map(|c| c.log_post.iter())
+            .map(|l| (l - lp_max.0).exp())
+            .sum();
+        let norm = lp_max.0 + sum.ln();
+        if !norm.is_finite() || !v_max.0.is_finite() {
             return Err(SegmentError::Data(format!(
                 "sample {t}: the predictive density underflowed under every hypothesis"
             )));
@@ -331,14 +383,20 @@ impl Bocpd {
         self.log_evidence += norm;
         for c in &mut self.components {
             c.log_post.iter_mut().for_each(|l| *l -= norm);
-            c.viterbi.iter_mut().for_each(|v| *v -= v_max);
+            c.viterbi.iter_mut().for_each(|v| *v -= v_max.0);
         }
+        self.map_slot = Some(lp_max.1);
+        self.vit_slot = Some(v_max.1);
         if self.pruning.is_some() {
             self.prune();
         }
         self.t += 1;
         self.decide_online();
-        Ok(self.posterior())
+        Ok(())
+    }
+
+    fn map_start(&self) -> Option<usize> {
+        self.map_slot.map(|(m, i)| self.components[m].starts[i])
     }
 
     fn best_slot(&self, field: impl Fn(&Component) -> &Vec<f64>) -> Option<Slot> {
@@ -356,8 +414,7 @@ impl Bocpd {
     fn prune(&mut self) {
         let Some(pruning) = self.pruning else { return };
         let t = self.t;
-        let map = self.best_slot(|c| &c.log_post);
-        let vit = self.best_slot(|c| &c.viterbi);
+        let (map, vit) = (self.map_slot, self.vit_slot);
         let best = map.map_or(0.0, |(m, i)| self.components[m].log_post[i]);
         // A hypothesis's standing: its log-ratio to the best, by filtering posterior or by
         // Viterbi score (normalised to a maximum of 0), whichever is better — so both the
@@ -420,15 +477,17 @@ impl Bocpd {
         for c in &mut self.components {
             c.log_post.iter_mut().for_each(|l| *l -= norm);
         }
+        // Indices moved: find the protected MAP and Viterbi heads again.
+        self.map_slot = self.best_slot(|c| &c.log_post);
+        self.vit_slot = self.best_slot(|c| &c.viterbi);
     }
 
     /// Online read-out: a changepoint at `s` is decided at sample `s + lag` if the MAP
     /// hypothesis then says the current segment began exactly `lag` samples ago.
     fn decide_online(&mut self) {
-        let Some((m, i)) = self.best_slot(|c| &c.log_post) else {
+        let Some(start) = self.map_start() else {
             return;
         };
-        let start = self.components[m].starts[i];
         let now = self.t - 1;
         if start > 0
             && now - start == self.lag
@@ -447,8 +506,7 @@ impl Bocpd {
     /// segment when it began too recently to be decided yet.
     pub fn finish_online(&self) -> Vec<usize> {
         let mut out = self.online.clone();
-        if let Some((m, i)) = self.best_slot(|c| &c.log_post) {
-            let start = self.components[m].starts[i];
+        if let Some(start) = self.map_start() {
             if start > 0 && self.t - 1 - start < self.lag && out.last().is_none_or(|&l| start > l) {
                 out.push(start);
             }
@@ -459,7 +517,7 @@ impl Bocpd {
     /// The maximum a posteriori segmentation of all samples so far (Viterbi over run
     /// lengths): the first sample of every segment but the first.
     pub fn map_changepoints(&self) -> Vec<usize> {
-        let Some((m, i)) = self.best_slot(|c| &c.viterbi) else {
+        let Some((m, i)) = self.vit_slot else {
             return Vec::new();
         };
         let mut start = self.components[m].starts[i];
@@ -470,45 +528,6 @@ impl Bocpd {
         }
         out.reverse();
         out
-    }
-
-    fn posterior(&mut self) -> RunLengthPosterior<'_> {
-        // Merge the models' hypotheses by start (each component's starts ascend).
-        let t = self.t - 1;
-        self.dense.clear();
-        self.run_lengths.clear();
-        let mut heads = vec![0usize; self.components.len()];
-        loop {
-            // Largest start first (smallest run length).
-            let mut next: Option<usize> = None;
-            for (c, &h) in self.components.iter().zip(&heads) {
-                let n = c.starts.len();
-                if h < n {
-                    let s = c.starts[n - 1 - h];
-                    next = Some(next.map_or(s, |b: usize| b.max(s)));
-                }
-            }
-            let Some(start) = next else { break };
-            let mut acc = f64::NEG_INFINITY;
-            for (c, h) in self.components.iter().zip(heads.iter_mut()) {
-                let n = c.starts.len();
-                if *h < n && c.starts[n - 1 - *h] == start {
-                    let l = c.log_post[n - 1 - *h];
-                    acc = if acc == f64::NEG_INFINITY {
-                        l
-                    } else {
-                        log_sum_exp([acc, l].into_iter())
-                    };
-                    *h += 1;
-                }
-            }
-            self.run_lengths.push(t - start);
-            self.dense.push(acc);
-        }
-        RunLengthPosterior {
-            run_lengths: &self.run_lengths,
-            log_probs: &self.dense,
-        }
     }
 }
 
@@ -527,7 +546,7 @@ pub fn map_segmentation(
         });
     }
     for row in data.chunks_exact(dim) {
-        detector.step(row)?;
+        detector.observe(row)?;
     }
     Ok(detector.map_changepoints())
 }

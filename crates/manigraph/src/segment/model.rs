@@ -1,68 +1,68 @@
 //! A bank of run-length hypotheses under one observation model, updated in O(d²) each.
 //!
 //! Every hypothesis holds the posterior of one candidate segment: regression coefficients
-//! `M` (p×d), their covariance factor `V` (p×p), the Cholesky factor `L` of the
-//! inverse-Wishart scale `Ψ = LLᵀ` (packed, column-major lower triangle) and `log|Ψ|`.
-//! A new sample `x` with features `φ` gives the residual `e = x − Mᵀφ` and `s = 1 + φᵀVφ`;
-//! the predictive is a Student-t with `ν − d + 1` degrees of freedom, location `Mᵀφ` and
-//! scale `sΨ/(ν − d + 1)`. With `z = L⁻¹e` its log density is
+//! `M` (p×d), their covariance factor `V` (p×p), the square-root-free Cholesky factors of
+//! the inverse-Wishart scale `Ψ = L D Lᵀ` (L unit lower triangular, packed by columns; D
+//! diagonal) and `ln|Ψ|`. A new sample `x` with features `φ` gives the residual
+//! `e = x − Mᵀφ` and `s = 1 + φᵀVφ`; the predictive is a Student-t with `ν − d + 1` degrees
+//! of freedom, location `Mᵀφ` and scale `sΨ/(ν − d + 1)`. With `q = eᵀΨ⁻¹e` its log density
+//! is
 //!
-//! `lnΓ((ν+1)/2) − lnΓ((ν−d+1)/2) − (d/2) ln π − (d/2) ln s − ½ ln|Ψ| − ((ν+1)/2) ln(1 + |z|²/s)`
+//! `lnΓ((ν+1)/2) − lnΓ((ν−d+1)/2) − (d/2) ln π − (d/2) ln s − ½ ln|Ψ| − ((ν+1)/2) ln(1 + q/s)`
 //!
 //! and the update is the rank-one `Ψ ← Ψ + eeᵀ/s` (so `ln|Ψ|` grows by the same
-//! `ln(1 + |z|²/s)`), `M ← M + g eᵀ`, `V ← V − g(Vφ)ᵀ` with gain `g = Vφ/s`. No inverse and no
-//! determinant is ever formed.
+//! `ln(1 + q/s)`, the matrix determinant lemma), `M ← M + g eᵀ`, `V ← V − g(Vφ)ᵀ` with gain
+//! `g = Vφ/s`. The LDLᵀ rank-one update (Gill, Golub, Murray & Saunders 1974, method C1)
+//! runs the forward substitution `L⁻¹e` that gives `q` in the same pass over the factor:
+//! two multiply-adds per stored entry, one division per column, no square root, and no
+//! inverse or determinant is ever formed.
 
 use super::prior::{Covariance, ModelSpec, Trend};
 
-/// Packed length of a lower triangle of order `d`.
-fn packed_len(d: usize) -> usize {
-    d * (d + 1) / 2
+/// Packed length of the strictly lower triangle of order `d`.
+fn strict_len(d: usize) -> usize {
+    d * d.saturating_sub(1) / 2
 }
 
-/// Solves `L z = b` in place for a packed column-major lower-triangular `L`.
-fn forward_solve(packed: &[f64], d: usize, z: &mut [f64]) {
+/// Replaces the factors `L D Lᵀ` of Ψ (L unit lower triangular, strictly lower part packed
+/// by columns in `lower`, D in `diag`) by those of `Ψ + α wwᵀ`, and returns `wᵀΨ⁻¹w` for
+/// the old Ψ. `w` is used as scratch. Compiled for AVX2+FMA too, chosen at run time.
+#[multiversion::multiversion(targets("x86_64+avx2+fma", "aarch64+neon"))]
+fn ldl_rank_one_update(lower: &mut [f64], diag: &mut [f64], w: &mut [f64], mut alpha: f64) -> f64 {
+    let d = diag.len();
+    let mut q = 0.0;
     let mut off = 0;
-    for k in 0..d {
-        let col = &packed[off..off + d - k];
-        let zk = z[k] / col[0];
-        z[k] = zk;
-        for (zi, lik) in z[k + 1..].iter_mut().zip(&col[1..]) {
-            *zi -= lik * zk;
+    for j in 0..d {
+        let p = w[j];
+        let dj = diag[j];
+        let p2 = p * p;
+        q += p2 / dj;
+        let dbar = dj + alpha * p2;
+        let gamma = alpha * p / dbar;
+        alpha *= dj / dbar;
+        diag[j] = dbar;
+        let len = d - 1 - j;
+        let col = &mut lower[off..off + len];
+        for (l, wi) in col.iter_mut().zip(w[j + 1..].iter_mut()) {
+            *wi -= p * *l;
+            *l += gamma * *wi;
         }
-        off += d - k;
+        off += len;
     }
-}
-
-/// Replaces `L` by the Cholesky factor of `LLᵀ + wwᵀ`; `w` is used as scratch.
-fn rank_one_update(packed: &mut [f64], d: usize, w: &mut [f64]) {
-    let mut off = 0;
-    for k in 0..d {
-        let col = &mut packed[off..off + d - k];
-        let lkk = col[0];
-        let wk = w[k];
-        let r = lkk.hypot(wk);
-        let c = r / lkk;
-        let s = wk / lkk;
-        let inv_c = 1.0 / c;
-        col[0] = r;
-        for (lik, wi) in col[1..].iter_mut().zip(w[k + 1..].iter_mut()) {
-            let l_new = (*lik + s * *wi) * inv_c;
-            *wi = c * *wi - s * l_new;
-            *lik = l_new;
-        }
-        off += d - k;
-    }
+    q
 }
 
 /// Per-sample-count constants of the predictive density.
 #[derive(Debug, Clone, Copy)]
 struct CountConstants {
-    /// `lnΓ(a/2 + d/2) − lnΓ(a/2) − (d/2) ln π` for the full model (a = marginal dof), or the
-    /// univariate version for the diagonal model.
+    /// `lnΓ((a + k)/2) − lnΓ(a/2) − (k/2) ln π` with `a` the marginal degrees of freedom and
+    /// `k = d` (full model) or `k = 1` (each dimension of the diagonal model).
     log_norm: f64,
-    /// The exponent `(a + d)/2` (full) or `(a + 1)/2` (diagonal).
+    /// The exponent `(a + k)/2`.
     power: f64,
+    /// `ln s` for the constant-mean model, where `s = 1 + 1/(κ₀ + n)` depends on the count
+    /// only (unused by the trend model).
+    log_s: f64,
 }
 
 /// The bank of hypotheses of one observation model.
@@ -72,11 +72,12 @@ pub(crate) struct HypothesisBank {
     p: usize,
     covariance: Covariance,
     time_scale: f64,
-    /// Prior coefficients M₀ (p×d, row-major), V₀ (p×p), Ψ₀'s factor and log-determinant.
+    /// Prior coefficients M₀ (p×d, row-major) and V₀ (p×p).
     m0: Vec<f64>,
     v0: Vec<f64>,
+    /// Prior factors of Ψ₀ in the per-hypothesis layout of `psi`, and `log_det` entries.
     psi0: Vec<f64>,
-    log_det0: f64,
+    log_det0: Vec<f64>,
     /// Marginal degrees of freedom of the prior, ν₀ − d + 1.
     dof0: f64,
     constants: Vec<CountConstants>,
@@ -84,9 +85,10 @@ pub(crate) struct HypothesisBank {
     count: Vec<u32>,
     m: Vec<f64>,
     v: Vec<f64>,
-    /// Full: packed Cholesky factor of Ψ. Diagonal: Ψ's diagonal.
+    /// Full: D (d values) then the strictly lower part of L packed by columns.
+    /// Diagonal: Ψ's diagonal.
     psi: Vec<f64>,
-    /// Full: ln|Ψ| per hypothesis. Diagonal: ln Ψ_jj per dimension.
+    /// Full: ln|Ψ|. Diagonal: ln Ψ_jj per dimension.
     log_det: Vec<f64>,
     // Scratch.
     e: Vec<f64>,
@@ -119,20 +121,18 @@ impl HypothesisBank {
                 let l = nalgebra::Cholesky::new(matrix)
                     .map(|c| c.l())
                     .unwrap_or_else(|| nalgebra::DMatrix::identity(d, d));
-                let mut packed = Vec::with_capacity(packed_len(d));
-                let mut log_det = 0.0;
+                let mut psi = Vec::with_capacity(d + strict_len(d));
+                psi.extend((0..d).map(|k| l[(k, k)] * l[(k, k)]));
                 for k in 0..d {
-                    log_det += 2.0 * l[(k, k)].ln();
-                    for i in k..d {
-                        packed.push(l[(i, k)]);
-                    }
+                    psi.extend((k + 1..d).map(|i| l[(i, k)] / l[(k, k)]));
                 }
-                (packed, log_det)
+                let log_det = psi[..d].iter().map(|dk| dk.ln()).sum();
+                (psi, vec![log_det])
             }
             Covariance::Diagonal => {
                 let diag: Vec<f64> = (0..d).map(|i| scale[i * d + i]).collect();
-                let log_det = 0.0; // per-dimension logs live in `log_det` per hypothesis
-                (diag, log_det)
+                let logs = diag.iter().map(|v| v.ln()).collect();
+                (diag, logs)
             }
         };
         Self {
@@ -166,24 +166,13 @@ impl HypothesisBank {
         self.m.extend_from_slice(&self.m0);
         self.v.extend_from_slice(&self.v0);
         self.psi.extend_from_slice(&self.psi0);
-        match self.covariance {
-            Covariance::Full => self.log_det.push(self.log_det0),
-            Covariance::Diagonal => {
-                let d = self.d;
-                let start = self.psi.len() - d;
-                for j in 0..d {
-                    let l = self.psi[start + j].ln();
-                    self.log_det.push(l);
-                }
-            }
-        }
+        self.log_det.extend_from_slice(&self.log_det0);
     }
 
     /// Keeps the hypotheses whose flag is set, in order.
     pub(crate) fn retain(&mut self, keep: &[bool]) {
         let (pd, pp) = (self.p * self.d, self.p * self.p);
-        let psi_len = self.psi_len();
-        let det_len = self.det_len();
+        let (psi_len, det_len) = (self.psi0.len(), self.log_det0.len());
         let mut dst = 0;
         for (src, &k) in keep.iter().enumerate() {
             if !k {
@@ -207,37 +196,25 @@ impl HypothesisBank {
         self.log_det.truncate(dst * det_len);
     }
 
-    fn psi_len(&self) -> usize {
-        match self.covariance {
-            Covariance::Full => packed_len(self.d),
-            Covariance::Diagonal => self.d,
-        }
-    }
-
-    fn det_len(&self) -> usize {
-        match self.covariance {
-            Covariance::Full => 1,
-            Covariance::Diagonal => self.d,
-        }
-    }
-
-    fn constants_for(&mut self, count: u32) -> CountConstants {
-        let n = count as usize;
-        while self.constants.len() <= n {
+    /// Extends the table of per-count constants to cover `max_count`.
+    fn ensure_constants(&mut self, max_count: usize) {
+        let k = match self.covariance {
+            Covariance::Full => self.d as f64,
+            Covariance::Diagonal => 1.0,
+        };
+        while self.constants.len() <= max_count {
             let a = self.dof0 + self.constants.len() as f64;
-            let k = match self.covariance {
-                Covariance::Full => self.d as f64,
-                Covariance::Diagonal => 1.0,
-            };
             let log_norm = libm::lgamma((a + k) / 2.0)
                 - libm::lgamma(a / 2.0)
                 - k / 2.0 * std::f64::consts::PI.ln();
+            let n = self.constants.len() as f64;
+            let log_s = (1.0 + 1.0 / (1.0 / self.v0[0] + n)).ln();
             self.constants.push(CountConstants {
                 log_norm,
                 power: (a + k) / 2.0,
+                log_s,
             });
         }
-        self.constants[n]
     }
 
     /// Writes the log predictive density of `x` under every hypothesis into `out`, then adds
@@ -246,57 +223,55 @@ impl HypothesisBank {
     pub(crate) fn predict_and_update(&mut self, x: &[f64], ages: &[usize], out: &mut [f64]) {
         let (d, p) = (self.d, self.p);
         let (pd, pp) = (p * d, p * p);
-        let psi_len = self.psi_len();
-        let det_len = self.det_len();
+        let (psi_len, det_len) = (self.psi0.len(), self.log_det0.len());
+        let max_count = self.count.iter().copied().max().unwrap_or(0) as usize;
+        self.ensure_constants(max_count);
+        let half_d = 0.5 * d as f64;
         for i in 0..self.len() {
-            let consts = self.constants_for(self.count[i]);
-            let tau = ages[i] as f64 / self.time_scale;
-            let phi = [1.0, tau];
-            let phi = &phi[..p];
+            let consts = self.constants[self.count[i] as usize];
             let m = &mut self.m[i * pd..(i + 1) * pd];
             let v = &mut self.v[i * pp..(i + 1) * pp];
-            // Residual e = x − Mᵀφ.
-            for (j, ej) in self.e.iter_mut().enumerate() {
-                let mut mean = m[j];
-                if p == 2 {
-                    mean += m[d + j] * tau;
+            // Residual e = x − Mᵀφ; vphi = Vφ; s = 1 + φᵀVφ.
+            let (vphi, s, log_s) = if p == 1 {
+                for ((ej, xj), mj) in self.e.iter_mut().zip(x).zip(&m[..d]) {
+                    *ej = xj - mj;
                 }
-                *ej = x[j] - mean;
-            }
-            // vphi = Vφ, s = 1 + φᵀVφ.
-            let mut vphi = [0.0; 2];
-            for a in 0..p {
-                vphi[a] = (0..p).map(|b| v[a * p + b] * phi[b]).sum();
-            }
-            let s = 1.0 + (0..p).map(|a| phi[a] * vphi[a]).sum::<f64>();
+                ([v[0], 0.0], 1.0 + v[0], consts.log_s)
+            } else {
+                let tau = ages[i] as f64 / self.time_scale;
+                let (intercept, slope) = m.split_at(d);
+                for (((ej, xj), a), b) in self.e.iter_mut().zip(x).zip(intercept).zip(slope) {
+                    *ej = xj - a - b * tau;
+                }
+                let vphi = [v[0] + v[1] * tau, v[2] + v[3] * tau];
+                let s = 1.0 + vphi[0] + tau * vphi[1];
+                (vphi, s, s.ln())
+            };
             let psi = &mut self.psi[i * psi_len..(i + 1) * psi_len];
             let log_det = &mut self.log_det[i * det_len..(i + 1) * det_len];
             out[i] = match self.covariance {
                 Covariance::Full => {
                     self.w.copy_from_slice(&self.e);
-                    forward_solve(psi, d, &mut self.w);
-                    let q: f64 = self.w.iter().map(|z| z * z).sum();
-                    let growth = (q / s).ln_1p();
-                    let lp = consts.log_norm
-                        - 0.5 * d as f64 * s.ln()
-                        - 0.5 * log_det[0]
-                        - consts.power * growth;
+                    let (diag, lower) = psi.split_at_mut(d);
+                    let q = ldl_rank_one_update(lower, diag, &mut self.w, 1.0 / s);
+                    // ln rather than ln_1p: q/s is never so small that the absolute error (1e-16) matters,
+                    // and ln is several times faster.
+                    let growth = (1.0 + q / s).ln();
+                    let lp =
+                        consts.log_norm - half_d * log_s - 0.5 * log_det[0] - consts.power * growth;
                     log_det[0] += growth;
-                    let root = 1.0 / s.sqrt();
-                    for (wj, ej) in self.w.iter_mut().zip(&self.e) {
-                        *wj = ej * root;
-                    }
-                    rank_one_update(psi, d, &mut self.w);
                     lp
                 }
                 Covariance::Diagonal => {
-                    let mut lp = d as f64 * (consts.log_norm - 0.5 * s.ln());
-                    for j in 0..d {
-                        let ej = self.e[j];
-                        let growth = (ej * ej / (s * psi[j])).ln_1p();
-                        lp -= 0.5 * log_det[j] + consts.power * growth;
-                        psi[j] += ej * ej / s;
-                        log_det[j] += growth;
+                    let mut lp = d as f64 * (consts.log_norm - 0.5 * log_s);
+                    for ((ej, psi_j), log_j) in
+                        self.e.iter().zip(psi.iter_mut()).zip(log_det.iter_mut())
+                    {
+                        let r = ej * ej / s;
+                        let growth = (1.0 + r / *psi_j).ln();
+                        lp -= 0.5 * *log_j + consts.power * growth;
+                        *psi_j += r;
+                        *log_j += growth;
                     }
                     lp
                 }
@@ -320,19 +295,8 @@ impl HypothesisBank {
 mod tests {
     use super::*;
 
-    fn packed_from(l: &nalgebra::DMatrix<f64>) -> Vec<f64> {
-        let d = l.nrows();
-        let mut out = Vec::new();
-        for k in 0..d {
-            for i in k..d {
-                out.push(l[(i, k)]);
-            }
-        }
-        out
-    }
-
     #[test]
-    fn rank_one_update_matches_a_fresh_factorisation() {
+    fn ldl_update_matches_a_fresh_factorisation_and_returns_the_quadratic_form() {
         let d = 5;
         let a = nalgebra::DMatrix::from_fn(d, d, |i, j| {
             if i == j {
@@ -342,29 +306,31 @@ mod tests {
             }
         });
         let w: Vec<f64> = (0..d).map(|i| 0.7 - 0.3 * i as f64).collect();
+        let alpha = 0.8;
         let wv = nalgebra::DVector::from_column_slice(&w);
-        let expected = nalgebra::Cholesky::new(&a + &wv * wv.transpose())
-            .expect("spd")
-            .l();
-        let mut packed = packed_from(&nalgebra::Cholesky::new(a).expect("spd").l());
+        let updated = &a + &wv * wv.transpose() * alpha;
+        let factor = |m: &nalgebra::DMatrix<f64>| {
+            let l = nalgebra::Cholesky::new(m.clone()).expect("spd").l();
+            let diag: Vec<f64> = (0..d).map(|k| l[(k, k)] * l[(k, k)]).collect();
+            let lower: Vec<f64> = (0..d)
+                .flat_map(|k| ((k + 1)..d).map(move |i| (i, k)))
+                .map(|(i, k)| l[(i, k)] / l[(k, k)])
+                .collect();
+            (diag, lower)
+        };
+        let (mut diag, mut lower) = factor(&a);
         let mut scratch = w.clone();
-        rank_one_update(&mut packed, d, &mut scratch);
-        for (got, want) in packed.iter().zip(packed_from(&expected)) {
+        let q = ldl_rank_one_update(&mut lower, &mut diag, &mut scratch, alpha);
+        let expected_q =
+            (wv.transpose() * a.clone().try_inverse().expect("invertible") * &wv)[(0, 0)];
+        assert!((q - expected_q).abs() < 1e-12);
+        let (want_diag, want_lower) = factor(&updated);
+        for (got, want) in diag
+            .iter()
+            .chain(&lower)
+            .zip(want_diag.iter().chain(&want_lower))
+        {
             assert!((got - want).abs() < 1e-12, "{got} vs {want}");
-        }
-    }
-
-    #[test]
-    fn forward_solve_inverts_the_factor() {
-        let d = 4;
-        let a = nalgebra::DMatrix::from_fn(d, d, |i, j| if i == j { 2.0 } else { 0.5 });
-        let l = nalgebra::Cholesky::new(a).expect("spd").l();
-        let b = [1.0, -2.0, 0.5, 3.0];
-        let mut z = b;
-        forward_solve(&packed_from(&l), d, &mut z);
-        let back = &l * nalgebra::DVector::from_column_slice(&z);
-        for (x, y) in back.iter().zip(b) {
-            assert!((x - y).abs() < 1e-12);
         }
     }
 }
