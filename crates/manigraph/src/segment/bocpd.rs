@@ -141,7 +141,7 @@ impl RunLengthPosterior<'_> {
             .iter()
             .flat_map(|c| c.starts.iter().copied().zip(c.log_post.iter().copied()))
             .collect();
-        by_start.sort_by(|a, b| b.0.cmp(&a.0));
+        by_start.sort_by_key(|e| std::cmp::Reverse(e.0));
         let mut out: Vec<(usize, f64)> = Vec::with_capacity(by_start.len());
         for (start, l) in by_start {
             let r = now - start;
