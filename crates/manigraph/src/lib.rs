@@ -4,6 +4,7 @@
 //! The modules follow the pipeline: [`io`] reads recordings into [`signals`], [`segment`]
 //! finds changepoints in them, [`score`] measures segmentations against labels.
 
+pub mod cluster;
 pub mod io;
 pub mod score;
 pub mod segment;

@@ -1,0 +1,41 @@
+//! Clustering: spectral clustering (for segment goal poses and, later, tactile signatures)
+//! and the k-means++ it runs in the spectral embedding.
+//!
+//! [`SpectralParams`] → [`SpectralParams::fit`] → [`Spectral`] (labels, number of clusters,
+//! kernel width, Laplacian eigenvalues).
+
+mod kmeans;
+mod spectral;
+
+pub use kmeans::{KMeans, kmeans};
+pub use spectral::{Clusters, Spectral, SpectralParams};
+
+/// What can go wrong in clustering.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum ClusterError {
+    /// No points were given.
+    #[error("no points to cluster")]
+    Empty,
+    /// The points' buffer is not a whole number of rows.
+    #[error("{len} values do not make rows of {dim}")]
+    Ragged {
+        /// Buffer length.
+        len: usize,
+        /// Row length.
+        dim: usize,
+    },
+    /// A coordinate is NaN or infinite.
+    #[error("point {0} has a value that is not finite")]
+    NonFinite(usize),
+    /// More clusters were asked for than there are points.
+    #[error("n_clusters = {asked} but there are only {points} points")]
+    TooManyClusters {
+        /// Clusters asked for.
+        asked: usize,
+        /// Points given.
+        points: usize,
+    },
+    /// A setting is out of range; the message names it.
+    #[error("invalid setting: {0}")]
+    Setting(String),
+}

@@ -1,0 +1,262 @@
+//! Spectral clustering with the random-walk Laplacian `L = I − D⁻¹K` (Shi & Malik 2000;
+//! von Luxburg 2007), as in Su et al. 2018 Sec. III-C.
+//!
+//! `K_ij = exp(−|x_i − x_j|² / (2σ²))`, `D = diag(K·1)`. The eigenvectors of `L` are
+//! `u = D^-½ v` for the eigenvectors `v` of the symmetric `S = D^-½ K D^-½` (eigenvalue
+//! `1 − μ` for `μ` of `S`), which is what is decomposed. The points are embedded in the `k`
+//! eigenvectors of the smallest eigenvalues and clustered there by k-means++.
+
+use super::{ClusterError, kmeans};
+
+/// How many clusters.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Clusters {
+    /// Exactly this many.
+    Fixed(usize),
+    /// Chosen by the largest eigengap `λ_{k+1} − λ_k` of `L` for `k` in `1..=max`.
+    Eigengap {
+        /// The largest number considered.
+        max: usize,
+    },
+}
+
+/// Settings of spectral clustering.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpectralParams {
+    /// Number of clusters, fixed or from the eigengap (default: eigengap up to 12).
+    pub clusters: Clusters,
+    /// Kernel width σ; default: the median over points of the distance to their m-th
+    /// nearest neighbour, m = round(ln n) clamped to 1..=7 — the local scale of Zelnik-Manor
+    /// & Perona (2004), taken globally, with m small enough that a cluster of a handful of
+    /// points still sees its own members.
+    pub bandwidth: Option<f64>,
+    /// k-means++ restarts in the embedding (default 10).
+    pub restarts: usize,
+    /// Seed of k-means++.
+    pub seed: u64,
+}
+
+impl Default for SpectralParams {
+    fn default() -> Self {
+        Self {
+            clusters: Clusters::Eigengap { max: 12 },
+            bandwidth: None,
+            restarts: 10,
+            seed: 0,
+        }
+    }
+}
+
+/// A fitted spectral clustering.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Spectral {
+    labels: Vec<usize>,
+    n_clusters: usize,
+    bandwidth: f64,
+    eigenvalues: Vec<f64>,
+}
+
+impl Spectral {
+    /// Cluster of each point, `0..n_clusters`, numbered in order of first appearance.
+    pub fn labels(&self) -> &[usize] {
+        &self.labels
+    }
+    /// Number of clusters.
+    pub fn n_clusters(&self) -> usize {
+        self.n_clusters
+    }
+    /// Kernel width used.
+    pub fn bandwidth(&self) -> f64 {
+        self.bandwidth
+    }
+    /// Smallest eigenvalues of the random-walk Laplacian, ascending.
+    pub fn eigenvalues(&self) -> &[f64] {
+        &self.eigenvalues
+    }
+}
+
+fn sq_dist(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    if v.is_empty() {
+        return 0.0;
+    }
+    let mid = v.len() / 2;
+    *v.select_nth_unstable_by(mid, f64::total_cmp).1
+}
+
+/// Renumbers labels in order of first appearance.
+fn canonical(labels: &[usize]) -> (Vec<usize>, usize) {
+    let mut map = std::collections::HashMap::new();
+    let out = labels
+        .iter()
+        .map(|l| {
+            let next = map.len();
+            *map.entry(*l).or_insert(next)
+        })
+        .collect();
+    (out, map.len())
+}
+
+impl SpectralParams {
+    /// Clusters `points` (`n × dim`, row-major).
+    ///
+    /// Degenerate input: one point, or all points identical, gives one cluster (with a fixed
+    /// k > 1 asked of identical points, an error); more clusters asked than points is an error.
+    ///
+    /// ```
+    /// use manigraph::cluster::SpectralParams;
+    /// // Two tight groups on a line.
+    /// let points = [0.0, 0.05, 0.1, 0.12, 5.0, 5.02, 5.1, 5.2];
+    /// let fit = SpectralParams::default().fit(&points, 1).unwrap();
+    /// assert_eq!(fit.n_clusters(), 2);
+    /// assert_eq!(fit.labels(), &[0, 0, 0, 0, 1, 1, 1, 1]);
+    /// ```
+    pub fn fit(&self, points: &[f64], dim: usize) -> Result<Spectral, ClusterError> {
+        if dim == 0 || points.is_empty() {
+            return Err(ClusterError::Empty);
+        }
+        if points.len() % dim != 0 {
+            return Err(ClusterError::Ragged {
+                len: points.len(),
+                dim,
+            });
+        }
+        let n = points.len() / dim;
+        if let Some(i) = (0..n).find(|&i| {
+            points[i * dim..(i + 1) * dim]
+                .iter()
+                .any(|v| !v.is_finite())
+        }) {
+            return Err(ClusterError::NonFinite(i));
+        }
+        match self.clusters {
+            Clusters::Fixed(0) => {
+                return Err(ClusterError::Setting("n_clusters must be ≥ 1".into()));
+            }
+            Clusters::Fixed(k) if k > n => {
+                return Err(ClusterError::TooManyClusters {
+                    asked: k,
+                    points: n,
+                });
+            }
+            Clusters::Eigengap { max: 0 } => {
+                return Err(ClusterError::Setting("eigengap: max must be ≥ 1".into()));
+            }
+            _ => {}
+        }
+        let row = |i: usize| &points[i * dim..(i + 1) * dim];
+        let dist2: Vec<f64> = (0..n * n)
+            .map(|k| sq_dist(row(k / n), row(k % n)))
+            .collect();
+        let bandwidth = match self.bandwidth {
+            Some(b) if b.is_finite() && b > 0.0 => b,
+            Some(b) => {
+                return Err(ClusterError::Setting(format!(
+                    "bandwidth must be > 0, got {b}"
+                )));
+            }
+            None => default_bandwidth(&dist2, n),
+        };
+        if bandwidth == 0.0 || n == 1 {
+            // All points identical (or just one): one cluster.
+            if let Clusters::Fixed(k) = self.clusters {
+                if k > 1 {
+                    return Err(ClusterError::Setting(format!(
+                        "n_clusters = {k} but all {n} points are identical"
+                    )));
+                }
+            }
+            return Ok(Spectral {
+                labels: vec![0; n],
+                n_clusters: 1,
+                bandwidth,
+                eigenvalues: vec![0.0],
+            });
+        }
+        let gamma = 1.0 / (2.0 * bandwidth * bandwidth);
+        let kernel = nalgebra::DMatrix::from_fn(n, n, |i, j| (-gamma * dist2[i * n + j]).exp());
+        let degree: Vec<f64> = (0..n).map(|i| kernel.row(i).sum()).collect();
+        let inv_sqrt: Vec<f64> = degree.iter().map(|d| 1.0 / d.sqrt()).collect();
+        let s = nalgebra::DMatrix::from_fn(n, n, |i, j| kernel[(i, j)] * inv_sqrt[i] * inv_sqrt[j]);
+        let eigen = nalgebra::SymmetricEigen::new(s);
+        let mut order: Vec<usize> = (0..n).collect();
+        order.sort_by(|&a, &b| eigen.eigenvalues[b].total_cmp(&eigen.eigenvalues[a]));
+        let laplacian: Vec<f64> = order
+            .iter()
+            .map(|&i| (1.0 - eigen.eigenvalues[i]).max(0.0))
+            .collect();
+        let k = match self.clusters {
+            Clusters::Fixed(k) => k,
+            Clusters::Eigengap { max } => {
+                let max = max.min(n - 1).max(1);
+                (1..=max)
+                    .max_by(|&a, &b| {
+                        (laplacian[a] - laplacian[a - 1])
+                            .total_cmp(&(laplacian[b] - laplacian[b - 1]))
+                    })
+                    .unwrap_or(1)
+            }
+        };
+        // Embedding: u = D^-½ v for the k leading eigenvectors of S, signs fixed so that the
+        // largest entry of each is positive.
+        let mut embedding = vec![0.0; n * k];
+        for (c, &e) in order.iter().take(k).enumerate() {
+            let v = eigen.eigenvectors.column(e);
+            let peak = v
+                .iter()
+                .copied()
+                .fold(0.0f64, |a, x| if x.abs() > a.abs() { x } else { a });
+            let sign = if peak < 0.0 { -1.0 } else { 1.0 };
+            for i in 0..n {
+                embedding[i * k + c] = sign * v[i] * inv_sqrt[i];
+            }
+        }
+        let fit = kmeans(&embedding, k, k, self.restarts, self.seed);
+        let (labels, n_clusters) = canonical(&fit.labels);
+        Ok(Spectral {
+            labels,
+            n_clusters,
+            bandwidth,
+            eigenvalues: laplacian
+                .into_iter()
+                .take((k + 1).min(n).max(13.min(n)))
+                .collect(),
+        })
+    }
+}
+
+/// Median over points of the distance to the m-th nearest neighbour, m = round(ln n) in
+/// 1..=7 (and < n); if that is 0, the median of the non-zero pairwise distances; 0 if all
+/// points coincide.
+fn default_bandwidth(dist2: &[f64], n: usize) -> f64 {
+    let kth = ((n as f64).ln().round() as usize)
+        .clamp(1, 7)
+        .min(n.saturating_sub(1));
+    if kth == 0 {
+        return 0.0;
+    }
+    let local: Vec<f64> = (0..n)
+        .map(|i| {
+            let mut row: Vec<f64> = (0..n)
+                .filter(|&j| j != i)
+                .map(|j| dist2[i * n + j])
+                .collect();
+            row.select_nth_unstable_by(kth - 1, f64::total_cmp);
+            row[kth - 1].sqrt()
+        })
+        .collect();
+    let m = median(local);
+    if m > 0.0 {
+        return m;
+    }
+    median(
+        dist2
+            .iter()
+            .filter(|&&d| d > 0.0)
+            .map(|d| d.sqrt())
+            .collect(),
+    )
+}

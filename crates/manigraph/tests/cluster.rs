@@ -1,0 +1,138 @@
+//! Spectral clustering against scikit-learn's `SpectralClustering` on non-convex fixtures
+//! (made by scripts/make_cluster_fixtures.py), and on degenerate input.
+
+use manigraph::cluster::{ClusterError, Clusters, SpectralParams};
+use manigraph::score::adjusted_rand_index;
+use std::path::Path;
+
+#[derive(serde::Deserialize)]
+struct Fixture {
+    name: String,
+    dim: usize,
+    points: Vec<Vec<f64>>,
+    gamma: f64,
+    n_clusters: usize,
+    sklearn_labels: Vec<usize>,
+}
+
+fn fixture(name: &str) -> Fixture {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures/clustering")
+        .join(format!("{name}.json"));
+    serde_json::from_str(&std::fs::read_to_string(&path).expect("fixture")).expect("valid fixture")
+}
+
+fn check(name: &str) {
+    let f = fixture(name);
+    let points: Vec<f64> = f.points.iter().flatten().copied().collect();
+    let params = SpectralParams {
+        clusters: Clusters::Fixed(f.n_clusters),
+        bandwidth: Some((1.0 / (2.0 * f.gamma)).sqrt()),
+        ..SpectralParams::default()
+    };
+    let fit = params.fit(&points, f.dim).expect("fits");
+    let ari = adjusted_rand_index(fit.labels(), &f.sklearn_labels);
+    assert_eq!(ari, 1.0, "{}: ARI {ari} against scikit-learn", f.name);
+}
+
+#[test]
+fn two_moons_match_scikit_learn() {
+    check("two_moons");
+}
+
+#[test]
+fn concentric_circles_match_scikit_learn() {
+    check("circles");
+}
+
+#[test]
+fn anisotropic_blobs_match_scikit_learn() {
+    check("anisotropic_blobs");
+}
+
+/// Well-separated compact clusters, like the goal poses of repeated demonstrations: the
+/// default bandwidth and the eigengap find their number. (On the anisotropic-blob fixture the
+/// eigengap says 4, not 3: structure inside one blob makes a fourth small eigenvalue; for
+/// elongated clusters such as moons and rings the small eigenvalues rise slowly and the gap
+/// says little. Give the number of clusters there.)
+#[test]
+fn the_eigengap_finds_the_number_of_well_separated_clusters() {
+    use rand::{SeedableRng, rngs::StdRng};
+    use rand_distr::{Distribution, Normal};
+    let mut rng = StdRng::seed_from_u64(4);
+    let spread = Normal::new(0.0, 0.01).expect("valid");
+    for k in [2usize, 3, 5, 8] {
+        let centres: Vec<[f64; 3]> = (0..k)
+            .map(|c| [0.1 * c as f64, 0.05 * (c % 3) as f64, 0.02 * (c % 2) as f64])
+            .collect();
+        let mut points = Vec::new();
+        let mut truth = Vec::new();
+        for _ in 0..15 {
+            for (c, centre) in centres.iter().enumerate() {
+                points.extend(centre.iter().map(|x| x + spread.sample(&mut rng)));
+                truth.push(c);
+            }
+        }
+        let fit = SpectralParams::default().fit(&points, 3).expect("fits");
+        assert_eq!(fit.n_clusters(), k);
+        assert_eq!(adjusted_rand_index(fit.labels(), &truth), 1.0);
+    }
+}
+
+#[test]
+fn same_seed_same_labels() {
+    let f = fixture("anisotropic_blobs");
+    let points: Vec<f64> = f.points.iter().flatten().copied().collect();
+    let params = SpectralParams {
+        clusters: Clusters::Fixed(3),
+        seed: 9,
+        ..SpectralParams::default()
+    };
+    assert_eq!(
+        params.fit(&points, 2).expect("fits"),
+        params.fit(&points, 2).expect("fits")
+    );
+}
+
+#[test]
+fn degenerate_input_has_a_documented_result_or_a_clear_error() {
+    let one = SpectralParams::default()
+        .fit(&[1.0, 2.0], 2)
+        .expect("one point");
+    assert_eq!((one.n_clusters(), one.labels()), (1, &[0][..]));
+    let same = SpectralParams::default()
+        .fit(&[0.5; 12], 3)
+        .expect("identical points");
+    assert_eq!(same.n_clusters(), 1);
+    let asked = SpectralParams {
+        clusters: Clusters::Fixed(2),
+        ..SpectralParams::default()
+    };
+    assert!(
+        asked.fit(&[0.5; 12], 3).is_err(),
+        "two clusters of identical points"
+    );
+    let too_many = SpectralParams {
+        clusters: Clusters::Fixed(5),
+        ..SpectralParams::default()
+    };
+    assert_eq!(
+        too_many.fit(&[0.0, 1.0, 2.0], 1),
+        Err(ClusterError::TooManyClusters {
+            asked: 5,
+            points: 3
+        })
+    );
+    assert_eq!(
+        SpectralParams::default().fit(&[], 2),
+        Err(ClusterError::Empty)
+    );
+    assert_eq!(
+        SpectralParams::default().fit(&[0.0, f64::NAN], 1),
+        Err(ClusterError::NonFinite(1))
+    );
+    assert!(matches!(
+        SpectralParams::default().fit(&[0.0, 1.0, 2.0], 2),
+        Err(ClusterError::Ragged { .. })
+    ));
+}
