@@ -3,6 +3,7 @@
 //! Subcommands follow the pipeline; each prints JSON or a table and names the file, line or
 //! setting at fault when something is wrong.
 
+mod learn;
 mod segment;
 
 use clap::{Parser, Subcommand};
@@ -24,6 +25,8 @@ enum Command {
     Segment(segment::SegmentArgs),
     /// Segment every TCPD series below DIR with the default setting and score it.
     ScoreTcpd(segment::ScoreArgs),
+    /// Segment the successful demonstrations in DIR and learn the skill graph.
+    Learn(learn::LearnArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -31,6 +34,7 @@ fn main() -> std::process::ExitCode {
     let result = match cli.command {
         Command::Segment(args) => segment::run_segment(&args),
         Command::ScoreTcpd(args) => segment::run_score(&args),
+        Command::Learn(args) => learn::run_learn(&args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

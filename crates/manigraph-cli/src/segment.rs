@@ -51,7 +51,7 @@ pub(crate) struct ModelOptions {
 }
 
 impl ModelOptions {
-    fn settings(&self, base: SegmentSettings) -> SegmentSettings {
+    pub(crate) fn settings(&self, base: SegmentSettings) -> SegmentSettings {
         SegmentSettings {
             hazard: self.hazard.unwrap_or(base.hazard),
             covariance: match self.model {

@@ -171,3 +171,45 @@ fn score_tcpd_meets_the_quality_bar_on_the_fixtures() {
         "listed but not counted"
     );
 }
+
+#[test]
+fn learn_writes_the_skill_graph_files() {
+    let out = scratch("learn").join("model");
+    let dir = fixtures().join("hiro_snap/success");
+    let (ok, stdout, stderr) = manigraph(&[
+        "learn",
+        dir.to_str().expect("utf-8"),
+        "--out",
+        out.to_str().expect("utf-8"),
+    ]);
+    assert!(ok, "{stderr}");
+    assert!(stdout.contains("1 demonstrations"), "{stdout}");
+    let json: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("skill_graph.json")).expect("json written"),
+    )
+    .expect("valid");
+    assert_eq!(json["schema_version"], 1);
+    assert_eq!(json["demos"][0]["id"], "S-02");
+    let segments = json["demos"][0]["segments"].as_array().expect("segments");
+    assert!(segments.len() >= 2);
+    assert_eq!(segments[0]["start"], 0.0);
+    assert!(
+        std::fs::read_to_string(out.join("skill_graph.dot"))
+            .expect("dot written")
+            .starts_with("digraph")
+    );
+    // Failure trials without a pose log cannot give goal poses: a clear error.
+    let (ok, _, stderr) = manigraph(&[
+        "learn",
+        fixtures()
+            .join("hiro_snap/failure")
+            .to_str()
+            .expect("utf-8"),
+        "--out",
+        out.to_str().expect("utf-8"),
+    ]);
+    assert!(
+        !ok && stderr.contains("R_CartPos.dat") && stderr.contains("E-02"),
+        "{stderr}"
+    );
+}

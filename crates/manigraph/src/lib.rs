@@ -9,3 +9,4 @@ pub mod io;
 pub mod score;
 pub mod segment;
 pub mod signals;
+pub mod skills;

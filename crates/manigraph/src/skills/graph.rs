@@ -1,0 +1,422 @@
+//! The skill graph: clusters of goal poses as nodes, observed successions as edges.
+
+use super::goal::{GoalPose, mean_orientation, pose_features};
+use super::{DemoSegments, Segment, SkillError};
+use crate::cluster::{Clusters, SpectralParams};
+use rand::{RngExt, SeedableRng, rngs::StdRng};
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// Settings of skill learning.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SkillGraphParams {
+    /// Metres of position that weigh as much as one radian of orientation in the goal
+    /// features (default 0.1: 1 cm ≙ 5.7°).
+    pub metres_per_radian: f64,
+    /// Metres of position that weigh as much as one newton of force at the goal (default
+    /// 0.001: 10 N ≙ 1 cm). The wrench joins the features when every segment has one:
+    /// the controllers target pose *and* force, and goals that share a pose — pushing a part
+    /// home, then holding it — differ in force. `None` leaves the wrench out.
+    pub metres_per_newton: Option<f64>,
+    /// Metres that weigh as much as one newton-metre of torque (default 0.01).
+    pub metres_per_newton_metre: f64,
+    /// Spectral clustering of the goal features (default: data-driven bandwidth, number of
+    /// skills from the eigengap, at most 12).
+    pub clustering: SpectralParams,
+}
+
+impl Default for SkillGraphParams {
+    fn default() -> Self {
+        Self {
+            metres_per_radian: 0.1,
+            metres_per_newton: Some(0.001),
+            metres_per_newton_metre: 0.01,
+            clustering: SpectralParams::default(),
+        }
+    }
+}
+
+/// Mean and standard deviation of the wrench at a skill's goal, per axis.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct WrenchStats {
+    /// Fx Fy Fz (N), Mx My Mz (N·m).
+    pub mean: [f64; 6],
+    /// Standard deviation per axis.
+    pub std: [f64; 6],
+}
+
+/// A skill: the segments of one cluster.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SkillNode {
+    /// Node id, `0..n`, ordered by when the skill happens in the demonstrations.
+    pub id: usize,
+    /// Mean goal position and the rotation mean of the goal orientations.
+    pub goal_pose: GoalPose,
+    /// RMS distance of the goals from the mean position (m).
+    pub position_spread: f64,
+    /// RMS angle of the goals from the mean orientation (rad).
+    pub orientation_spread: f64,
+    /// Wrench at the goal, where recorded.
+    pub goal_wrench: Option<WrenchStats>,
+    /// Number of (merged) segments in the skill.
+    pub count: usize,
+}
+
+/// A directed edge: skill `from` was followed by skill `to`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Edge {
+    /// Source node id.
+    pub from: usize,
+    /// Target node id.
+    pub to: usize,
+    /// Times observed.
+    pub count: usize,
+    /// `count` over all successions out of `from`.
+    pub probability: f64,
+}
+
+/// A learned skill graph.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SkillGraph {
+    /// Skills.
+    pub nodes: Vec<SkillNode>,
+    /// Successions.
+    pub edges: Vec<Edge>,
+    /// Probability that a demonstration starts with each skill.
+    pub start: BTreeMap<usize, f64>,
+    /// Each demonstration's merged segments with their skill.
+    pub demos: Vec<(String, Vec<(Segment, usize)>)>,
+}
+
+fn std_of(values: &[f64]) -> f64 {
+    let n = values.len() as f64;
+    let m = values.iter().sum::<f64>() / n;
+    (values.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / n).sqrt()
+}
+
+impl SkillGraphParams {
+    /// Clusters the segments' goals into skills, merges consecutive segments of one skill
+    /// within a demonstration, and builds the graph.
+    ///
+    /// Merging keeps the start of the first segment and the end and goal of the last: an
+    /// over-segmented skill is one motion towards the goal where the last piece ends, so that
+    /// goal (not the first piece's) is the controller's target. (The paper keeps the first
+    /// segment and rejects the rest.)
+    pub fn learn(&self, demos: &[DemoSegments]) -> Result<SkillGraph, SkillError> {
+        if let Some(d) = demos.iter().find(|d| d.segments.is_empty()) {
+            return Err(SkillError::EmptyDemo(d.id.clone()));
+        }
+        let all: Vec<&Segment> = demos.iter().flat_map(|d| &d.segments).collect();
+        if all.is_empty() {
+            return Err(SkillError::Empty);
+        }
+        let orientations: Vec<_> = all.iter().map(|s| s.goal.orientation).collect();
+        let reference = mean_orientation(&orientations).ok_or(SkillError::Empty)?;
+        let wrench_scale = self
+            .metres_per_newton
+            .filter(|_| all.iter().all(|s| s.goal_wrench.is_some()));
+        let dim = if wrench_scale.is_some() { 12 } else { 6 };
+        let mut points: Vec<f64> = Vec::with_capacity(all.len() * dim);
+        for s in &all {
+            points.extend(pose_features(&s.goal, &reference, self.metres_per_radian));
+            if let (Some(per_newton), Some(w)) = (wrench_scale, s.goal_wrench) {
+                points.extend(w[..3].iter().map(|f| f * per_newton));
+                points.extend(w[3..].iter().map(|m| m * self.metres_per_newton_metre));
+            }
+        }
+        let mut clustering = self.clustering.clone();
+        if let Clusters::Eigengap { max } = clustering.clusters {
+            clustering.clusters = Clusters::Eigengap {
+                max: max.min(all.len()),
+            };
+        }
+        let fit = clustering.fit(&points, dim)?;
+        let labels = fit.labels();
+        // Merge consecutive same-cluster segments per demonstration.
+        let mut merged: Vec<(String, Vec<(Segment, usize)>)> = Vec::new();
+        let mut k = 0;
+        for d in demos {
+            let mut out: Vec<(Segment, usize)> = Vec::new();
+            for s in &d.segments {
+                let label = labels[k];
+                k += 1;
+                match out.last_mut() {
+                    Some((last, l)) if *l == label => {
+                        last.end = s.end;
+                        last.goal = s.goal;
+                        last.goal_wrench = s.goal_wrench;
+                    }
+                    _ => out.push((s.clone(), label)),
+                }
+            }
+            merged.push((d.id.clone(), out));
+        }
+        // Order skills by their mean relative time in the demonstrations.
+        let n_clusters = fit.n_clusters();
+        let mut when = vec![(0.0, 0usize); n_clusters];
+        for (_, segs) in &merged {
+            let (t0, t1) = (segs[0].0.start, segs[segs.len() - 1].0.end);
+            for (s, l) in segs {
+                when[*l].0 += (0.5 * (s.start + s.end) - t0) / (t1 - t0).max(f64::MIN_POSITIVE);
+                when[*l].1 += 1;
+            }
+        }
+        let mut order: Vec<usize> = (0..n_clusters).filter(|&c| when[c].1 > 0).collect();
+        order.sort_by(|&a, &b| {
+            (when[a].0 / when[a].1 as f64).total_cmp(&(when[b].0 / when[b].1 as f64))
+        });
+        let mut relabel = vec![usize::MAX; n_clusters];
+        for (new, &old) in order.iter().enumerate() {
+            relabel[old] = new;
+        }
+        for (_, segs) in &mut merged {
+            for (_, l) in segs.iter_mut() {
+                *l = relabel[*l];
+            }
+        }
+        let n = order.len();
+        let nodes = (0..n).map(|id| node(id, &merged)).collect();
+        // Edges and start distribution.
+        let mut counts: BTreeMap<(usize, usize), usize> = BTreeMap::new();
+        let mut starts: BTreeMap<usize, usize> = BTreeMap::new();
+        for (_, segs) in &merged {
+            *starts.entry(segs[0].1).or_default() += 1;
+            for w in segs.windows(2) {
+                *counts.entry((w[0].1, w[1].1)).or_default() += 1;
+            }
+        }
+        let mut out_total = vec![0usize; n];
+        for (&(from, _), &c) in &counts {
+            out_total[from] += c;
+        }
+        let edges = counts
+            .iter()
+            .map(|(&(from, to), &count)| Edge {
+                from,
+                to,
+                count,
+                probability: count as f64 / out_total[from] as f64,
+            })
+            .collect();
+        let start = starts
+            .into_iter()
+            .map(|(s, c)| (s, c as f64 / merged.len() as f64))
+            .collect();
+        Ok(SkillGraph {
+            nodes,
+            edges,
+            start,
+            demos: merged,
+        })
+    }
+}
+
+fn node(id: usize, merged: &[(String, Vec<(Segment, usize)>)]) -> SkillNode {
+    let goals: Vec<&Segment> = merged
+        .iter()
+        .flat_map(|(_, s)| s)
+        .filter(|(_, l)| *l == id)
+        .map(|(s, _)| s)
+        .collect();
+    let count = goals.len() as f64;
+    let mut position = [0.0; 3];
+    for g in &goals {
+        for (p, x) in position.iter_mut().zip(g.goal.position) {
+            *p += x / count;
+        }
+    }
+    let orientation =
+        mean_orientation(&goals.iter().map(|g| g.goal.orientation).collect::<Vec<_>>())
+            .unwrap_or_else(nalgebra::UnitQuaternion::identity);
+    let position_spread = (goals
+        .iter()
+        .map(|g| {
+            g.goal
+                .position
+                .iter()
+                .zip(position)
+                .map(|(a, b)| (a - b) * (a - b))
+                .sum::<f64>()
+        })
+        .sum::<f64>()
+        / count)
+        .sqrt();
+    let orientation_spread = (goals
+        .iter()
+        .map(|g| g.goal.orientation.angle_to(&orientation).powi(2))
+        .sum::<f64>()
+        / count)
+        .sqrt();
+    let wrenches: Vec<[f64; 6]> = goals.iter().filter_map(|g| g.goal_wrench).collect();
+    let goal_wrench = (!wrenches.is_empty()).then(|| {
+        let mut mean = [0.0; 6];
+        let mut std = [0.0; 6];
+        for a in 0..6 {
+            let axis: Vec<f64> = wrenches.iter().map(|w| w[a]).collect();
+            mean[a] = axis.iter().sum::<f64>() / axis.len() as f64;
+            std[a] = std_of(&axis);
+        }
+        WrenchStats { mean, std }
+    });
+    SkillNode {
+        id,
+        goal_pose: GoalPose {
+            position,
+            orientation,
+        },
+        position_spread,
+        orientation_spread,
+        goal_wrench,
+        count: goals.len(),
+    }
+}
+
+#[derive(Serialize)]
+struct PoseJson {
+    position: [f64; 3],
+    orientation: [f64; 4],
+}
+
+#[derive(Serialize)]
+struct NodeJson<'a> {
+    id: usize,
+    goal_pose: PoseJson,
+    position_spread_m: f64,
+    orientation_spread_rad: f64,
+    goal_wrench: &'a Option<WrenchStats>,
+    count: usize,
+}
+
+#[derive(Serialize)]
+struct SegmentJson {
+    start: f64,
+    end: f64,
+    skill: usize,
+}
+
+#[derive(Serialize)]
+struct DemoJson<'a> {
+    id: &'a str,
+    segments: Vec<SegmentJson>,
+}
+
+#[derive(Serialize)]
+struct GraphJson<'a> {
+    schema_version: u32,
+    nodes: Vec<NodeJson<'a>>,
+    edges: &'a [Edge],
+    start: BTreeMap<String, f64>,
+    demos: Vec<DemoJson<'a>>,
+}
+
+/// Version of the `skill_graph.json` layout (docs/skill_graph.md).
+pub const SCHEMA_VERSION: u32 = 1;
+
+impl SkillGraph {
+    /// The graph as `skill_graph.json` (docs/skill_graph.md).
+    pub fn to_json(&self) -> Result<String, serde_json::Error> {
+        let doc = GraphJson {
+            schema_version: SCHEMA_VERSION,
+            nodes: self
+                .nodes
+                .iter()
+                .map(|n| NodeJson {
+                    id: n.id,
+                    goal_pose: PoseJson {
+                        position: n.goal_pose.position,
+                        orientation: n.goal_pose.wxyz(),
+                    },
+                    position_spread_m: n.position_spread,
+                    orientation_spread_rad: n.orientation_spread,
+                    goal_wrench: &n.goal_wrench,
+                    count: n.count,
+                })
+                .collect(),
+            edges: &self.edges,
+            start: self
+                .start
+                .iter()
+                .map(|(k, v)| (k.to_string(), *v))
+                .collect(),
+            demos: self
+                .demos
+                .iter()
+                .map(|(id, segs)| DemoJson {
+                    id,
+                    segments: segs
+                        .iter()
+                        .map(|(s, l)| SegmentJson {
+                            start: s.start,
+                            end: s.end,
+                            skill: *l,
+                        })
+                        .collect(),
+                })
+                .collect(),
+        };
+        serde_json::to_string_pretty(&doc)
+    }
+
+    /// The graph in Graphviz DOT (petgraph), edges labelled with their probability.
+    pub fn to_dot(&self) -> String {
+        let mut g = petgraph::graph::DiGraph::<String, String>::new();
+        let ids: Vec<_> = self
+            .nodes
+            .iter()
+            .map(|n| {
+                let p = n.goal_pose.position;
+                g.add_node(format!(
+                    "skill {} (n={})\\n[{:.3}, {:.3}, {:.3}] m",
+                    n.id, n.count, p[0], p[1], p[2]
+                ))
+            })
+            .collect();
+        for e in &self.edges {
+            g.add_edge(
+                ids[e.from],
+                ids[e.to],
+                format!("{:.2} ({})", e.probability, e.count),
+            );
+        }
+        format!("{}", petgraph::dot::Dot::new(&g))
+    }
+
+    /// Samples a traversal: a start skill by the start distribution, then successors by edge
+    /// probability until a skill with no successor or `max_steps` skills. Seeded.
+    ///
+    /// Returns node ids.
+    pub fn sample_traversal(&self, seed: u64, max_steps: usize) -> Vec<usize> {
+        let mut rng = StdRng::seed_from_u64(seed);
+        let pick = |rng: &mut StdRng, options: &[(usize, f64)]| -> Option<usize> {
+            let total: f64 = options.iter().map(|o| o.1).sum();
+            if total <= 0.0 {
+                return None;
+            }
+            let mut u = rng.random_range(0.0..total);
+            for &(id, p) in options {
+                if u < p {
+                    return Some(id);
+                }
+                u -= p;
+            }
+            options.last().map(|o| o.0)
+        };
+        let starts: Vec<(usize, f64)> = self.start.iter().map(|(k, v)| (*k, *v)).collect();
+        let mut path = Vec::new();
+        let mut current = pick(&mut rng, &starts);
+        while let Some(node) = current {
+            path.push(node);
+            if path.len() >= max_steps {
+                break;
+            }
+            let next: Vec<(usize, f64)> = self
+                .edges
+                .iter()
+                .filter(|e| e.from == node)
+                .map(|e| (e.to, e.probability))
+                .collect();
+            current = pick(&mut rng, &next);
+        }
+        path
+    }
+}

@@ -1,0 +1,139 @@
+//! Skill graphs from segments with known correspondence.
+
+use manigraph::skills::{DemoSegments, GoalPose, Segment, SkillGraphParams};
+use nalgebra::{UnitQuaternion, Vector3};
+use rand::{SeedableRng, rngs::StdRng};
+use rand_distr::{Distribution, Normal};
+
+/// Goal of skill `k` of a three-skill task, with millimetre noise: reach above (no contact),
+/// press down (10 N), lift with a quarter turn.
+fn goal(k: usize, rng: &mut StdRng) -> (GoalPose, [f64; 6]) {
+    let mm = Normal::new(0.0, 0.001).expect("valid");
+    let centres = [[0.4, 0.0, 0.3], [0.4, 0.0, 0.2], [0.4, 0.1, 0.35]];
+    let angle = [0.0, 0.0, std::f64::consts::FRAC_PI_2][k] + mm.sample(rng);
+    let force = [0.0, 10.0, 0.0][k] + 10.0 * mm.sample(rng);
+    let c = centres[k];
+    (
+        GoalPose {
+            position: [
+                c[0] + mm.sample(rng),
+                c[1] + mm.sample(rng),
+                c[2] + mm.sample(rng),
+            ],
+            orientation: UnitQuaternion::from_axis_angle(&Vector3::z_axis(), angle),
+        },
+        [0.0, 0.0, force, 0.0, 0.0, 0.0],
+    )
+}
+
+fn demos(n: usize, seed: u64) -> Vec<DemoSegments> {
+    let mut rng = StdRng::seed_from_u64(seed);
+    (0..n)
+        .map(|d| {
+            let mut segments = Vec::new();
+            let mut t = 0.0;
+            for k in 0..3 {
+                // Demonstration 0 over-segments skill 1 into two pieces ending at its goal.
+                let pieces = if d == 0 && k == 1 { 2 } else { 1 };
+                for _ in 0..pieces {
+                    let (goal, wrench) = goal(k, &mut rng);
+                    segments.push(Segment {
+                        start: t,
+                        end: t + 1.0,
+                        goal,
+                        goal_wrench: Some(wrench),
+                    });
+                    t += 1.0;
+                }
+            }
+            DemoSegments {
+                id: format!("demo{d}"),
+                segments,
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn three_skills_become_a_chain_with_merged_over_segmentation() {
+    let graph = SkillGraphParams::default()
+        .learn(&demos(8, 1))
+        .expect("learns");
+    assert_eq!(graph.nodes.len(), 3);
+    // Ordered by time: skill 0 first.
+    assert_eq!(graph.start.get(&0), Some(&1.0));
+    let edges: Vec<(usize, usize, usize)> = graph
+        .edges
+        .iter()
+        .map(|e| (e.from, e.to, e.count))
+        .collect();
+    assert_eq!(edges, vec![(0, 1, 8), (1, 2, 8)]);
+    assert!(graph.edges.iter().all(|e| e.probability == 1.0));
+    // The over-segmented skill was merged: start of the first piece, end of the last.
+    let (id, first) = &graph.demos[0];
+    assert_eq!(id, "demo0");
+    assert_eq!(first.len(), 3);
+    assert_eq!((first[1].0.start, first[1].0.end), (1.0, 3.0));
+    // Goal statistics: mean position within a few mm, the quarter turn recovered.
+    let last = &graph.nodes[2];
+    assert!((last.goal_pose.position[1] - 0.1).abs() < 0.002);
+    let turn = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::FRAC_PI_2);
+    assert!(last.goal_pose.orientation.angle_to(&turn) < 0.01);
+    let press = graph.nodes[1].goal_wrench.as_ref().expect("wrench");
+    assert!((press.mean[2] - 10.0).abs() < 0.05);
+    assert_eq!(graph.nodes.iter().map(|n| n.count).sum::<usize>(), 24);
+}
+
+#[test]
+fn model_files_carry_the_schema() {
+    let graph = SkillGraphParams::default()
+        .learn(&demos(5, 2))
+        .expect("learns");
+    let json: serde_json::Value =
+        serde_json::from_str(&graph.to_json().expect("json")).expect("valid JSON");
+    assert_eq!(json["schema_version"], 1);
+    let node = &json["nodes"][0];
+    assert_eq!(
+        node["goal_pose"]["position"].as_array().expect("xyz").len(),
+        3
+    );
+    assert_eq!(
+        node["goal_pose"]["orientation"]
+            .as_array()
+            .expect("wxyz")
+            .len(),
+        4
+    );
+    assert!(json["edges"][0]["probability"].is_number());
+    assert_eq!(json["start"]["0"], 1.0);
+    let segment = &json["demos"][0]["segments"][0];
+    assert!(
+        segment["start"].is_number() && segment["end"].is_number() && segment["skill"].is_number()
+    );
+    let dot = graph.to_dot();
+    assert!(dot.starts_with("digraph") && dot.contains("skill 2"));
+}
+
+#[test]
+fn traversals_follow_edges_and_repeat_for_a_seed() {
+    let graph = SkillGraphParams::default()
+        .learn(&demos(6, 3))
+        .expect("learns");
+    let path = graph.sample_traversal(11, 10);
+    assert_eq!(path, vec![0, 1, 2]);
+    assert_eq!(graph.sample_traversal(11, 10), path);
+}
+
+#[test]
+fn one_demonstration_and_empty_input() {
+    let one = SkillGraphParams::default()
+        .learn(&demos(1, 4))
+        .expect("one demonstration learns");
+    assert!(!one.nodes.is_empty());
+    assert!(SkillGraphParams::default().learn(&[]).is_err());
+    let empty = DemoSegments {
+        id: "x".into(),
+        segments: vec![],
+    };
+    assert!(SkillGraphParams::default().learn(&[empty]).is_err());
+}
