@@ -1,5 +1,6 @@
 //! k-means++ seeding (Arthur & Vassilvitskii 2007) and Lloyd iterations, with restarts.
 
+use super::sq_dist;
 use rand::{RngExt, SeedableRng, rngs::StdRng};
 
 /// A k-means result.
@@ -11,10 +12,6 @@ pub struct KMeans {
     pub centroids: Vec<f64>,
     /// Sum of squared distances of points to their centroid.
     pub inertia: f64,
-}
-
-fn sq_dist(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
 }
 
 /// k-means of `points` (`n × dim`, row-major) into `k` clusters: the best of `restarts`

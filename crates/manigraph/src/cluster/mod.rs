@@ -10,6 +10,11 @@ mod spectral;
 pub use kmeans::{KMeans, kmeans};
 pub use spectral::{Clusters, Spectral, SpectralParams};
 
+/// Squared Euclidean distance.
+fn sq_dist(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
+}
+
 /// What can go wrong in clustering.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum ClusterError {

@@ -6,7 +6,7 @@
 //! `1 − μ` for `μ` of `S`), which is what is decomposed. The points are embedded in the `k`
 //! eigenvectors of the smallest eigenvalues and clustered there by k-means++.
 
-use super::{ClusterError, kmeans};
+use super::{ClusterError, kmeans, sq_dist};
 
 /// How many clusters.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -73,10 +73,6 @@ impl Spectral {
     pub fn eigenvalues(&self) -> &[f64] {
         &self.eigenvalues
     }
-}
-
-fn sq_dist(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
 }
 
 fn median(mut v: Vec<f64>) -> f64 {

@@ -42,14 +42,7 @@ pub fn parse(path: &Path, text: &str) -> Result<Series, ReadError> {
     if text.trim().is_empty() {
         return Err(ReadError::new(path, "empty file"));
     }
-    let file: TcpdFile = serde_json::from_str(text).map_err(|e| {
-        let err = ReadError::new(path, e.to_string());
-        if e.line() > 0 {
-            err.at_line(e.line()).at_column(e.column(), None)
-        } else {
-            err
-        }
-    })?;
+    let file: TcpdFile = serde_json::from_str(text).map_err(|e| json_error(path, &e))?;
     if file.series.len() != file.n_dim {
         return Err(ReadError::new(
             path,
@@ -98,12 +91,15 @@ pub type Annotations =
 /// Reads `annotations.json`.
 pub fn read_annotations(path: &Path) -> Result<Annotations, ReadError> {
     let text = read_text(path)?;
-    serde_json::from_str(&text).map_err(|e| {
-        let err = ReadError::new(path, e.to_string());
-        if e.line() > 0 {
-            err.at_line(e.line()).at_column(e.column(), None)
-        } else {
-            err
-        }
-    })
+    serde_json::from_str(&text).map_err(|e| json_error(path, &e))
+}
+
+/// A JSON syntax or type error, at its line and column.
+fn json_error(path: &Path, e: &serde_json::Error) -> ReadError {
+    let err = ReadError::new(path, e.to_string());
+    if e.line() > 0 {
+        err.at_line(e.line()).at_column(e.column(), None)
+    } else {
+        err
+    }
 }

@@ -2,9 +2,13 @@
 //!
 //! The data is z-scored per channel first ([`Series::standardized`]), so one setting serves
 //! every series. The prior then says: a segment's mean is anywhere within a few standard
-//! deviations of the series' mean (κ₀ small), and its noise has about the variance
-//! [`noise_variance`] estimates from first differences — robust to the changepoints
-//! themselves, unlike the variance of the whole series.
+//! deviations of the series' mean (κ₀ = 0.1); its noise variance is about 0.3 of the
+//! series' variance ([`NoiseEstimate::Global`] × 0.3), weakly held (2 degrees of freedom for
+//! one channel); and its covariance is held more firmly the more channels there are
+//! ([`SegmentSettings::dof_per_channel`]). These were chosen once, by a grid over global
+//! settings on the TCPD series (`examples/tcpd_sweep.rs`), and serve robot recordings too;
+//! the difference-based noise estimates are kept as options — they scored worse on TCPD
+//! and on the HIRO trials.
 
 use super::{BocpdParams, Covariance, ModelSpec, Prior, Pruning, SegmentError, Trend};
 use crate::signals::Series;

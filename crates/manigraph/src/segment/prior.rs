@@ -7,7 +7,7 @@ use super::SegmentError;
 /// A segment's samples are `x = Bᵀ φ(τ) + ε`, `ε ~ N(0, Σ)`, with `Σ ~ IW(Ψ₀, ν₀)` and the
 /// coefficients `B | Σ ~ MN(M₀, V₀, Σ)`. For the constant-mean model `φ = [1]`, `M₀ = μ₀ᵀ` and
 /// `V₀ = 1/κ₀` (the textbook NIW); the trend model adds a slope row with prior mean zero and
-/// precision [`Trend::slope_kappa`].
+/// precision `slope_kappa` ([`Trend::Linear`]).
 ///
 /// ```
 /// use manigraph::segment::Prior;

@@ -3,7 +3,7 @@
 //!
 //! A [`Recording`] holds [`Stream`]s, each with its own timestamps and rate (end-effector
 //! pose, object pose, tactile electrodes, DC pressure, 2200 Hz vibration, wrench).
-//! [`align::align`] puts them on one time base as a [`Series`]; vibration enters as log band
+//! [`align::Alignment::align`] puts them on one time base as a [`Series`]; vibration enters as log band
 //! powers per frame computed from the raw samples ([`vibration`]), orientation as a rotation
 //! vector relative to a reference ([`orientation`]), never as raw Euler angles.
 
