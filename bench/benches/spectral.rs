@@ -1,0 +1,45 @@
+//! Spectral clustering speed on the dense path: n points in 2-D (three anisotropic blobs),
+//! fixed kernel width and k = 3, the same data scripts/spectral_sklearn_time.py times with
+//! scikit-learn.
+//!
+//! `cargo bench -p manigraph-bench --bench spectral`
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use manigraph::cluster::{Clusters, SpectralParams};
+use rand::{SeedableRng, rngs::StdRng};
+use rand_distr::{Distribution, Normal};
+use std::hint::black_box;
+
+/// Three blobs at (0,0), (4,0), (0,4), σ = 0.5, sheared, `n` points in all (seeded).
+pub fn blobs(n: usize) -> Vec<f64> {
+    let mut rng = StdRng::seed_from_u64(170);
+    let noise = Normal::new(0.0, 0.5).expect("valid");
+    let centres = [(0.0, 0.0), (4.0, 0.0), (0.0, 4.0)];
+    (0..n)
+        .flat_map(|i| {
+            let (cx, cy) = centres[i % 3];
+            let (x, y) = (cx + noise.sample(&mut rng), cy + noise.sample(&mut rng));
+            [0.6 * x - 0.4 * y, -0.6 * x + 0.8 * y]
+        })
+        .collect()
+}
+
+fn bench(c: &mut Criterion) {
+    let mut group = c.benchmark_group("spectral_dense");
+    group.sample_size(10);
+    for n in [300usize, 1000, 2000] {
+        let points = blobs(n);
+        let params = SpectralParams {
+            clusters: Clusters::Fixed(3),
+            bandwidth: Some(0.5),
+            ..SpectralParams::default()
+        };
+        group.bench_with_input(BenchmarkId::from_parameter(n), &points, |b, p| {
+            b.iter(|| params.fit(black_box(p), 2).expect("fits"))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
