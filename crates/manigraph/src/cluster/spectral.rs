@@ -69,7 +69,8 @@ impl Spectral {
     pub fn bandwidth(&self) -> f64 {
         self.bandwidth
     }
-    /// Smallest eigenvalues of the random-walk Laplacian, ascending.
+    /// Smallest eigenvalues of the random-walk Laplacian, ascending (k + 1 of them with a
+    /// fixed k, max + 1 with the eigengap).
     pub fn eigenvalues(&self) -> &[f64] {
         &self.eigenvalues
     }
@@ -173,21 +174,22 @@ impl SpectralParams {
             });
         }
         let gamma = 1.0 / (2.0 * bandwidth * bandwidth);
-        let kernel = nalgebra::DMatrix::from_fn(n, n, |i, j| (-gamma * dist2[i * n + j]).exp());
-        let degree: Vec<f64> = (0..n).map(|i| kernel.row(i).sum()).collect();
-        let inv_sqrt: Vec<f64> = degree.iter().map(|d| 1.0 / d.sqrt()).collect();
-        let s = nalgebra::DMatrix::from_fn(n, n, |i, j| kernel[(i, j)] * inv_sqrt[i] * inv_sqrt[j]);
-        let eigen = nalgebra::SymmetricEigen::new(s);
-        let mut order: Vec<usize> = (0..n).collect();
-        order.sort_by(|&a, &b| eigen.eigenvalues[b].total_cmp(&eigen.eigenvalues[a]));
-        let laplacian: Vec<f64> = order
-            .iter()
-            .map(|&i| (1.0 - eigen.eigenvalues[i]).max(0.0))
+        let kernel: Vec<f64> = dist2.iter().map(|d| (-gamma * d).exp()).collect();
+        let inv_sqrt: Vec<f64> = kernel
+            .chunks(n)
+            .map(|row| 1.0 / row.iter().sum::<f64>().sqrt())
             .collect();
+        let wanted = match self.clusters {
+            Clusters::Fixed(k) => k + 1,
+            Clusters::Eigengap { max } => max + 1,
+        }
+        .min(n);
+        let (mu, vectors) = leading_eigenpairs(&kernel, &inv_sqrt, wanted, self.seed);
+        let laplacian: Vec<f64> = mu.iter().map(|m| (1.0 - m).max(0.0)).collect();
         let k = match self.clusters {
             Clusters::Fixed(k) => k,
             Clusters::Eigengap { max } => {
-                let max = max.min(n - 1).max(1);
+                let max = max.min(laplacian.len() - 1).max(1);
                 (1..=max)
                     .max_by(|&a, &b| {
                         (laplacian[a] - laplacian[a - 1])
@@ -199,8 +201,7 @@ impl SpectralParams {
         // Embedding: u = D^-½ v for the k leading eigenvectors of S, signs fixed so that the
         // largest entry of each is positive.
         let mut embedding = vec![0.0; n * k];
-        for (c, &e) in order.iter().take(k).enumerate() {
-            let v = eigen.eigenvectors.column(e);
+        for (c, v) in vectors.iter().take(k).enumerate() {
             let peak = v
                 .iter()
                 .copied()
@@ -222,6 +223,77 @@ impl SpectralParams {
                 .collect(),
         })
     }
+}
+
+/// The `count` largest eigenvalues of `S = D^-½ K D^-½` (descending) and their unit
+/// eigenvectors. `kernel` is K (n×n row-major), `inv_sqrt` the diagonal of D^-½.
+///
+/// Small problems are decomposed densely (nalgebra); larger ones by faer's restarted
+/// Lanczos (`partial_self_adjoint_eigen`, which finds the largest-magnitude eigenvalues) on
+/// `(S + I)/2`, whose spectrum lies in [0, 1] with the same order and eigenvectors — and
+/// densely after all if it does not converge. The Lanczos start vector is seeded.
+fn leading_eigenpairs(
+    kernel: &[f64],
+    inv_sqrt: &[f64],
+    count: usize,
+    seed: u64,
+) -> (Vec<f64>, Vec<Vec<f64>>) {
+    use faer::dyn_stack::{MemBuffer, MemStack};
+    use faer::matrix_free::eigen::{
+        PartialEigenParams, partial_self_adjoint_eigen, partial_self_adjoint_eigen_scratch,
+    };
+    use rand::{RngExt, SeedableRng, rngs::StdRng};
+    let n = inv_sqrt.len();
+    let s = |i: usize, j: usize| kernel[i * n + j] * inv_sqrt[i] * inv_sqrt[j];
+    if n > 128 {
+        let shifted = faer::Mat::<f64>::from_fn(n, n, |i, j| {
+            0.5 * (s(i, j) + if i == j { 1.0 } else { 0.0 })
+        });
+        let params = PartialEigenParams {
+            max_restarts: 1000,
+            ..Default::default()
+        };
+        let mut mem = MemBuffer::new(partial_self_adjoint_eigen_scratch::<f64>(
+            &shifted,
+            count,
+            faer::Par::Seq,
+            params,
+        ));
+        let mut vecs = faer::Mat::<f64>::zeros(n, count);
+        let mut vals = vec![0.0; count];
+        let mut rng = StdRng::seed_from_u64(seed);
+        let v0 = faer::Col::<f64>::from_fn(n, |_| rng.random_range(0.5..1.5));
+        let info = partial_self_adjoint_eigen(
+            vecs.as_mut(),
+            &mut vals,
+            &shifted,
+            v0.as_ref(),
+            1e-10,
+            faer::Par::Seq,
+            MemStack::new(&mut mem),
+            params,
+        );
+        if info.n_converged_eigen >= count {
+            let mut order: Vec<usize> = (0..count).collect();
+            order.sort_by(|&a, &b| vals[b].total_cmp(&vals[a]));
+            let mu = order.iter().map(|&c| 2.0 * vals[c] - 1.0).collect();
+            let vectors = order
+                .iter()
+                .map(|&c| (0..n).map(|i| vecs[(i, c)]).collect())
+                .collect();
+            return (mu, vectors);
+        }
+    }
+    let eigen = nalgebra::SymmetricEigen::new(nalgebra::DMatrix::from_fn(n, n, s));
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| eigen.eigenvalues[b].total_cmp(&eigen.eigenvalues[a]));
+    order.truncate(count);
+    let mu = order.iter().map(|&c| eigen.eigenvalues[c]).collect();
+    let vectors = order
+        .iter()
+        .map(|&c| eigen.eigenvectors.column(c).iter().copied().collect())
+        .collect();
+    (mu, vectors)
 }
 
 /// Median over points of the distance to the m-th nearest neighbour, m = round(ln n) in
