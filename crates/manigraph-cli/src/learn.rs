@@ -1,12 +1,11 @@
 //! `manigraph learn`: segment the successful demonstrations and build the skill graph.
 
-use crate::segment::ModelOptions;
+use crate::segment::{ModelOptions, native_series};
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use manigraph::io::{Format, hiro, write_atomic};
 use manigraph::segment::defaults::SegmentSettings;
 use manigraph::segment::map_segmentation;
-use manigraph::signals::align::Alignment;
 use manigraph::skills::{DemoSegments, SkillGraphParams, demo_segments};
 use std::path::{Path, PathBuf};
 
@@ -54,13 +53,7 @@ fn hiro_trials(dir: &Path) -> Result<Vec<PathBuf>> {
 
 fn segment_trial(trial: &Path, model: &ModelOptions) -> Result<DemoSegments> {
     let recording = hiro::read_trial(trial)?;
-    let series = Alignment {
-        rate: None,
-        ..Alignment::default()
-    }
-    .align(&recording)
-    .with_context(|| format!("{}: the streams share no time span", trial.display()))?
-    .standardized();
+    let series = native_series(trial, &recording)?.standardized();
     let settings = model.settings(SegmentSettings::default_for(&series));
     let params = settings
         .params_for(&series)

@@ -6,8 +6,8 @@ use manigraph::io::{Format, csv, hiro, tcpd, write_atomic};
 use manigraph::score::tcpd::{SeriesScore, counts_in_summary, evaluate};
 use manigraph::segment::defaults::{Hazard, MeanModel, SegmentSettings};
 use manigraph::segment::{Bocpd, Covariance};
-use manigraph::signals::Series;
 use manigraph::signals::align::Alignment;
+use manigraph::signals::{Recording, Series};
 use std::path::{Path, PathBuf};
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -106,16 +106,18 @@ pub(crate) fn read_series(path: &Path, format: Option<FormatArg>) -> Result<Seri
     Ok(match format {
         Format::Tcpd => tcpd::read(path)?,
         Format::Csv => csv::read(path)?,
-        Format::Hiro => {
-            let recording = hiro::read_trial(path)?;
-            Alignment {
-                rate: None,
-                ..Alignment::default()
-            }
-            .align(&recording)
-            .with_context(|| format!("{}: the streams share no time span", path.display()))?
-        }
+        Format::Hiro => native_series(path, &hiro::read_trial(path)?)?,
     })
+}
+
+/// A recording's streams on the time base of its first stream (no resampling).
+pub(crate) fn native_series(path: &Path, recording: &Recording) -> Result<Series> {
+    Alignment {
+        rate: None,
+        ..Alignment::default()
+    }
+    .align(recording)
+    .with_context(|| format!("{}: the streams share no time span", path.display()))
 }
 
 #[derive(serde::Serialize)]
