@@ -54,20 +54,22 @@ fn anisotropic_blobs_match_scikit_learn() {
 /// default bandwidth and the eigengap find their number. (On the anisotropic-blob fixture the
 /// eigengap says 4, not 3: structure inside one blob makes a fourth small eigenvalue; for
 /// elongated clusters such as moons and rings the small eigenvalues rise slowly and the gap
-/// says little. Give the number of clusters there.)
+/// says little. Give the number of clusters there. With many more points per cluster — 60
+/// here — the default width, set by the round(ln n)-th neighbour, fragments each cluster and
+/// the eigengap over-counts.)
 #[test]
 fn the_eigengap_finds_the_number_of_well_separated_clusters() {
     use rand::{SeedableRng, rngs::StdRng};
     use rand_distr::{Distribution, Normal};
     let mut rng = StdRng::seed_from_u64(4);
     let spread = Normal::new(0.0, 0.01).expect("valid");
-    for k in [2usize, 3, 5, 8] {
+    for (k, reps) in [(2usize, 15), (3, 15), (5, 15), (8, 15)] {
         let centres: Vec<[f64; 3]> = (0..k)
             .map(|c| [0.1 * c as f64, 0.05 * (c % 3) as f64, 0.02 * (c % 2) as f64])
             .collect();
         let mut points = Vec::new();
         let mut truth = Vec::new();
-        for _ in 0..15 {
+        for _ in 0..reps {
             for (c, centre) in centres.iter().enumerate() {
                 points.extend(centre.iter().map(|x| x + spread.sample(&mut rng)));
                 truth.push(c);

@@ -144,20 +144,36 @@ impl SpectralParams {
             }
             _ => {}
         }
+        if let Some(b) = self.bandwidth.filter(|b| !(b.is_finite() && *b > 0.0)) {
+            return Err(ClusterError::Setting(format!(
+                "bandwidth must be > 0, got {b}"
+            )));
+        }
+        let wanted = match self.clusters {
+            Clusters::Fixed(k) => k + 1,
+            Clusters::Eigengap { max } => max + 1,
+        }
+        .min(n);
         let row = |i: usize| &points[i * dim..(i + 1) * dim];
         let dist2: Vec<f64> = (0..n * n)
             .map(|k| sq_dist(row(k / n), row(k % n)))
             .collect();
-        let bandwidth = match self.bandwidth {
-            Some(b) if b.is_finite() && b > 0.0 => b,
-            Some(b) => {
-                return Err(ClusterError::Setting(format!(
-                    "bandwidth must be > 0, got {b}"
-                )));
-            }
-            None => default_bandwidth(&dist2, n),
+        let bandwidth = self
+            .bandwidth
+            .unwrap_or_else(|| default_bandwidth(&dist2, n));
+        let (inv_sqrt, mu, vectors) = if bandwidth == 0.0 || n == 1 {
+            (Vec::new(), Vec::new(), Vec::new())
+        } else {
+            let gamma = 1.0 / (2.0 * bandwidth * bandwidth);
+            let kernel: Vec<f64> = dist2.iter().map(|d| (-gamma * d).exp()).collect();
+            let inv_sqrt: Vec<f64> = kernel
+                .chunks(n)
+                .map(|row| 1.0 / row.iter().sum::<f64>().sqrt())
+                .collect();
+            let (mu, vectors) = leading_eigenpairs(&kernel, &inv_sqrt, wanted);
+            (inv_sqrt, mu, vectors)
         };
-        if bandwidth == 0.0 || n == 1 {
+        if mu.is_empty() {
             // All points identical (or just one): one cluster.
             if let Clusters::Fixed(k) = self.clusters {
                 if k > 1 {
@@ -173,18 +189,6 @@ impl SpectralParams {
                 eigenvalues: vec![0.0],
             });
         }
-        let gamma = 1.0 / (2.0 * bandwidth * bandwidth);
-        let kernel: Vec<f64> = dist2.iter().map(|d| (-gamma * d).exp()).collect();
-        let inv_sqrt: Vec<f64> = kernel
-            .chunks(n)
-            .map(|row| 1.0 / row.iter().sum::<f64>().sqrt())
-            .collect();
-        let wanted = match self.clusters {
-            Clusters::Fixed(k) => k + 1,
-            Clusters::Eigengap { max } => max + 1,
-        }
-        .min(n);
-        let (mu, vectors) = leading_eigenpairs(&kernel, &inv_sqrt, wanted, self.seed);
         let laplacian: Vec<f64> = mu.iter().map(|m| (1.0 - m).max(0.0)).collect();
         let k = match self.clusters {
             Clusters::Fixed(k) => k,
@@ -228,61 +232,24 @@ impl SpectralParams {
 /// The `count` largest eigenvalues of `S = D^-½ K D^-½` (descending) and their unit
 /// eigenvectors. `kernel` is K (n×n row-major), `inv_sqrt` the diagonal of D^-½.
 ///
-/// Small problems are decomposed densely (nalgebra); larger ones by faer's restarted
-/// Lanczos (`partial_self_adjoint_eigen`, which finds the largest-magnitude eigenvalues) on
-/// `(S + I)/2`, whose spectrum lies in [0, 1] with the same order and eigenvectors — and
-/// densely after all if it does not converge. The Lanczos start vector is seeded.
-fn leading_eigenpairs(
-    kernel: &[f64],
-    inv_sqrt: &[f64],
-    count: usize,
-    seed: u64,
-) -> (Vec<f64>, Vec<Vec<f64>>) {
-    use faer::dyn_stack::{MemBuffer, MemStack};
-    use faer::matrix_free::eigen::{
-        PartialEigenParams, partial_self_adjoint_eigen, partial_self_adjoint_eigen_scratch,
-    };
-    use rand::{RngExt, SeedableRng, rngs::StdRng};
+/// A full dense decomposition (faer's blocked self-adjoint eigensolver; nalgebra's if that
+/// fails). Not a Krylov method: with well-separated clusters the leading eigenvalue is 1 with
+/// a multiplicity equal to the number of clusters, which a single-vector Lanczos iteration
+/// cannot resolve.
+fn leading_eigenpairs(kernel: &[f64], inv_sqrt: &[f64], count: usize) -> (Vec<f64>, Vec<Vec<f64>>) {
     let n = inv_sqrt.len();
     let s = |i: usize, j: usize| kernel[i * n + j] * inv_sqrt[i] * inv_sqrt[j];
-    if n > 128 {
-        let shifted = faer::Mat::<f64>::from_fn(n, n, |i, j| {
-            0.5 * (s(i, j) + if i == j { 1.0 } else { 0.0 })
-        });
-        let params = PartialEigenParams {
-            max_restarts: 1000,
-            ..Default::default()
-        };
-        let mut mem = MemBuffer::new(partial_self_adjoint_eigen_scratch::<f64>(
-            &shifted,
-            count,
-            faer::Par::Seq,
-            params,
-        ));
-        let mut vecs = faer::Mat::<f64>::zeros(n, count);
-        let mut vals = vec![0.0; count];
-        let mut rng = StdRng::seed_from_u64(seed);
-        let v0 = faer::Col::<f64>::from_fn(n, |_| rng.random_range(0.5..1.5));
-        let info = partial_self_adjoint_eigen(
-            vecs.as_mut(),
-            &mut vals,
-            &shifted,
-            v0.as_ref(),
-            1e-10,
-            faer::Par::Seq,
-            MemStack::new(&mut mem),
-            params,
-        );
-        if info.n_converged_eigen >= count {
-            let mut order: Vec<usize> = (0..count).collect();
-            order.sort_by(|&a, &b| vals[b].total_cmp(&vals[a]));
-            let mu = order.iter().map(|&c| 2.0 * vals[c] - 1.0).collect();
-            let vectors = order
-                .iter()
-                .map(|&c| (0..n).map(|i| vecs[(i, c)]).collect())
-                .collect();
-            return (mu, vectors);
-        }
+    if let Ok(eigen) = faer::Mat::<f64>::from_fn(n, n, s).self_adjoint_eigen(faer::Side::Lower) {
+        // Ascending: the last `count` columns, largest first.
+        let values = eigen.S().column_vector();
+        let vectors = eigen.U();
+        let picked: Vec<usize> = (0..n).rev().take(count).collect();
+        let mu = picked.iter().map(|&c| values[c]).collect();
+        let vecs = picked
+            .iter()
+            .map(|&c| (0..n).map(|i| vectors[(i, c)]).collect())
+            .collect();
+        return (mu, vecs);
     }
     let eigen = nalgebra::SymmetricEigen::new(nalgebra::DMatrix::from_fn(n, n, s));
     let mut order: Vec<usize> = (0..n).collect();
@@ -296,13 +263,19 @@ fn leading_eigenpairs(
     (mu, vectors)
 }
 
+/// The neighbour rank m of the default bandwidth: round(ln n) in 1..=7, and below n
+/// (0 for a single point).
+fn bandwidth_rank(n: usize) -> usize {
+    ((n as f64).ln().round() as usize)
+        .clamp(1, 7)
+        .min(n.saturating_sub(1))
+}
+
 /// Median over points of the distance to the m-th nearest neighbour, m = round(ln n) in
 /// 1..=7 (and < n); if that is 0, the median of the non-zero pairwise distances; 0 if all
 /// points coincide.
 fn default_bandwidth(dist2: &[f64], n: usize) -> f64 {
-    let kth = ((n as f64).ln().round() as usize)
-        .clamp(1, 7)
-        .min(n.saturating_sub(1));
+    let kth = bandwidth_rank(n);
     if kth == 0 {
         return 0.0;
     }
