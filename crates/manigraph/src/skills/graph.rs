@@ -366,7 +366,7 @@ impl SkillGraph {
             .map(|n| {
                 let p = n.goal_pose.position;
                 g.add_node(format!(
-                    "skill {} (n={})\\n[{:.3}, {:.3}, {:.3}] m",
+                    "skill {} (n={})\n[{:.3}, {:.3}, {:.3}] m",
                     n.id, n.count, p[0], p[1], p[2]
                 ))
             })
