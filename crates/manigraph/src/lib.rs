@@ -10,3 +10,4 @@ pub mod score;
 pub mod segment;
 pub mod signals;
 pub mod skills;
+mod stats;

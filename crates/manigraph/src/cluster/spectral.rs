@@ -7,6 +7,7 @@
 //! eigenvectors of the smallest eigenvalues and clustered there by k-means++.
 
 use super::{ClusterError, kmeans, sq_dist};
+use crate::stats::median_in_place;
 
 /// How many clusters.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -74,14 +75,6 @@ impl Spectral {
     pub fn eigenvalues(&self) -> &[f64] {
         &self.eigenvalues
     }
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    if v.is_empty() {
-        return 0.0;
-    }
-    let mid = v.len() / 2;
-    *v.select_nth_unstable_by(mid, f64::total_cmp).1
 }
 
 /// Renumbers labels in order of first appearance.
@@ -221,10 +214,7 @@ impl SpectralParams {
             labels,
             n_clusters,
             bandwidth,
-            eigenvalues: laplacian
-                .into_iter()
-                .take((k + 1).min(n).max(13.min(n)))
-                .collect(),
+            eigenvalues: laplacian,
         })
     }
 }
@@ -279,7 +269,7 @@ fn default_bandwidth(dist2: &[f64], n: usize) -> f64 {
     if kth == 0 {
         return 0.0;
     }
-    let local: Vec<f64> = (0..n)
+    let mut local: Vec<f64> = (0..n)
         .map(|i| {
             let mut row: Vec<f64> = (0..n)
                 .filter(|&j| j != i)
@@ -289,15 +279,14 @@ fn default_bandwidth(dist2: &[f64], n: usize) -> f64 {
             row[kth - 1].sqrt()
         })
         .collect();
-    let m = median(local);
+    let m = median_in_place(&mut local);
     if m > 0.0 {
         return m;
     }
-    median(
-        dist2
-            .iter()
-            .filter(|&&d| d > 0.0)
-            .map(|d| d.sqrt())
-            .collect(),
-    )
+    let mut nonzero: Vec<f64> = dist2
+        .iter()
+        .filter(|&&d| d > 0.0)
+        .map(|d| d.sqrt())
+        .collect();
+    median_in_place(&mut nonzero)
 }

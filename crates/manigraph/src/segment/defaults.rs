@@ -12,6 +12,7 @@
 
 use super::{BocpdParams, Covariance, ModelSpec, Prior, Pruning, SegmentError, Trend};
 use crate::signals::Series;
+use crate::stats::median_in_place;
 
 /// Expected segment length: the hazard is its inverse.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -71,9 +72,7 @@ impl Hazard {
                         "hazard: one sample has no sampling period".into(),
                     ));
                 }
-                let mid = periods.len() / 2;
-                let (_, median, _) = periods.select_nth_unstable_by(mid, f64::total_cmp);
-                Ok(s / *median)
+                Ok(s / median_in_place(&mut periods))
             }
         }
     }
@@ -232,10 +231,9 @@ pub fn noise_variance(series: &Series, estimate: NoiseEstimate) -> Vec<f64> {
                 return (diffs.iter().map(|x| x * x).sum::<f64>() / (2.0 * diffs.len() as f64))
                     .max(1e-4);
             }
-            let mid = diffs.len() / 2;
-            let median = *diffs.select_nth_unstable_by(mid, f64::total_cmp).1;
+            let median = median_in_place(&mut diffs);
             let mut dev: Vec<f64> = diffs.iter().map(|x| (x - median).abs()).collect();
-            let mad = *dev.select_nth_unstable_by(mid, f64::total_cmp).1;
+            let mad = median_in_place(&mut dev);
             let sigma = 1.4826 * mad;
             (sigma * sigma / 2.0).max(1e-4)
         })
