@@ -5,6 +5,7 @@
 
 mod learn;
 mod segment;
+mod simulate;
 
 use clap::{Parser, Subcommand};
 
@@ -27,6 +28,8 @@ enum Command {
     ScoreTcpd(segment::ScoreArgs),
     /// Segment the successful demonstrations in DIR and learn the skill graph.
     Learn(learn::LearnArgs),
+    /// Simulate demonstrations and failed executions of a task on the simulated robot.
+    Simulate(simulate::SimulateArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -35,6 +38,7 @@ fn main() -> std::process::ExitCode {
         Command::Segment(args) => segment::run_segment(&args),
         Command::ScoreTcpd(args) => segment::run_score(&args),
         Command::Learn(args) => learn::run_learn(&args),
+        Command::Simulate(args) => simulate::run_simulate(&args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

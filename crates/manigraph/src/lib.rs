@@ -6,6 +6,7 @@
 
 pub mod cluster;
 pub mod io;
+pub mod robot;
 pub mod score;
 pub mod segment;
 pub mod signals;

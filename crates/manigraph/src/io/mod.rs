@@ -1,10 +1,14 @@
-//! Readers of recordings and series: TCPD JSON, CSV, HIRO trial folders.
+//! Readers (and writers) of recordings and series: MCAP with ROS 2 messages, CSV, HIRO
+//! trial folders, TCPD JSON.
 //!
 //! Every reader returns a [`ReadError`] naming the file, and where it applies the line and
 //! column, instead of panicking or returning partial data.
 
 pub mod csv;
+pub mod csv_recording;
 pub mod hiro;
+pub mod mcap;
+pub mod ros2;
 pub mod tcpd;
 
 use std::fmt;

@@ -97,7 +97,7 @@ impl Alignment {
             None => recording
                 .streams
                 .iter()
-                .find(|s| s.kind != StreamKind::Vibration)?
+                .find(|s| !matches!(s.kind, StreamKind::Vibration | StreamKind::Temperature))?
                 .times
                 .iter()
                 .copied()
@@ -108,6 +108,7 @@ impl Alignment {
         let mut columns: Vec<(String, Vec<f64>)> = Vec::new();
         for stream in &recording.streams {
             match stream.kind {
+                StreamKind::Temperature => {}
                 StreamKind::Vibration => {
                     for j in 0..stream.dim() {
                         let raw: Vec<f64> = (0..stream.times.len())

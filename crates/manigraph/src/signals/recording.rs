@@ -15,6 +15,8 @@ pub enum StreamKind {
     Vibration,
     /// Wrench: Fx Fy Fz (N), Mx My Mz (N·m).
     Wrench,
+    /// Sensor temperatures (counts): recorded, not a contact signal, left out of features.
+    Temperature,
     /// Anything else: used as it is.
     Other,
 }

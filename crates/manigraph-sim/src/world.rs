@@ -1,0 +1,952 @@
+//! The quasi-static contact simulation: an impedance-controlled tool, a two-finger hand and
+//! one object, stepped at 1 kHz.
+//!
+//! The arm is overdamped (no inertia): each step solves the linearised implicit update
+//! `(b/dt + K + K_c) Δp = K (p* − p) + f_ff + f_contact`, where `K_c` is the stiffness of the
+//! active contacts, so contacts 200 times stiffer than the controller stay stable. Contacts
+//! are penalty springs with Coulomb friction through a tangential spring and a sliding
+//! anchor (stick/slip). The tool stays vertical; it turns about its axis (yaw). All sensor
+//! inputs ([`FingertipLoad`], the wrist wrench) are physical quantities computed here.
+
+use nalgebra::{Matrix3, Rotation3, Vector2, Vector3};
+
+use manigraph::robot::HandCommand;
+
+use crate::scene::{Hand, Object, Tool};
+use crate::terrain::Terrain;
+
+/// Gravity (m/s²).
+pub const GRAVITY: f64 = 9.81;
+/// Physics step (s).
+pub const DT: f64 = 0.001;
+/// Translational damping of the arm (N·s/m).
+const DAMPING: f64 = 20.0;
+/// Rotational damping about the tool axis (N·m·s/rad).
+const ROTATIONAL_DAMPING: f64 = 0.3;
+/// Stiffness of rigid contacts: tool tip on board, plate or screw (N/m).
+pub const RIGID_STIFFNESS: f64 = 2.0e5;
+/// Tangential (stick) stiffness of rigid contacts (N/m).
+const TANGENTIAL_STIFFNESS: f64 = 1.0e5;
+/// Stiffness of a held object's contact with the table (N/m).
+const OBJECT_TABLE_STIFFNESS: f64 = 5.0e4;
+/// Torsional stiffness of a blade seated in a slot (N·m/rad).
+const BLADE_STIFFNESS: f64 = 5.0;
+/// Length of a fingertip's pad above its cap centre (m).
+const PAD_LENGTH: f64 = 0.018;
+/// Least normal force of both fingers for a grasp to hold an object (N).
+const GRASP_FORCE: f64 = 0.3;
+
+/// What a fingertip's skin feels in one physics step: the inputs of the sensor model.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct FingertipLoad {
+    /// Normal force (N).
+    pub normal: f64,
+    /// Shear force on the skin in the sensor's x and y (N).
+    pub shear: Vector2<f64>,
+    /// Contact patch, a segment in the sensor frame (m): from, to.
+    pub patch: Option<(Vector3<f64>, Vector3<f64>)>,
+    /// Frictional power dissipated at sliding contacts felt through this finger (W).
+    pub slip_power: f64,
+    /// Finger motor speed, as a fraction of full speed.
+    pub motor_speed: f64,
+}
+
+/// State of the task's object.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ObjectState {
+    /// An upright cylinder.
+    Cylinder(Cylinder),
+    /// A fixed board.
+    Board(Board),
+    /// A slotted screw in a fixed plate.
+    Screw(Screw),
+}
+
+/// A free upright cylinder.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Cylinder {
+    /// Radius (m).
+    pub radius: f64,
+    /// Height (m).
+    pub height: f64,
+    /// Mass (kg).
+    pub mass: f64,
+    /// Friction with the table.
+    pub table_friction: f64,
+    /// Bottom centre (m, world).
+    pub position: Vector3<f64>,
+    /// Yaw (rad).
+    pub yaw: f64,
+    /// The grasp, while held.
+    pub held: Option<Held>,
+    /// Greatest height of its bottom above the table so far (m).
+    pub max_lift: f64,
+    /// Whether it was ever let go more than 1 cm above the table.
+    pub dropped: bool,
+}
+
+/// A grasp of the cylinder.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Held {
+    /// Object bottom centre relative to the tool, in the tool's yaw frame (m).
+    pub offset: Vector3<f64>,
+    /// Downward sliding speed of the object in the fingers (m/s).
+    pub slip_velocity: f64,
+}
+
+/// A board with terrain features, fixed to the table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Board {
+    /// Top surface centre (m, world).
+    pub position: Vector3<f64>,
+    /// Yaw (rad).
+    pub yaw: f64,
+    terrain: Terrain,
+}
+
+/// A slotted screw head standing out of a plate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Screw {
+    /// Plate top at the screw axis (m, world).
+    pub position: Vector3<f64>,
+    /// Plate yaw (rad).
+    pub yaw: f64,
+    head_radius: f64,
+    head_height: f64,
+    slot_width: f64,
+    slot_depth: f64,
+    slot_yaw: f64,
+    breakaway_torque: f64,
+    turning_torque: f64,
+    blade_width: f64,
+    blade_thickness: f64,
+    /// How far the screw has turned, counter-clockwise seen from above (rad).
+    pub angle: f64,
+    /// Whether it has broken loose.
+    pub loose: bool,
+    /// While the blade is seated: tool yaw and screw angle when it seated.
+    seated: Option<(f64, f64)>,
+}
+
+/// Drawn parameters of one execution.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Physics {
+    /// Friction coefficient of tool/fingers against the object.
+    pub friction: f64,
+    /// Factor on every grip force.
+    pub grip_scale: f64,
+}
+
+/// Named contact pairs whose on/off state is logged for the ground truth: the held tool
+/// with the object, each fingertip with the object, the fingertips with the table, the
+/// object with the table.
+pub const PAIRS: [&str; 5] = [
+    "tool/object",
+    "finger0/object",
+    "finger1/object",
+    "fingers/table",
+    "object/table",
+];
+
+/// The simulated world.
+#[derive(Debug, Clone)]
+pub struct World {
+    tool: Tool,
+    hand: Hand,
+    table: f64,
+    physics: Physics,
+    /// The object.
+    pub object: ObjectState,
+    /// Time (s).
+    pub time: f64,
+    /// Tool (wrist) position (m, world).
+    pub position: Vector3<f64>,
+    /// Tool yaw (rad).
+    pub yaw: f64,
+    yaw_rate: f64,
+    /// Gap between the pads (m).
+    pub aperture: f64,
+    /// Rate of change of the gap (m/s).
+    pub aperture_velocity: f64,
+    target_position: Vector3<f64>,
+    target_yaw: f64,
+    force: Vector3<f64>,
+    stiffness: Vector3<f64>,
+    rotational_stiffness: f64,
+    hand_command: HandCommand,
+    grip_limit: f64,
+    anchor: Option<Vector3<f64>>,
+    slip_speed: f64,
+    /// External force on the hand and tool (N, world) at the last step.
+    pub external_force: Vector3<f64>,
+    /// External torque about the wrist (N·m, world) at the last step.
+    pub external_torque: Vector3<f64>,
+    /// What each fingertip felt at the last step.
+    pub loads: [FingertipLoad; 2],
+    /// On/off state of each of [`PAIRS`] at the last step.
+    pub contacts: [bool; 5],
+}
+
+/// Contact forces on the hand assembly at one configuration.
+#[derive(Debug, Default)]
+struct ContactForces {
+    force: Vector3<f64>,
+    torque: Vector3<f64>,
+    stiffness: Matrix3<f64>,
+    /// Torque about the tool axis resisting its yaw (N·m) and its stiffness (N·m/rad).
+    yaw_torque: f64,
+    yaw_stiffness: f64,
+    tip: Option<TipContact>,
+    wall: bool,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct TipContact {
+    normal_force: f64,
+    normal: Vector3<f64>,
+    point: Vector3<f64>,
+}
+
+fn rot_z(yaw: f64) -> Rotation3<f64> {
+    Rotation3::from_axis_angle(&Vector3::z_axis(), yaw)
+}
+
+/// `angle` wrapped into `(-π/2, π/2]`: a blade is symmetric under a half turn.
+fn wrap_half_turn(angle: f64) -> f64 {
+    let pi = std::f64::consts::PI;
+    let a = angle.rem_euclid(pi);
+    if a > pi / 2.0 { a - pi } else { a }
+}
+
+impl World {
+    /// A world with the tool at `position`/`yaw`, the object placed at `object_position`
+    /// /`object_yaw`, and drawn physical parameters.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        tool: &Tool,
+        hand: &Hand,
+        table: f64,
+        object: &Object,
+        object_position: Vector3<f64>,
+        object_yaw: f64,
+        breakaway_torque: f64,
+        physics: Physics,
+        position: Vector3<f64>,
+        yaw: f64,
+    ) -> Self {
+        let object = match object {
+            Object::Cylinder {
+                radius,
+                height,
+                mass,
+                table_friction,
+            } => ObjectState::Cylinder(Cylinder {
+                radius: *radius,
+                height: *height,
+                mass: *mass,
+                table_friction: *table_friction,
+                position: Vector3::new(object_position.x, object_position.y, table),
+                yaw: object_yaw,
+                held: None,
+                max_lift: 0.0,
+                dropped: false,
+            }),
+            Object::Board { features } => {
+                let radius = match tool {
+                    Tool::Peg { radius, .. } => *radius,
+                    _ => 0.0,
+                };
+                ObjectState::Board(Board {
+                    position: object_position,
+                    yaw: object_yaw,
+                    terrain: Terrain::new(0.0, features, radius),
+                })
+            }
+            Object::Screw {
+                head_radius,
+                head_height,
+                slot_width,
+                slot_depth,
+                slot_yaw,
+                turning_torque,
+                ..
+            } => ObjectState::Screw(Screw {
+                position: object_position,
+                yaw: object_yaw,
+                head_radius: *head_radius,
+                head_height: *head_height,
+                slot_width: *slot_width,
+                slot_depth: *slot_depth,
+                slot_yaw: *slot_yaw,
+                breakaway_torque,
+                turning_torque: *turning_torque,
+                blade_width: match tool {
+                    Tool::Screwdriver { blade_width, .. } => *blade_width,
+                    _ => 0.0,
+                },
+                blade_thickness: match tool {
+                    Tool::Screwdriver {
+                        blade_thickness, ..
+                    } => *blade_thickness,
+                    _ => 0.0,
+                },
+                angle: 0.0,
+                loose: false,
+                seated: None,
+            }),
+        };
+        let holds_tool = !matches!(tool, Tool::Fingers);
+        let grip = hand.grip_force * physics.grip_scale;
+        let aperture = match tool {
+            Tool::Fingers => hand.open_aperture,
+            Tool::Peg { handle_radius, .. } | Tool::Screwdriver { handle_radius, .. } => {
+                2.0 * handle_radius
+            }
+        };
+        World {
+            tool: tool.clone(),
+            hand: hand.clone(),
+            table,
+            physics,
+            object,
+            time: 0.0,
+            position,
+            yaw,
+            yaw_rate: 0.0,
+            aperture,
+            aperture_velocity: 0.0,
+            target_position: position,
+            target_yaw: yaw,
+            force: Vector3::zeros(),
+            stiffness: Vector3::repeat(1000.0),
+            rotational_stiffness: 20.0,
+            hand_command: if holds_tool {
+                HandCommand::Close { force: grip }
+            } else {
+                HandCommand::Hold
+            },
+            grip_limit: grip,
+            anchor: None,
+            slip_speed: 0.0,
+            external_force: Vector3::zeros(),
+            external_torque: Vector3::zeros(),
+            loads: [FingertipLoad::default(); 2],
+            contacts: [false; 5],
+        }
+    }
+
+    /// Sets the impedance target: position, yaw, feed-forward force and stiffnesses.
+    pub fn set_target(
+        &mut self,
+        position: Vector3<f64>,
+        yaw: f64,
+        force: Vector3<f64>,
+        stiffness: Vector3<f64>,
+        rotational_stiffness: f64,
+    ) {
+        self.target_position = position;
+        // The nearest equivalent of the target yaw: the controller never turns the long way.
+        let pi = std::f64::consts::PI;
+        let diff = (yaw - self.yaw + pi).rem_euclid(2.0 * pi) - pi;
+        self.target_yaw = self.yaw + diff;
+        self.force = force;
+        self.stiffness = stiffness.map(|k| k.max(0.0));
+        self.rotational_stiffness = rotational_stiffness.max(0.0);
+    }
+
+    /// Sets the hand command; grip forces are scaled by the execution's grip factor.
+    pub fn set_hand(&mut self, command: HandCommand) {
+        if let HandCommand::Close { force } = command {
+            self.grip_limit = force * self.physics.grip_scale;
+        }
+        self.hand_command = command;
+    }
+
+    fn closing_axis(&self) -> Vector3<f64> {
+        Vector3::new(-self.yaw.sin(), self.yaw.cos(), 0.0)
+    }
+
+    /// Centre of fingertip `i`'s cap (m, world) at wrist position `p`.
+    fn fingertip(&self, i: usize, p: &Vector3<f64>) -> Vector3<f64> {
+        let side = if i == 0 { 1.0 } else { -1.0 };
+        p - self.hand.finger_length * Vector3::z()
+            + side * (0.5 * self.aperture + self.hand.tip_radius) * self.closing_axis()
+    }
+
+    fn tool_length(&self) -> f64 {
+        match self.tool {
+            Tool::Fingers => self.hand.finger_length,
+            Tool::Peg { length, .. } | Tool::Screwdriver { length, .. } => length,
+        }
+    }
+
+    /// Advances the world by one physics step.
+    pub fn step(&mut self) {
+        self.step_hand();
+        let before = self.contact_forces(&self.position.clone());
+        // Implicit translational update: Newton's method on the backward-Euler residual
+        // b (p − p₀)/dt − K (p* − p) − f_ff − f_c(p), so contacts made or lost within the
+        // step are felt in it (a linearisation at p₀ alone chatters in and out of contact).
+        let k = Matrix3::from_diagonal(&self.stiffness);
+        let start = self.position;
+        let mut p = start;
+        for _ in 0..4 {
+            let contacts = if p == start {
+                before.force
+            } else {
+                self.contact_forces(&p).force
+            };
+            let stiffness = if p == start {
+                before.stiffness
+            } else {
+                self.contact_forces(&p).stiffness
+            };
+            let residual = (p - start) * (DAMPING / DT)
+                - (k * (self.target_position - p) + self.force + contacts);
+            let jacobian = Matrix3::identity() * (DAMPING / DT) + k + stiffness;
+            let step = jacobian
+                .cholesky()
+                .map_or_else(|| -residual * (DT / DAMPING), |c| c.solve(&-residual));
+            p += step;
+            if step.norm() < 1e-10 {
+                break;
+            }
+        }
+        self.position = p;
+        // Implicit yaw update.
+        let ka = self.rotational_stiffness;
+        let drive = ka * (self.target_yaw - self.yaw);
+        let denom = ROTATIONAL_DAMPING / DT + ka + before.yaw_stiffness;
+        let mut dyaw = (drive - before.yaw_torque) / denom;
+        if before.yaw_stiffness == 0.0 && before.yaw_torque != 0.0 {
+            // Coulomb friction about the axis: sticks unless the drive overcomes it.
+            let friction = before.yaw_torque.abs();
+            dyaw = if drive.abs() <= friction {
+                0.0
+            } else {
+                (drive - friction * drive.signum()) / denom
+            };
+        }
+        self.yaw += dyaw;
+        self.yaw_rate = dyaw / DT;
+        self.update_screw();
+        self.update_object();
+        let after = self.contact_forces(&self.position.clone());
+        self.update_anchor(after.tip);
+        self.external_force = after.force;
+        self.external_torque = after.torque + Vector3::z() * -after.yaw_torque;
+        self.update_loads(&after);
+        self.time += DT;
+    }
+
+    fn step_hand(&mut self) {
+        let speed = self.hand.close_speed;
+        let max_normal = self.finger_normals().into_iter().fold(0.0, f64::max);
+        let velocity = match self.hand_command {
+            HandCommand::Hold => 0.0,
+            HandCommand::Open => {
+                if self.aperture < self.hand.open_aperture {
+                    speed
+                } else {
+                    0.0
+                }
+            }
+            HandCommand::Close { .. } => {
+                if max_normal >= self.grip_limit || self.aperture <= 0.0 {
+                    0.0
+                } else {
+                    -speed
+                }
+            }
+        };
+        let before = self.aperture;
+        let limit = match self.tool {
+            Tool::Fingers => self.hand.open_aperture,
+            // A held tool's handle stays in the hand; opening it is not simulated.
+            _ => before,
+        };
+        self.aperture = (self.aperture + velocity * DT).clamp(0.0, limit);
+        self.aperture_velocity = (self.aperture - before) / DT;
+        if matches!(self.object, ObjectState::Cylinder(_)) {
+            self.push_cylinder();
+        }
+    }
+
+    /// Side penetrations of the fingertips into the cylinder: (depth, normal from object
+    /// to finger, vertical overlap range).
+    fn side_contacts(&self, cyl: &Cylinder) -> [Option<(f64, Vector3<f64>)>; 2] {
+        let r = self.hand.tip_radius;
+        let mut out = [None, None];
+        for (i, slot) in out.iter_mut().enumerate() {
+            let f = self.fingertip(i, &self.position);
+            if f.z > cyl.position.z + cyl.height || f.z + PAD_LENGTH < cyl.position.z {
+                continue;
+            }
+            let v = Vector3::new(f.x - cyl.position.x, f.y - cyl.position.y, 0.0);
+            let d = v.norm();
+            let depth = cyl.radius + r - d;
+            if depth > 0.0 && d > 1e-9 {
+                *slot = Some((depth, v / d));
+            }
+        }
+        out
+    }
+
+    fn finger_normals(&self) -> [f64; 2] {
+        match &self.object {
+            ObjectState::Cylinder(cyl) => {
+                let sides = self.side_contacts(cyl);
+                let k = self.hand.skin_stiffness;
+                [
+                    sides[0].map_or(0.0, |s| k * s.0),
+                    sides[1].map_or(0.0, |s| k * s.0),
+                ]
+            }
+            _ => {
+                let grip = self.grip_limit;
+                [grip, grip]
+            }
+        }
+    }
+
+    /// Quasi-static pushing of a free cylinder by the fingers, and grasp detection.
+    fn push_cylinder(&mut self) {
+        let ObjectState::Cylinder(mut cyl) = self.object.clone() else {
+            return;
+        };
+        if cyl.held.is_none() {
+            let k = self.hand.skin_stiffness;
+            let allow = cyl.table_friction * cyl.mass * GRAVITY / k;
+            for _ in 0..4 {
+                let mut shift = Vector3::zeros();
+                for (depth, normal) in self.side_contacts(&cyl).into_iter().flatten() {
+                    shift -= normal * (depth - allow).max(0.0) * 0.5;
+                }
+                cyl.position += shift;
+            }
+            let sides = self.side_contacts(&cyl);
+            let both = sides
+                .iter()
+                .all(|s| s.is_some_and(|(d, _)| k * d >= GRASP_FORCE));
+            if both {
+                let offset = rot_z(-self.yaw) * (cyl.position - self.position);
+                cyl.held = Some(Held {
+                    offset,
+                    slip_velocity: 0.0,
+                });
+            }
+        }
+        self.object = ObjectState::Cylinder(cyl);
+    }
+
+    fn update_object(&mut self) {
+        let ObjectState::Cylinder(mut cyl) = self.object.clone() else {
+            return;
+        };
+        if let Some(mut held) = cyl.held {
+            let resting = cyl.position.z <= self.table + 1e-4;
+            let previous_z = cyl.position.z;
+            cyl.position = self.position + rot_z(self.yaw) * held.offset;
+            let normals = self.finger_normals();
+            let normal = normals[0].min(normals[1]);
+            let table_force = OBJECT_TABLE_STIFFNESS * (self.table - cyl.position.z).max(0.0);
+            let load = cyl.mass * GRAVITY - table_force;
+            let capacity = 2.0 * self.physics.friction * normal;
+            if resting && cyl.position.z > previous_z && capacity < cyl.mass * GRAVITY {
+                // Too weak a grip to lift it: the fingers slide up the object, which stays.
+                held.slip_velocity = (cyl.position.z - previous_z) / DT;
+            } else if load.abs() > capacity {
+                let accel = (load.abs() - capacity) / cyl.mass * load.signum();
+                held.slip_velocity += accel * DT;
+            } else {
+                held.slip_velocity = 0.0;
+            }
+            held.offset.z -= held.slip_velocity * DT;
+            cyl.position = self.position + rot_z(self.yaw) * held.offset;
+            if cyl.position.z < self.table && held.slip_velocity > 0.0 {
+                // Slid down onto the table: the table stops it.
+                held.offset.z += self.table - cyl.position.z;
+                held.slip_velocity = 0.0;
+                cyl.position.z = self.table;
+            }
+            let f0 = self.fingertip(0, &self.position);
+            let slid_out = f0.z > cyl.position.z + cyl.height;
+            if normal < 0.05 || slid_out {
+                if cyl.position.z > self.table + 0.01 {
+                    cyl.dropped = true;
+                }
+                cyl.position.z = self.table;
+                cyl.held = None;
+            } else {
+                cyl.held = Some(held);
+            }
+            cyl.max_lift = cyl.max_lift.max(cyl.position.z - self.table);
+        }
+        self.object = ObjectState::Cylinder(cyl);
+    }
+
+    fn update_screw(&mut self) {
+        let tip = self.position - self.tool_length() * Vector3::z();
+        let yaw = self.yaw;
+        let ObjectState::Screw(screw) = &mut self.object else {
+            return;
+        };
+        let top = screw.position.z + screw.head_height;
+        if let Some((yaw0, angle0)) = screw.seated {
+            if tip.z > top {
+                screw.seated = None;
+                return;
+            }
+            let torque = BLADE_STIFFNESS * ((yaw - yaw0) - (screw.angle - angle0));
+            if !screw.loose && torque > screw.breakaway_torque {
+                screw.loose = true;
+            }
+            if screw.loose && torque.abs() > screw.turning_torque {
+                let excess = (torque.abs() - screw.turning_torque) * torque.signum();
+                screw.angle += excess / BLADE_STIFFNESS;
+            }
+        } else if tip.z < top - 0.3e-3 && screw.in_slot(tip, yaw) {
+            screw.seated = Some((yaw, screw.angle));
+        }
+    }
+
+    fn update_anchor(&mut self, tip: Option<TipContact>) {
+        let Some(tip) = tip else {
+            self.anchor = None;
+            self.slip_speed = 0.0;
+            return;
+        };
+        let anchor = self.anchor.unwrap_or(tip.point);
+        let u = tip.point - anchor;
+        let ut = u - tip.normal * u.dot(&tip.normal);
+        let limit = self.physics.friction * tip.normal_force / TANGENTIAL_STIFFNESS;
+        let norm = ut.norm();
+        let moved = if norm > limit {
+            tip.point - ut * (limit / norm)
+        } else {
+            anchor
+        };
+        self.slip_speed = (moved - anchor).norm() / DT;
+        self.anchor = Some(moved);
+    }
+
+    /// External forces on the hand assembly with the wrist at `p`.
+    fn contact_forces(&self, p: &Vector3<f64>) -> ContactForces {
+        let mut out = ContactForces::default();
+        match &self.object {
+            ObjectState::Cylinder(cyl) => self.finger_forces(cyl, p, &mut out),
+            ObjectState::Board(board) => {
+                let tip = p - self.tool_length() * Vector3::z();
+                let c = rot_z(-board.yaw) * (tip - board.position);
+                let [wall, support] = board.terrain.contacts(Vector2::new(c.x, c.y), c.z);
+                if let Some(wall) = wall {
+                    let normal = rot_z(board.yaw) * wall.normal;
+                    self.wall_force(tip, p, wall.depth, normal, &mut out);
+                }
+                if let Some(support) = support {
+                    let normal = rot_z(board.yaw) * support.normal;
+                    self.tip_force(tip, p, support.depth, normal, &mut out);
+                }
+            }
+            ObjectState::Screw(screw) => {
+                let tip = p - self.tool_length() * Vector3::z();
+                let [wall, support] = screw.contacts(tip, self.yaw);
+                if let Some((depth, normal)) = wall {
+                    self.wall_force(tip, p, depth, normal, &mut out);
+                }
+                if let Some((depth, normal)) = support {
+                    self.tip_force(tip, p, depth, normal, &mut out);
+                }
+                if let Some((yaw0, angle0)) = screw.seated {
+                    out.yaw_torque = BLADE_STIFFNESS * ((self.yaw - yaw0) - (screw.angle - angle0));
+                    out.yaw_stiffness = BLADE_STIFFNESS;
+                } else if let (Some(tip), Tool::Screwdriver { blade_width, .. }) =
+                    (out.tip, &self.tool)
+                {
+                    // The blade scrubs on the surface: Coulomb friction about the axis.
+                    let torque = self.physics.friction * tip.normal_force * blade_width / 4.0;
+                    out.yaw_torque = torque * self.yaw_rate.signum();
+                    if self.yaw_rate == 0.0 {
+                        out.yaw_torque = torque * (self.target_yaw - self.yaw).signum();
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// A frictionless sideways contact of the tool tip with a wall.
+    fn wall_force(
+        &self,
+        tip: Vector3<f64>,
+        p: &Vector3<f64>,
+        depth: f64,
+        normal: Vector3<f64>,
+        out: &mut ContactForces,
+    ) {
+        let force = normal * (RIGID_STIFFNESS * depth);
+        out.force += force;
+        out.torque += (tip - p).cross(&force);
+        out.stiffness += normal * normal.transpose() * RIGID_STIFFNESS;
+        out.wall = true;
+    }
+
+    /// The supporting contact of the tool tip, with Coulomb friction.
+    fn tip_force(
+        &self,
+        tip: Vector3<f64>,
+        p: &Vector3<f64>,
+        depth: f64,
+        normal: Vector3<f64>,
+        out: &mut ContactForces,
+    ) {
+        let fn_ = RIGID_STIFFNESS * depth;
+        let anchor = self.anchor.unwrap_or(tip);
+        let u = tip - anchor;
+        let ut = u - normal * u.dot(&normal);
+        let mut ft = -TANGENTIAL_STIFFNESS * ut;
+        let limit = self.physics.friction * fn_;
+        let sticking = ft.norm() <= limit;
+        if !sticking {
+            ft *= limit / ft.norm();
+        }
+        let force = normal * fn_ + ft;
+        out.force += force;
+        out.torque += (tip - p).cross(&force);
+        let nn = normal * normal.transpose();
+        out.stiffness += nn * RIGID_STIFFNESS;
+        if sticking {
+            out.stiffness += (Matrix3::identity() - nn) * TANGENTIAL_STIFFNESS;
+        }
+        out.tip = Some(TipContact {
+            normal_force: fn_,
+            normal,
+            point: tip,
+        });
+    }
+
+    fn finger_forces(&self, cyl: &Cylinder, p: &Vector3<f64>, out: &mut ContactForces) {
+        let k = self.hand.skin_stiffness;
+        let r = self.hand.tip_radius;
+        for i in 0..2 {
+            let f = self.fingertip(i, p);
+            // On the table.
+            let table_depth = self.table - (f.z - r);
+            if table_depth > 0.0 {
+                out.force.z += k * table_depth;
+                out.torque += (f - p).cross(&Vector3::new(0.0, 0.0, k * table_depth));
+                out.stiffness[(2, 2)] += k;
+            }
+            // On top of a free object.
+            if cyl.held.is_none() {
+                let v = Vector2::new(f.x - cyl.position.x, f.y - cyl.position.y);
+                let top_depth = cyl.position.z + cyl.height - (f.z - r);
+                if v.norm() < cyl.radius && f.z > cyl.position.z + cyl.height && top_depth > 0.0 {
+                    out.force.z += k * top_depth;
+                    out.torque += (f - p).cross(&Vector3::new(0.0, 0.0, k * top_depth));
+                    out.stiffness[(2, 2)] += k;
+                }
+            }
+        }
+        if cyl.held.is_none() {
+            // Pushing a free object: the fingers feel what the table's friction resists.
+            for (i, side) in self.side_contacts(cyl).into_iter().enumerate() {
+                if let Some((depth, normal)) = side {
+                    let f = self.fingertip(i, p);
+                    let force = normal * k * depth;
+                    out.force += force;
+                    out.torque += (f - p).cross(&force);
+                }
+            }
+        } else {
+            let table_force = OBJECT_TABLE_STIFFNESS * (self.table - cyl.position.z).max(0.0);
+            let normals = self.finger_normals();
+            let capacity = 2.0 * self.physics.friction * normals[0].min(normals[1]);
+            let load = cyl.mass * GRAVITY - table_force;
+            let carried = load.clamp(-capacity, capacity);
+            let force = Vector3::new(0.0, 0.0, -carried);
+            out.force += force;
+            let centre = cyl.position + Vector3::new(0.0, 0.0, 0.5 * cyl.height);
+            out.torque += (centre - p).cross(&force);
+            if table_force > 0.0 && load.abs() < capacity {
+                out.stiffness[(2, 2)] += OBJECT_TABLE_STIFFNESS;
+            }
+        }
+    }
+
+    fn update_loads(&mut self, forces: &ContactForces) {
+        let axis = self.closing_axis();
+        let motor = self.aperture_velocity.abs() / self.hand.close_speed;
+        let x_s = -Vector3::z();
+        let mut loads = [FingertipLoad::default(); 2];
+        let mut contacts = [false; 5];
+        match &self.object {
+            ObjectState::Cylinder(cyl) => {
+                let k = self.hand.skin_stiffness;
+                let r = self.hand.tip_radius;
+                let sides = self.side_contacts(cyl);
+                let held = cyl.held;
+                let capacity_normal = self.finger_normals();
+                for i in 0..2 {
+                    let side = if i == 0 { 1.0 } else { -1.0 };
+                    let z_s = axis * side;
+                    let y_s = z_s.cross(&x_s);
+                    let f = self.fingertip(i, &self.position);
+                    let load = &mut loads[i];
+                    if let Some((depth, normal)) = sides[i] {
+                        load.normal = k * depth;
+                        // Overlap of the pad with the object's height, as sensor x.
+                        let lo = cyl.position.z.max(f.z - 0.5 * r);
+                        let hi = (cyl.position.z + cyl.height).min(f.z + PAD_LENGTH);
+                        let y = (-normal).dot(&y_s) * r;
+                        let z = -r * (-normal).dot(&-z_s).clamp(0.0, 1.0);
+                        load.patch = Some((
+                            Vector3::new(-(hi - f.z), y, z),
+                            Vector3::new(-(lo - f.z), y, z),
+                        ));
+                        contacts[1 + i] = true;
+                    }
+                    let top_depth = cyl.position.z + cyl.height - (f.z - r);
+                    let v = Vector2::new(f.x - cyl.position.x, f.y - cyl.position.y);
+                    if held.is_none()
+                        && v.norm() < cyl.radius
+                        && f.z > cyl.position.z + cyl.height
+                        && top_depth > 0.0
+                    {
+                        load.normal += k * top_depth;
+                        let tip = Vector3::new(0.8 * r, 0.0, -0.4 * r);
+                        load.patch = Some((tip, tip));
+                        contacts[1 + i] = true;
+                    }
+                    let table_depth = self.table - (f.z - r);
+                    if table_depth > 0.0 {
+                        load.normal += k * table_depth;
+                        let tip = Vector3::new(r, 0.0, -0.2 * r);
+                        load.patch.get_or_insert((tip, tip));
+                        contacts[3] = true;
+                    }
+                    if let Some(h) = held {
+                        let table_force =
+                            OBJECT_TABLE_STIFFNESS * (self.table - cyl.position.z).max(0.0);
+                        let capacity = 2.0
+                            * self.physics.friction
+                            * capacity_normal[0].min(capacity_normal[1]);
+                        let carried = (cyl.mass * GRAVITY - table_force).clamp(-capacity, capacity);
+                        load.shear = Vector2::new(0.5 * carried, 0.0);
+                        load.slip_power = 0.5 * capacity * h.slip_velocity.abs();
+                    }
+                    load.motor_speed = motor;
+                }
+                contacts[4] = held.is_none() || cyl.position.z <= self.table + 2e-4;
+            }
+            ObjectState::Board(_) | ObjectState::Screw(_) => {
+                let handle = match self.tool {
+                    Tool::Peg { handle_radius, .. } | Tool::Screwdriver { handle_radius, .. } => {
+                        handle_radius
+                    }
+                    Tool::Fingers => self.hand.tip_radius,
+                };
+                let slip = forces.tip.map_or(0.0, |tip| {
+                    let scrub = match (&self.object, &self.tool) {
+                        (ObjectState::Screw(s), Tool::Screwdriver { blade_width, .. })
+                            if s.seated.is_none() =>
+                        {
+                            self.yaw_rate.abs() * blade_width / 4.0
+                        }
+                        _ => 0.0,
+                    };
+                    self.physics.friction * tip.normal_force * (self.slip_speed + scrub)
+                });
+                let tool_force = forces.force;
+                let twist = -forces.yaw_torque;
+                for (i, load) in loads.iter_mut().enumerate() {
+                    let side = if i == 0 { 1.0 } else { -1.0 };
+                    let z_s = axis * side;
+                    let y_s = z_s.cross(&x_s);
+                    let t = Vector3::z().cross(&z_s);
+                    load.normal = (self.grip_limit + 0.5 * tool_force.dot(&z_s)).max(0.0);
+                    let shear = 0.5 * tool_force;
+                    let twist_shear = t * (0.5 * twist / handle);
+                    load.shear = Vector2::new(
+                        shear.dot(&x_s) + twist_shear.dot(&x_s),
+                        shear.dot(&y_s) + twist_shear.dot(&y_s),
+                    );
+                    let z = -0.9 * self.hand.tip_radius;
+                    load.patch = Some((Vector3::new(-0.012, 0.0, z), Vector3::new(-0.003, 0.0, z)));
+                    load.slip_power = 0.5 * slip;
+                    load.motor_speed = motor;
+                }
+                // The fingers hold the tool throughout; what changes is the tool's contact.
+                contacts[0] = forces.tip.is_some() || forces.wall;
+            }
+        }
+        self.loads = loads;
+        self.contacts = contacts;
+    }
+}
+
+impl Screw {
+    /// Whether the blade tip at `tip` with tool yaw `yaw` lies inside the slot.
+    fn in_slot(&self, tip: Vector3<f64>, yaw: f64) -> bool {
+        self.slot_allowance(tip, yaw)
+            .is_some_and(|(lateral, allowed)| lateral <= allowed)
+    }
+
+    /// Lateral offset of the tip from the slot's axis and how much the blade allows.
+    fn slot_allowance(&self, tip: Vector3<f64>, yaw: f64) -> Option<(f64, f64)> {
+        let slot = self.yaw + self.slot_yaw + self.angle;
+        let d = rot_z(-slot) * (tip - self.position);
+        if d.x.hypot(d.y) > self.head_radius {
+            return None;
+        }
+        let relative = match self.seated {
+            Some((yaw0, angle0)) => wrap_half_turn(yaw0 - (self.yaw + self.slot_yaw + angle0)),
+            None => wrap_half_turn(yaw - slot),
+        };
+        Some((d.y.abs(), self.blade_allowance(relative)))
+    }
+
+    /// Half the sideways play of the blade in the slot at a relative yaw: a turned blade
+    /// needs more room.
+    fn blade_allowance(&self, relative: f64) -> f64 {
+        0.5 * (self.slot_width - self.blade_thickness)
+            - relative.sin().abs() * 0.5 * self.blade_width
+    }
+
+    /// Contacts of the blade tip, as (depth, world normal): a wall (the slot's side or the
+    /// head's rim) and the support under it.
+    #[allow(clippy::type_complexity)]
+    fn contacts(&self, tip: Vector3<f64>, yaw: f64) -> [Option<(f64, Vector3<f64>)>; 2] {
+        let z = tip.z - self.position.z;
+        let top = self.head_height;
+        let offset = (tip - self.position).xy();
+        let r = offset.norm();
+        let in_slot = self.seated.is_some() || self.in_slot(tip, yaw);
+        let floor = if r <= self.head_radius {
+            if in_slot { top - self.slot_depth } else { top }
+        } else {
+            0.0
+        };
+        if z >= floor {
+            return [None, None];
+        }
+        let mut wall = None;
+        let mut support_floor = floor;
+        if r <= self.head_radius && !in_slot && self.head_radius - r < floor - z && r > 1e-12 {
+            // Pushed sideways into the head: out through its side, onto the plate.
+            let radial = offset / r;
+            wall = Some((self.head_radius - r, Vector3::new(radial.x, radial.y, 0.0)));
+            support_floor = 0.0;
+        }
+        if in_slot && let Some((lateral, allowed)) = self.slot_allowance(tip, yaw) {
+            let out = lateral - allowed;
+            if out > 0.0 {
+                let slot = self.yaw + self.slot_yaw + self.angle;
+                let d = rot_z(-slot) * (tip - self.position);
+                wall = Some((out, rot_z(slot) * Vector3::new(0.0, -d.y.signum(), 0.0)));
+            }
+        }
+        let support = (z < support_floor).then(|| (support_floor - z, Vector3::z()));
+        [wall, support]
+    }
+}

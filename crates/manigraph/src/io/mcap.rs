@@ -1,0 +1,441 @@
+//! MCAP recordings with ROS 2 (CDR) messages: one channel per stream, each with its schema,
+//! readable by Foxglove, `ros2 bag` and the official `mcap` libraries.
+//!
+//! | stream kind | topic | message |
+//! |---|---|---|
+//! | [`StreamKind::Pose`], [`StreamKind::ObjectPose`] | `/NAME` | `geometry_msgs/msg/PoseStamped` |
+//! | [`StreamKind::Wrench`] | `/NAME` | `geometry_msgs/msg/WrenchStamped` |
+//! | [`StreamKind::Other`] | `/NAME` | `sensor_msgs/msg/JointState` (positions) |
+//! | `P/electrodes`, `P/pressure`, `P/temperature`, `P/vibration` | `/P/biotac` | `manigraph_msgs/msg/BioTac`, one per 10 ms frame |
+//!
+//! Each channel's metadata carries `manigraph.kind`, so that a pose is read back as the
+//! tool's or the object's; files from elsewhere fall back on the topic name.
+
+use std::borrow::Cow;
+use std::collections::BTreeMap;
+use std::io::Cursor;
+use std::path::Path;
+
+use super::ReadError;
+use super::ros2::{self, BioTac, Header, JointState, PoseStamped, Time, WrenchStamped};
+use crate::robot::{PAC_PER_FRAME, PAC_RATE};
+use crate::signals::{Recording, Stream, StreamKind};
+
+const KIND_KEY: &str = "manigraph.kind";
+
+fn kind_name(kind: StreamKind) -> &'static str {
+    match kind {
+        StreamKind::Pose => "pose",
+        StreamKind::ObjectPose => "object_pose",
+        StreamKind::Electrodes => "electrodes",
+        StreamKind::Pressure => "pressure",
+        StreamKind::Vibration => "vibration",
+        StreamKind::Wrench => "wrench",
+        StreamKind::Temperature => "temperature",
+        StreamKind::Other => "other",
+    }
+}
+
+/// A recording that cannot be written as MCAP, or a failed write.
+#[derive(Debug, thiserror::Error)]
+pub enum WriteError {
+    /// A stream does not fit its message type.
+    #[error("stream {stream}: {message}")]
+    Stream {
+        /// The stream.
+        stream: String,
+        /// Why.
+        message: String,
+    },
+    /// The MCAP writer failed.
+    #[error("mcap: {0}")]
+    Mcap(String),
+    /// The file could not be written.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// Why.
+        source: std::io::Error,
+    },
+}
+
+fn stream_error(stream: &Stream, message: impl Into<String>) -> WriteError {
+    WriteError::Stream {
+        stream: stream.name.clone(),
+        message: message.into(),
+    }
+}
+
+fn header(t: f64, frame: &str) -> Header {
+    Header {
+        stamp: Time::from_seconds(t),
+        frame_id: frame.to_owned(),
+    }
+}
+
+/// A message to write: time (ns), channel, bytes.
+type Pending = (u64, u16, Vec<u8>);
+
+struct Channels<W: std::io::Write + std::io::Seek> {
+    writer: mcap::Writer<W>,
+    schemas: BTreeMap<&'static str, u16>,
+}
+
+impl<W: std::io::Write + std::io::Seek> Channels<W> {
+    fn add(&mut self, schema: &'static str, topic: &str, kind: &str) -> Result<u16, WriteError> {
+        let id = match self.schemas.get(schema) {
+            Some(&id) => id,
+            None => {
+                let text = ros2::schema(schema).unwrap_or_default();
+                let id = self
+                    .writer
+                    .add_schema(schema, "ros2msg", text.as_bytes())
+                    .map_err(|e| WriteError::Mcap(e.to_string()))?;
+                self.schemas.insert(schema, id);
+                id
+            }
+        };
+        let metadata = BTreeMap::from([(KIND_KEY.to_owned(), kind.to_owned())]);
+        self.writer
+            .add_channel(id, topic, "cdr", &metadata)
+            .map_err(|e| WriteError::Mcap(e.to_string()))
+    }
+}
+
+fn encode<T: serde::Serialize>(stream: &Stream, message: &T) -> Result<Vec<u8>, WriteError> {
+    ros2::encode(message).map_err(|e| stream_error(stream, e))
+}
+
+/// The MCAP bytes of `recording` (deterministic: same recording, same bytes).
+pub fn to_bytes(recording: &Recording) -> Result<Vec<u8>, WriteError> {
+    let options = mcap::WriteOptions::new()
+        .compression(None)
+        .profile("ros2")
+        .library("manigraph");
+    let writer = options
+        .create(Cursor::new(Vec::new()))
+        .map_err(|e| WriteError::Mcap(e.to_string()))?;
+    let mut channels = Channels {
+        writer,
+        schemas: BTreeMap::new(),
+    };
+    let mut pending: Vec<Pending> = Vec::new();
+    let mut biotacs: BTreeMap<String, [Option<&Stream>; 4]> = BTreeMap::new();
+    for stream in &recording.streams {
+        let topic = format!("/{}", stream.name);
+        match stream.kind {
+            StreamKind::Pose | StreamKind::ObjectPose => {
+                if stream.dim() != 7 {
+                    return Err(stream_error(
+                        stream,
+                        "a pose needs 7 channels: x y z qw qx qy qz",
+                    ));
+                }
+                let id = channels.add(ros2::POSE_STAMPED, &topic, kind_name(stream.kind))?;
+                for (i, &t) in stream.times.iter().enumerate() {
+                    let r = stream.row(i);
+                    let message = PoseStamped {
+                        header: header(t, "world"),
+                        position: [r[0], r[1], r[2]],
+                        orientation: [r[4], r[5], r[6], r[3]],
+                    };
+                    pending.push((
+                        Time::from_seconds(t).nanoseconds(),
+                        id,
+                        encode(stream, &message)?,
+                    ));
+                }
+            }
+            StreamKind::Wrench => {
+                if stream.dim() != 6 {
+                    return Err(stream_error(stream, "a wrench needs 6 channels"));
+                }
+                let id = channels.add(ros2::WRENCH_STAMPED, &topic, "wrench")?;
+                for (i, &t) in stream.times.iter().enumerate() {
+                    let r = stream.row(i);
+                    let message = WrenchStamped {
+                        header: header(t, "tool"),
+                        force: [r[0], r[1], r[2]],
+                        torque: [r[3], r[4], r[5]],
+                    };
+                    pending.push((
+                        Time::from_seconds(t).nanoseconds(),
+                        id,
+                        encode(stream, &message)?,
+                    ));
+                }
+            }
+            StreamKind::Other => {
+                let id = channels.add(ros2::JOINT_STATE, &topic, "other")?;
+                for (i, &t) in stream.times.iter().enumerate() {
+                    let message = JointState {
+                        header: header(t, ""),
+                        name: stream.channels.clone(),
+                        position: stream.row(i).to_vec(),
+                        velocity: Vec::new(),
+                        effort: Vec::new(),
+                    };
+                    pending.push((
+                        Time::from_seconds(t).nanoseconds(),
+                        id,
+                        encode(stream, &message)?,
+                    ));
+                }
+            }
+            StreamKind::Electrodes
+            | StreamKind::Pressure
+            | StreamKind::Temperature
+            | StreamKind::Vibration => {
+                let Some((prefix, _)) = stream.name.rsplit_once('/') else {
+                    return Err(stream_error(
+                        stream,
+                        "BioTac streams are named SENSOR/electrodes, SENSOR/pressure, …",
+                    ));
+                };
+                let slot = match stream.kind {
+                    StreamKind::Electrodes => 0,
+                    StreamKind::Pressure => 1,
+                    StreamKind::Temperature => 2,
+                    _ => 3,
+                };
+                biotacs.entry(prefix.to_owned()).or_default()[slot] = Some(stream);
+            }
+        }
+    }
+    for (prefix, [electrodes, pressure, temperature, vibration]) in &biotacs {
+        let (Some(e), Some(p), Some(v)) = (electrodes, pressure, vibration) else {
+            return Err(WriteError::Stream {
+                stream: prefix.clone(),
+                message: "a BioTac needs electrodes, pressure and vibration streams".into(),
+            });
+        };
+        let n = e.times.len();
+        if e.dim() != 19 || p.dim() != 1 || v.dim() != 1 {
+            return Err(stream_error(
+                e,
+                "a BioTac has 19 electrodes, 1 pressure, 1 vibration channel",
+            ));
+        }
+        if p.times.len() != n || v.times.len() != n * PAC_PER_FRAME {
+            return Err(stream_error(
+                e,
+                "BioTac streams must share frames: one pressure and 22 vibration samples per electrode row",
+            ));
+        }
+        let id = channels.add(ros2::BIOTAC, &format!("/{prefix}/biotac"), "biotac")?;
+        let count = |x: f64| x.round().clamp(0.0, 65535.0) as u16;
+        for i in 0..n {
+            let t = e.times[i];
+            let (tac, tdc) = match temperature {
+                Some(s) if s.dim() == 2 && s.times.len() == n => {
+                    (count(s.row(i)[0]), count(s.row(i)[1]))
+                }
+                _ => (0, 0),
+            };
+            let message = BioTac {
+                header: header(t, prefix),
+                electrodes: std::array::from_fn(|j| count(e.row(i)[j])),
+                pdc: count(p.row(i)[0]),
+                tac,
+                tdc,
+                pac: std::array::from_fn(|k| count(v.values[i * PAC_PER_FRAME + k])),
+            };
+            pending.push((
+                Time::from_seconds(t).nanoseconds(),
+                id,
+                encode(e, &message)?,
+            ));
+        }
+    }
+    pending.sort_by_key(|(t, id, _)| (*t, *id));
+    for (sequence, (time, channel_id, data)) in pending.into_iter().enumerate() {
+        let header = mcap::records::MessageHeader {
+            channel_id,
+            sequence: sequence as u32,
+            log_time: time,
+            publish_time: time,
+        };
+        channels
+            .writer
+            .write_to_known_channel(&header, &data)
+            .map_err(|e| WriteError::Mcap(e.to_string()))?;
+    }
+    channels
+        .writer
+        .finish()
+        .map_err(|e| WriteError::Mcap(e.to_string()))?;
+    Ok(channels.writer.into_inner().into_inner())
+}
+
+/// Writes `recording` to `path` atomically.
+pub fn write(path: &Path, recording: &Recording) -> Result<(), WriteError> {
+    let bytes = to_bytes(recording)?;
+    super::write_atomic(path, &bytes).map_err(|source| WriteError::Io {
+        path: path.display().to_string(),
+        source,
+    })
+}
+
+/// Reads the streams of an MCAP file. Channels with a schema it does not know are skipped;
+/// a file with none it knows is an error.
+pub fn read(path: &Path) -> Result<Recording, ReadError> {
+    let bytes = std::fs::read(path).map_err(|e| ReadError::new(path, e.to_string()))?;
+    parse(path, &bytes)
+}
+
+fn stream_of(name: &str, kind: StreamKind, channels: Vec<String>) -> Stream {
+    Stream {
+        name: name.to_owned(),
+        kind,
+        channels,
+        times: Vec::new(),
+        values: Vec::new(),
+    }
+}
+
+fn strings(names: &[&str]) -> Vec<String> {
+    names.iter().map(|s| (*s).to_owned()).collect()
+}
+
+/// Parses MCAP bytes; `path` names the file in errors.
+pub fn parse(path: &Path, bytes: &[u8]) -> Result<Recording, ReadError> {
+    let messages = mcap::MessageStream::new(bytes)
+        .map_err(|e| ReadError::new(path, format!("not MCAP: {e}")))?;
+    let mut streams: BTreeMap<u16, Vec<Stream>> = BTreeMap::new();
+    for (index, message) in messages.enumerate() {
+        let message = message.map_err(|e| ReadError::new(path, format!("message {index}: {e}")))?;
+        let channel = &message.channel;
+        let Some(schema) = &channel.schema else {
+            continue;
+        };
+        if channel.message_encoding != "cdr" {
+            continue;
+        }
+        let topic = channel.topic.trim_start_matches('/');
+        let bad = |e: String| {
+            ReadError::new(
+                path,
+                format!("topic {}, message {index}: {e}", channel.topic),
+            )
+        };
+        let data: &Cow<[u8]> = &message.data;
+        let kind_hint = channel.metadata.get(KIND_KEY).map(String::as_str);
+        match schema.name.as_str() {
+            ros2::POSE_STAMPED => {
+                let m: PoseStamped = ros2::decode(data).map_err(bad)?;
+                let kind = match kind_hint {
+                    Some("object_pose") => StreamKind::ObjectPose,
+                    Some(_) => StreamKind::Pose,
+                    None if topic.contains("object") => StreamKind::ObjectPose,
+                    None => StreamKind::Pose,
+                };
+                let s = streams.entry(channel.id).or_insert_with(|| {
+                    vec![stream_of(
+                        topic,
+                        kind,
+                        strings(&["x", "y", "z", "qw", "qx", "qy", "qz"]),
+                    )]
+                });
+                let o = m.orientation;
+                s[0].times.push(m.header.stamp.seconds());
+                s[0].values.extend_from_slice(&[
+                    m.position[0],
+                    m.position[1],
+                    m.position[2],
+                    o[3],
+                    o[0],
+                    o[1],
+                    o[2],
+                ]);
+            }
+            ros2::WRENCH_STAMPED => {
+                let m: WrenchStamped = ros2::decode(data).map_err(bad)?;
+                let s = streams.entry(channel.id).or_insert_with(|| {
+                    vec![stream_of(
+                        topic,
+                        StreamKind::Wrench,
+                        strings(&["fx", "fy", "fz", "mx", "my", "mz"]),
+                    )]
+                });
+                s[0].times.push(m.header.stamp.seconds());
+                s[0].values.extend_from_slice(&m.force);
+                s[0].values.extend_from_slice(&m.torque);
+            }
+            ros2::JOINT_STATE => {
+                let m: JointState = ros2::decode(data).map_err(bad)?;
+                let s = streams
+                    .entry(channel.id)
+                    .or_insert_with(|| vec![stream_of(topic, StreamKind::Other, m.name.clone())]);
+                if m.position.len() != s[0].dim() {
+                    return Err(bad(format!(
+                        "{} positions where earlier messages had {}",
+                        m.position.len(),
+                        s[0].dim()
+                    )));
+                }
+                s[0].times.push(m.header.stamp.seconds());
+                s[0].values.extend_from_slice(&m.position);
+            }
+            ros2::BIOTAC => {
+                let m: BioTac = ros2::decode(data).map_err(bad)?;
+                let prefix = topic.strip_suffix("/biotac").unwrap_or(topic);
+                let s = streams.entry(channel.id).or_insert_with(|| {
+                    vec![
+                        stream_of(
+                            &format!("{prefix}/electrodes"),
+                            StreamKind::Electrodes,
+                            (1..=19).map(|i| format!("e{i}")).collect(),
+                        ),
+                        stream_of(
+                            &format!("{prefix}/pressure"),
+                            StreamKind::Pressure,
+                            strings(&["pdc"]),
+                        ),
+                        stream_of(
+                            &format!("{prefix}/temperature"),
+                            StreamKind::Temperature,
+                            strings(&["tac", "tdc"]),
+                        ),
+                        stream_of(
+                            &format!("{prefix}/vibration"),
+                            StreamKind::Vibration,
+                            strings(&["pac"]),
+                        ),
+                    ]
+                });
+                let t = m.header.stamp.seconds();
+                s[0].times.push(t);
+                s[0].values
+                    .extend(m.electrodes.iter().map(|&e| f64::from(e)));
+                s[1].times.push(t);
+                s[1].values.push(f64::from(m.pdc));
+                s[2].times.push(t);
+                s[2].values
+                    .extend_from_slice(&[f64::from(m.tac), f64::from(m.tdc)]);
+                for (k, &v) in m.pac.iter().enumerate() {
+                    s[3].times
+                        .push(t - (PAC_PER_FRAME - 1 - k) as f64 / PAC_RATE);
+                    s[3].values.push(f64::from(v));
+                }
+            }
+            _ => {}
+        }
+    }
+    let streams: Vec<Stream> = streams.into_values().flatten().collect();
+    if streams.is_empty() {
+        return Err(ReadError::new(
+            path,
+            "no channel with a known ROS 2 message (PoseStamped, WrenchStamped, JointState, manigraph_msgs/BioTac)",
+        ));
+    }
+    for s in &streams {
+        if s.times.windows(2).any(|w| w[1] <= w[0]) {
+            return Err(ReadError::new(
+                path,
+                format!("stream {}: timestamps are not strictly increasing", s.name),
+            ));
+        }
+    }
+    Ok(Recording { streams })
+}

@@ -1,0 +1,171 @@
+//! ROS 2 messages as CDR (little-endian, with the 4-byte encapsulation header), and their
+//! `ros2msg` schema texts for MCAP.
+
+use serde::{Deserialize, Serialize};
+
+/// `builtin_interfaces/msg/Time`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Time {
+    /// Seconds.
+    pub sec: i32,
+    /// Nanoseconds.
+    pub nanosec: u32,
+}
+
+impl Time {
+    /// From seconds (rounded to the nanosecond).
+    pub fn from_seconds(t: f64) -> Self {
+        let ns = (t * 1e9).round() as i64;
+        Self {
+            sec: ns.div_euclid(1_000_000_000) as i32,
+            nanosec: ns.rem_euclid(1_000_000_000) as u32,
+        }
+    }
+    /// In seconds.
+    pub fn seconds(&self) -> f64 {
+        f64::from(self.sec) + f64::from(self.nanosec) * 1e-9
+    }
+    /// In nanoseconds (0 for times before the epoch).
+    pub fn nanoseconds(&self) -> u64 {
+        (i64::from(self.sec) * 1_000_000_000 + i64::from(self.nanosec)).max(0) as u64
+    }
+}
+
+/// `std_msgs/msg/Header`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Header {
+    /// Sample time.
+    pub stamp: Time,
+    /// Frame name.
+    pub frame_id: String,
+}
+
+/// `geometry_msgs/msg/PoseStamped`: position and orientation (x y z w).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PoseStamped {
+    /// Header.
+    pub header: Header,
+    /// x y z.
+    pub position: [f64; 3],
+    /// Quaternion x y z w (the ROS order).
+    pub orientation: [f64; 4],
+}
+
+/// `geometry_msgs/msg/WrenchStamped`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WrenchStamped {
+    /// Header.
+    pub header: Header,
+    /// Force (N).
+    pub force: [f64; 3],
+    /// Torque (N·m).
+    pub torque: [f64; 3],
+}
+
+/// `sensor_msgs/msg/JointState`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct JointState {
+    /// Header.
+    pub header: Header,
+    /// Joint names.
+    pub name: Vec<String>,
+    /// Positions.
+    pub position: Vec<f64>,
+    /// Velocities.
+    pub velocity: Vec<f64>,
+    /// Efforts.
+    pub effort: Vec<f64>,
+}
+
+/// `manigraph_msgs/msg/BioTac`: one 10 ms frame of a BioTac.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BioTac {
+    /// Header; the stamp is the frame's time, that of its last AC-pressure sample.
+    pub header: Header,
+    /// Electrode impedances (counts).
+    pub electrodes: [u16; 19],
+    /// DC pressure (counts).
+    pub pdc: u16,
+    /// AC temperature (counts).
+    pub tac: u16,
+    /// DC temperature (counts).
+    pub tdc: u16,
+    /// AC pressure at 2200 Hz, oldest first (counts).
+    pub pac: [u16; 22],
+}
+
+/// Schema names.
+pub const POSE_STAMPED: &str = "geometry_msgs/msg/PoseStamped";
+/// Schema name of [`WrenchStamped`].
+pub const WRENCH_STAMPED: &str = "geometry_msgs/msg/WrenchStamped";
+/// Schema name of [`JointState`].
+pub const JOINT_STATE: &str = "sensor_msgs/msg/JointState";
+/// Schema name of [`BioTac`].
+pub const BIOTAC: &str = "manigraph_msgs/msg/BioTac";
+
+const SEPARATOR: &str =
+    "================================================================================\n";
+
+fn header_dependencies() -> String {
+    format!(
+        "{SEPARATOR}MSG: std_msgs/Header\nbuiltin_interfaces/Time stamp\nstring frame_id\n\
+         {SEPARATOR}MSG: builtin_interfaces/Time\nint32 sec\nuint32 nanosec\n"
+    )
+}
+
+/// The `ros2msg` schema text of a message, with its dependencies.
+pub fn schema(name: &str) -> Option<String> {
+    let body = match name {
+        POSE_STAMPED => format!(
+            "std_msgs/Header header\ngeometry_msgs/Pose pose\n{}{SEPARATOR}MSG: geometry_msgs/Pose\n\
+             Point position\nQuaternion orientation\n{SEPARATOR}MSG: geometry_msgs/Point\n\
+             float64 x\nfloat64 y\nfloat64 z\n{SEPARATOR}MSG: geometry_msgs/Quaternion\n\
+             float64 x\nfloat64 y\nfloat64 z\nfloat64 w\n",
+            header_dependencies()
+        ),
+        WRENCH_STAMPED => format!(
+            "std_msgs/Header header\ngeometry_msgs/Wrench wrench\n{}{SEPARATOR}MSG: geometry_msgs/Wrench\n\
+             Vector3 force\nVector3 torque\n{SEPARATOR}MSG: geometry_msgs/Vector3\n\
+             float64 x\nfloat64 y\nfloat64 z\n",
+            header_dependencies()
+        ),
+        JOINT_STATE => format!(
+            "std_msgs/Header header\nstring[] name\nfloat64[] position\nfloat64[] velocity\n\
+             float64[] effort\n{}",
+            header_dependencies()
+        ),
+        BIOTAC => format!(
+            "# One 10 ms BioTac frame; pac[k] was sampled at stamp - (21 - k) / 2200 s.\n\
+             std_msgs/Header header\nuint16[19] electrodes\nuint16 pdc\nuint16 tac\nuint16 tdc\n\
+             uint16[22] pac\n{}",
+            header_dependencies()
+        ),
+        _ => return None,
+    };
+    Some(body)
+}
+
+/// CDR bytes of a message, with the little-endian encapsulation header.
+pub fn encode<T: Serialize>(message: &T) -> Result<Vec<u8>, String> {
+    let body =
+        cdr_encoding::to_vec::<T, byteorder::LittleEndian>(message).map_err(|e| e.to_string())?;
+    let mut out = Vec::with_capacity(body.len() + 4);
+    out.extend_from_slice(&[0x00, 0x01, 0x00, 0x00]);
+    out.extend_from_slice(&body);
+    Ok(out)
+}
+
+/// A message from CDR bytes with their encapsulation header.
+pub fn decode<T: for<'de> Deserialize<'de>>(bytes: &[u8]) -> Result<T, String> {
+    match bytes {
+        [0x00, 0x01, _, _, body @ ..] => {
+            cdr_encoding::from_bytes::<T, byteorder::LittleEndian>(body)
+                .map(|(m, _)| m)
+                .map_err(|e| e.to_string())
+        }
+        [0x00, 0x00, _, _, body @ ..] => cdr_encoding::from_bytes::<T, byteorder::BigEndian>(body)
+            .map(|(m, _)| m)
+            .map_err(|e| e.to_string()),
+        _ => Err("not CDR: unknown encapsulation header".to_owned()),
+    }
+}
