@@ -9,6 +9,11 @@
 use nalgebra::{Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 
+/// Depth below a level within which a tip is taken to rest on it rather than to stand
+/// beside it (m): more than any pressing force's penetration, so that a penalty contact
+/// near an edge never pushes a supported tip over the edge.
+pub const RIM: f64 = 2e-4;
+
 /// A terrain feature in the object frame (metres).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
@@ -240,6 +245,10 @@ impl Terrain {
         let (h, _) = self.top(c);
         if z >= h {
             return [None, None];
+        }
+        if h - z < RIM {
+            // Resting on this level, pressed into it: a support, never a wall.
+            return [None, self.support(c, z)];
         }
         // Sideways: into a lower region, or out of the one that is too high.
         let mut wall: Option<(f64, Vector2<f64>)> = None;

@@ -24,7 +24,7 @@ const DAMPING: f64 = 20.0;
 /// Rotational damping about the tool axis (N·m·s/rad).
 const ROTATIONAL_DAMPING: f64 = 0.3;
 /// Stiffness of rigid contacts: tool tip on board, plate or screw (N/m).
-pub const RIGID_STIFFNESS: f64 = 2.0e5;
+pub const RIGID_STIFFNESS: f64 = 5.0e5;
 /// Tangential (stick) stiffness of rigid contacts (N/m).
 const TANGENTIAL_STIFFNESS: f64 = 1.0e5;
 /// Stiffness of a held object's contact with the table (N/m).
@@ -384,32 +384,19 @@ impl World {
     pub fn step(&mut self) {
         self.step_hand();
         let before = self.contact_forces(&self.position.clone());
-        // Implicit translational update: Newton's method on the backward-Euler residual
-        // b (p − p₀)/dt − K (p* − p) − f_ff − f_c(p), so contacts made or lost within the
-        // step are felt in it (a linearisation at p₀ alone chatters in and out of contact).
-        let k = Matrix3::from_diagonal(&self.stiffness);
+        // Implicit translational update. A fast motion that ends in contact is split into
+        // sub-steps of at most a quarter of the rim tolerance, so the tip cannot tunnel
+        // past a surface it should have landed on.
         let start = self.position;
-        let mut p = start;
-        for _ in 0..4 {
-            let contacts = if p == start {
-                before.force
-            } else {
-                self.contact_forces(&p).force
-            };
-            let stiffness = if p == start {
-                before.stiffness
-            } else {
-                self.contact_forces(&p).stiffness
-            };
-            let residual = (p - start) * (DAMPING / DT)
-                - (k * (self.target_position - p) + self.force + contacts);
-            let jacobian = Matrix3::identity() * (DAMPING / DT) + k + stiffness;
-            let step = jacobian
-                .cholesky()
-                .map_or_else(|| -residual * (DT / DAMPING), |c| c.solve(&-residual));
-            p += step;
-            if step.norm() < 1e-10 {
-                break;
+        let mut p = self.solve_translation(start, DT, &before);
+        let travel = (p - start).norm();
+        let limit = 0.25 * crate::terrain::RIM;
+        if travel > limit && self.touches(&p) {
+            let n = ((travel / limit).ceil() as usize).min(32);
+            p = start;
+            for _ in 0..n {
+                let here = self.contact_forces(&p);
+                p = self.solve_translation(p, DT / n as f64, &here);
             }
         }
         self.position = p;
@@ -437,6 +424,44 @@ impl World {
         self.external_torque = after.torque + Vector3::z() * -after.yaw_torque;
         self.update_loads(&after);
         self.time += DT;
+    }
+
+    /// Newton's method on the backward-Euler residual
+    /// `b (p − p₀)/dt − K (p* − p) − f_ff − f_c(p)`, so contacts made or lost within the
+    /// step are felt in it (a linearisation at p₀ alone chatters in and out of contact).
+    fn solve_translation(
+        &self,
+        start: Vector3<f64>,
+        dt: f64,
+        at_start: &ContactForces,
+    ) -> Vector3<f64> {
+        let k = Matrix3::from_diagonal(&self.stiffness);
+        let mut p = start;
+        for _ in 0..4 {
+            let (force, stiffness) = if p == start {
+                (at_start.force, at_start.stiffness)
+            } else {
+                let c = self.contact_forces(&p);
+                (c.force, c.stiffness)
+            };
+            let residual = (p - start) * (DAMPING / dt)
+                - (k * (self.target_position - p) + self.force + force);
+            let jacobian = Matrix3::identity() * (DAMPING / dt) + k + stiffness;
+            let step = jacobian
+                .cholesky()
+                .map_or_else(|| -residual * (dt / DAMPING), |c| c.solve(&-residual));
+            p += step;
+            if step.norm() < 1e-10 {
+                break;
+            }
+        }
+        p
+    }
+
+    /// Whether anything touches the hand, the tool or a held object with the wrist at `p`.
+    fn touches(&self, p: &Vector3<f64>) -> bool {
+        let c = self.contact_forces(p);
+        c.tip.is_some() || c.wall || c.force.norm() > 0.0
     }
 
     fn step_hand(&mut self) {
@@ -932,7 +957,13 @@ impl Screw {
         }
         let mut wall = None;
         let mut support_floor = floor;
-        if r <= self.head_radius && !in_slot && self.head_radius - r < floor - z && r > 1e-12 {
+        let beside = floor - z > crate::terrain::RIM;
+        if beside
+            && r <= self.head_radius
+            && !in_slot
+            && self.head_radius - r < floor - z
+            && r > 1e-12
+        {
             // Pushed sideways into the head: out through its side, onto the plate.
             let radial = offset / r;
             wall = Some((self.head_radius - r, Vector3::new(radial.x, radial.y, 0.0)));

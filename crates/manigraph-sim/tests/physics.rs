@@ -1,0 +1,213 @@
+//! Physical sanity of the contact simulation, driven through the `Robot` interface.
+
+use manigraph::robot::{HandCommand, ImpedanceTarget, Robot, downward_pose};
+use manigraph_sim::biotac::BioTacModel;
+use manigraph_sim::robot::SimRobot;
+use manigraph_sim::scene::{Noise, Object, Scene};
+use manigraph_sim::terrain::Feature;
+use manigraph_sim::world::{ObjectState, Physics, RIGID_STIFFNESS, World};
+use nalgebra::Vector3;
+
+fn world(scene: &Scene, object: &Object, position: Vector3<f64>, friction: f64) -> World {
+    World::new(
+        &scene.tool,
+        &scene.hand,
+        scene.table_height,
+        object,
+        Vector3::from(scene.object_pose.position),
+        0.0,
+        0.3,
+        Physics {
+            friction,
+            grip_scale: 1.0,
+        },
+        position,
+        0.0,
+    )
+}
+
+fn robot(world: World) -> SimRobot {
+    SimRobot::new(world, &BioTacModel::default(), Noise::default(), 1)
+}
+
+/// Drives the robot towards `target` with a feed-forward `force` for `seconds`.
+fn drive(
+    robot: &mut SimRobot,
+    target: Vector3<f64>,
+    force: Vector3<f64>,
+    stiffness: Vector3<f64>,
+    seconds: f64,
+) {
+    let mut command = ImpedanceTarget::at(downward_pose(target, 0.0));
+    command.force = force;
+    command.stiffness = stiffness;
+    robot.command(&command).expect("command");
+    for _ in 0..(seconds / robot.period()).round() as usize {
+        robot.step().expect("step");
+    }
+}
+
+fn peg_scene() -> Scene {
+    Scene::load("peg").expect("shipped scene")
+}
+
+/// Board top (world z) and the peg's length.
+fn board_top_and_length(scene: &Scene) -> (f64, f64) {
+    let length = match scene.tool {
+        manigraph_sim::scene::Tool::Peg { length, .. } => length,
+        _ => panic!("peg scene holds a peg"),
+    };
+    (scene.object_pose.position[2], length)
+}
+
+#[test]
+fn pressing_on_the_board_penetrates_a_fifth_of_the_clearance_at_most() {
+    let scene = peg_scene();
+    let (top, length) = board_top_and_length(&scene);
+    let above = Vector3::new(0.45, -0.03, top + length + 0.01);
+    let mut r = robot(world(&scene, &scene.object, above, 0.3));
+    // Target 5 cm below the surface with 1000 N/m: about 50 N, five times the teacher's
+    // hardest press.
+    drive(
+        &mut r,
+        above - Vector3::new(0.0, 0.0, 0.06),
+        Vector3::zeros(),
+        Vector3::repeat(1000.0),
+        1.0,
+    );
+    let tip = r.world().position.z - length;
+    let penetration = top - tip;
+    let force = r.world().external_force.z;
+    assert!(force > 40.0, "pressing force {force}");
+    // 0.5 mm diametral clearance: 0.25 mm radial.
+    assert!(
+        penetration > 0.0 && penetration < 0.05 * 0.25e-3 * 10.0,
+        "penetration {penetration}"
+    );
+    assert!((penetration - force / RIGID_STIFFNESS).abs() < 1e-6);
+}
+
+#[test]
+fn sliding_forces_stay_inside_the_friction_cone() {
+    let scene = peg_scene();
+    let (top, length) = board_top_and_length(&scene);
+    let start = Vector3::new(0.45, -0.03, top + length);
+    let mu = 0.3;
+    let mut r = robot(world(&scene, &scene.object, start, mu));
+    let stiffness = Vector3::new(1000.0, 1000.0, 0.0);
+    let press = Vector3::new(0.0, 0.0, -5.0);
+    drive(&mut r, start, press, stiffness, 0.3);
+    let mut slipping = 0;
+    for k in 1..=200 {
+        // The target runs ahead along x: stick first, then slip.
+        drive(
+            &mut r,
+            start + Vector3::new(0.0002 * k as f64, 0.0, 0.0),
+            press,
+            stiffness,
+            0.01,
+        );
+        let f = r.world().external_force;
+        let tangential = f.x.hypot(f.y);
+        assert!(f.z > 0.0, "in contact");
+        assert!(
+            tangential <= mu * f.z * (1.0 + 1e-9) + 1e-9,
+            "step {k}: {tangential} > {mu} × {}",
+            f.z
+        );
+        if tangential > 0.99 * mu * f.z {
+            slipping += 1;
+        }
+    }
+    assert!(
+        slipping > 100,
+        "the tool slid on the cone's boundary ({slipping} steps)"
+    );
+}
+
+fn hole_board(chamfer: f64) -> Object {
+    Object::Board {
+        features: vec![Feature::Disc {
+            center: [0.0, 0.0],
+            radius: 0.00625,
+            height: -0.03,
+            chamfer_width: chamfer,
+            chamfer_depth: chamfer,
+        }],
+    }
+}
+
+/// Depth the peg reaches pressing down at `offset` (m) from the hole's axis.
+fn depth_at(offset: f64) -> f64 {
+    let scene = peg_scene();
+    let (top, length) = board_top_and_length(&scene);
+    let centre = Vector3::from(scene.object_pose.position);
+    let above = Vector3::new(centre.x + offset, centre.y, top + length + 0.005);
+    let mut r = robot(world(&scene, &hole_board(0.0), above, 0.3));
+    // Stiff sideways, pushing down with 10 N.
+    let stiffness = Vector3::new(20000.0, 20000.0, 0.0);
+    drive(&mut r, above, Vector3::new(0.0, 0.0, -10.0), stiffness, 1.0);
+    top - (r.world().position.z - length)
+}
+
+#[test]
+fn peg_enters_the_hole_only_within_the_clearance() {
+    // 12 mm peg, 12.5 mm hole: 0.25 mm of radial play.
+    assert!(depth_at(0.0) > 0.029, "centred: {}", depth_at(0.0));
+    assert!(depth_at(0.0002) > 0.029, "0.2 mm off: {}", depth_at(0.0002));
+    assert!(
+        depth_at(0.0003).abs() < 1e-4,
+        "0.3 mm off: {}",
+        depth_at(0.0003)
+    );
+    assert!(
+        depth_at(0.002).abs() < 1e-4,
+        "2 mm off: {}",
+        depth_at(0.002)
+    );
+}
+
+/// Whether a pinch grasp with `grip` newtons lifts the cylinder.
+fn lifts_with_grip(grip: f64, friction: f64) -> bool {
+    let scene = Scene::load("grasp").expect("shipped scene");
+    let object = Vector3::from(scene.object_pose.position);
+    let start = object + Vector3::new(0.0, 0.0, 0.25);
+    let mut r = robot(world(&scene, &scene.object, start, friction));
+    let k = Vector3::repeat(1000.0);
+    drive(
+        &mut r,
+        object + Vector3::new(0.0, 0.0, 0.17),
+        Vector3::zeros(),
+        k,
+        2.0,
+    );
+    r.command_hand(HandCommand::Close { force: grip })
+        .expect("hand");
+    drive(
+        &mut r,
+        object + Vector3::new(0.0, 0.0, 0.17),
+        Vector3::zeros(),
+        k,
+        1.5,
+    );
+    drive(
+        &mut r,
+        object + Vector3::new(0.0, 0.0, 0.27),
+        Vector3::zeros(),
+        k,
+        2.0,
+    );
+    match &r.world().object {
+        ObjectState::Cylinder(c) => c.position.z > 0.08,
+        _ => panic!("grasp scene has a cylinder"),
+    }
+}
+
+#[test]
+fn a_grasp_holds_only_with_enough_normal_force() {
+    // 0.3 kg: 2.94 N of weight against 2 μ F of friction, μ = 0.5.
+    assert!(lifts_with_grip(5.0, 0.5), "2 × 0.5 × 5 N = 5 N > 2.94 N");
+    assert!(lifts_with_grip(3.3, 0.5), "3.3 N > 2.94 N");
+    assert!(!lifts_with_grip(2.6, 0.5), "2.6 N < 2.94 N");
+    assert!(!lifts_with_grip(1.0, 0.5));
+}

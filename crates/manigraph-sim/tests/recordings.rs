@@ -1,0 +1,156 @@
+//! Recordings: same seed same bytes, MCAP and CSV round trips, bad input.
+
+use std::path::Path;
+
+use manigraph::io::{csv_recording, mcap};
+use manigraph::signals::{Recording, StreamKind};
+use manigraph_sim::execution::{simulate, simulate_one};
+use manigraph_sim::output::{OutputFormat, write_execution};
+use manigraph_sim::scene::Scene;
+
+fn scene(name: &str) -> Scene {
+    Scene::load(name).expect("shipped scene")
+}
+
+#[test]
+fn same_seed_same_bytes_other_seed_other_bytes() {
+    let s = scene("unscrew");
+    let a = simulate_one(&s, 11, 0, false).expect("demo");
+    let b = simulate_one(&s, 11, 0, false).expect("demo");
+    let c = simulate_one(&s, 12, 0, false).expect("demo");
+    let bytes =
+        |e: &manigraph_sim::execution::Execution| mcap::to_bytes(&e.recording).expect("mcap");
+    assert_eq!(bytes(&a), bytes(&b));
+    assert_ne!(bytes(&a), bytes(&c));
+    assert_eq!(
+        serde_json::to_string(&a.truth).expect("json"),
+        serde_json::to_string(&b.truth).expect("json")
+    );
+}
+
+fn assert_same(a: &Recording, b: &Recording, time_tolerance: f64) {
+    assert_eq!(a.streams.len(), b.streams.len());
+    for sa in &a.streams {
+        let sb = b
+            .streams
+            .iter()
+            .find(|s| s.name == sa.name)
+            .unwrap_or_else(|| panic!("stream {} lost", sa.name));
+        assert_eq!(sa.kind, sb.kind, "{}", sa.name);
+        assert_eq!(sa.channels, sb.channels, "{}", sa.name);
+        assert_eq!(sa.times.len(), sb.times.len(), "{}", sa.name);
+        for (x, y) in sa.times.iter().zip(&sb.times) {
+            assert!(
+                (x - y).abs() <= time_tolerance,
+                "{}: time {x} vs {y}",
+                sa.name
+            );
+        }
+        assert_eq!(sa.values, sb.values, "{}", sa.name);
+    }
+}
+
+#[test]
+fn mcap_round_trip_keeps_every_stream() {
+    let e = simulate_one(&scene("grasp"), 5, 0, false).expect("demo");
+    let bytes = mcap::to_bytes(&e.recording).expect("write");
+    let back = mcap::parse(Path::new("grasp.mcap"), &bytes).expect("read");
+    // Times go through nanoseconds.
+    assert_same(&e.recording, &back, 1e-9);
+    let kinds: Vec<StreamKind> = back.streams.iter().map(|s| s.kind).collect();
+    for kind in [
+        StreamKind::Pose,
+        StreamKind::ObjectPose,
+        StreamKind::Wrench,
+        StreamKind::Electrodes,
+        StreamKind::Pressure,
+        StreamKind::Vibration,
+    ] {
+        assert!(kinds.contains(&kind), "{kind:?} missing");
+    }
+}
+
+#[test]
+fn csv_round_trip_is_exact_and_the_layout_is_as_documented() {
+    let dir = tempdir("csv_round_trip");
+    let s = scene("peg");
+    let executions = simulate(&s, 1, 1, 21).expect("simulate");
+    for e in &executions {
+        let path = write_execution(&dir, e, OutputFormat::Csv).expect("write");
+        let back = csv_recording::read_dir(&path).expect("read");
+        assert_same(&e.recording, &back, 0.0);
+        assert!(path.join("tool/pose.csv").is_file());
+        assert!(path.join("tip0/vibration.csv").is_file());
+    }
+    assert!(dir.join("demos/peg-demo-000.truth.json").is_file());
+    assert!(dir.join("failures/peg-failure-000.truth.json").is_file());
+    let truth: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("demos/peg-demo-000.truth.json")).expect("truth"),
+    )
+    .expect("json");
+    assert_eq!(truth["outcome"], "success");
+    assert_eq!(truth["primitives"].as_array().map(Vec::len), Some(8));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn bad_mcap_gives_an_error_naming_the_file() {
+    let e = simulate_one(&scene("unscrew"), 2, 0, false).expect("demo");
+    let bytes = mcap::to_bytes(&e.recording).expect("write");
+    for (what, data) in [
+        ("garbage", b"not an mcap file at all".to_vec()),
+        ("truncated", bytes[..bytes.len() / 2].to_vec()),
+        ("empty", Vec::new()),
+    ] {
+        let err = mcap::parse(Path::new("x.mcap"), &data).expect_err(what);
+        assert!(err.to_string().starts_with("x.mcap"), "{what}: {err}");
+    }
+}
+
+#[test]
+fn bad_scene_files_name_the_line_or_the_field() {
+    let err = Scene::parse("s.json", "{\n  \"name\": 3\n}").expect_err("bad type");
+    assert!(err.to_string().starts_with("s.json, line 2"), "{err}");
+    let text = include_str!("../scenes/grasp.json").replace("\"speed\": 0.15", "\"speed\": -1");
+    let err = Scene::parse("s.json", &text).expect_err("negative speed");
+    assert!(err.to_string().contains("steps.reach.speed"), "{err}");
+    let text =
+        include_str!("../scenes/grasp.json").replace("\"step\": \"descend\"", "\"step\": \"nope\"");
+    let err = Scene::parse("s.json", &text).expect_err("unknown step");
+    assert!(err.to_string().contains("nope"), "{err}");
+    let err = Scene::load("no/such/scene.json").expect_err("missing file");
+    assert!(err.to_string().starts_with("no/such/scene.json"), "{err}");
+}
+
+#[test]
+fn each_shipped_task_has_the_papers_primitive_count_and_its_failures_fail() {
+    for (name, primitives) in [("grasp", 5), ("unscrew", 3), ("peg", 8)] {
+        let s = scene(name);
+        assert_eq!(s.steps.len(), primitives, "{name}");
+        for failure in &s.failures {
+            let e = manigraph_sim::execution::simulate_failure_kind(&s, &failure.kind, 1)
+                .expect("kind")
+                .expect("a failed execution");
+            assert_eq!(e.truth.outcome, failure.kind);
+        }
+        let demo = simulate_one(&s, 1, 0, false).expect("demo");
+        let names: Vec<&str> = demo
+            .truth
+            .primitives
+            .iter()
+            .map(|p| p.name.as_str())
+            .collect();
+        let expected: Vec<&str> = s.steps.iter().map(|s| s.name.as_str()).collect();
+        assert_eq!(names, expected);
+        // Primitives tile the recording.
+        for w in demo.truth.primitives.windows(2) {
+            assert!(w[0].end == w[1].start && w[0].start < w[0].end);
+        }
+    }
+}
+
+fn tempdir(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("manigraph-sim-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir
+}
