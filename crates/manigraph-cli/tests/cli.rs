@@ -213,3 +213,63 @@ fn learn_writes_the_skill_graph_files() {
         "{stderr}"
     );
 }
+
+#[test]
+fn simulate_writes_demos_and_failures_with_their_truth_and_repeats_byte_for_byte() {
+    let run = |name: &str| {
+        let out = scratch(name);
+        let (ok, stdout, stderr) = manigraph(&[
+            "simulate",
+            "--task",
+            "grasp",
+            "--demos",
+            "2",
+            "--failures",
+            "1",
+            "--seed",
+            "9",
+            "--out",
+            out.to_str().expect("utf-8 path"),
+        ]);
+        assert!(ok, "{stderr}");
+        assert_eq!(stdout.lines().count(), 3, "{stdout}");
+        out
+    };
+    let (a, b) = (run("simulate_a"), run("simulate_b"));
+    for file in [
+        "demos/grasp-demo-000.mcap",
+        "demos/grasp-demo-001.mcap",
+        "demos/grasp-demo-000.truth.json",
+        "failures/grasp-failure-000.mcap",
+        "failures/grasp-failure-000.truth.json",
+    ] {
+        let x = std::fs::read(a.join(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
+        let y = std::fs::read(b.join(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
+        assert!(x == y, "{file} differs between two runs with the same seed");
+    }
+    let truth: serde_json::Value = serde_json::from_slice(
+        &std::fs::read(a.join("failures/grasp-failure-000.truth.json")).expect("truth"),
+    )
+    .expect("json");
+    assert_ne!(truth["outcome"], "success");
+}
+
+#[test]
+fn simulate_rejects_a_bad_scene_naming_the_line() {
+    let dir = scratch("simulate_bad_scene");
+    let scene = dir.join("scene.json");
+    std::fs::write(&scene, "{\n  \"name\": \"x\",\n  \"tool\": 5\n}\n").expect("write");
+    let (ok, _, stderr) = manigraph(&[
+        "simulate",
+        "--task",
+        scene.to_str().expect("utf-8 path"),
+        "--demos",
+        "1",
+        "--seed",
+        "1",
+        "--out",
+        dir.join("out").to_str().expect("utf-8 path"),
+    ]);
+    assert!(!ok);
+    assert!(stderr.contains("scene.json, line 3"), "{stderr}");
+}
