@@ -4,6 +4,8 @@
 //! setting at fault when something is wrong.
 
 mod learn;
+mod plot;
+mod recordings;
 mod segment;
 mod simulate;
 
@@ -30,6 +32,8 @@ enum Command {
     Learn(learn::LearnArgs),
     /// Simulate demonstrations and failed executions of a task on the simulated robot.
     Simulate(simulate::SimulateArgs),
+    /// Draw a recording (MCAP or CSV folder) over time as SVG, with its truth if given.
+    Plot(plot::PlotArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -39,6 +43,7 @@ fn main() -> std::process::ExitCode {
         Command::ScoreTcpd(args) => segment::run_score(&args),
         Command::Learn(args) => learn::run_learn(&args),
         Command::Simulate(args) => simulate::run_simulate(&args),
+        Command::Plot(args) => plot::run_plot(&args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

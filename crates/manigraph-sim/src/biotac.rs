@@ -5,8 +5,9 @@
 //! speed), after the model in the project's BioTac notes:
 //!
 //! - `ΔPDC = k_p·F_n`;
-//! - electrode `i` changes by `G_i Σ_k w_k [−A·tanh(a·ΔPDC·g_ik/A) + c_far·ΔPDC·(1 − g_ik)]`
-//!   with `g_ik = exp(−|p_i − c_k|²/2σ²)` over points `c_k` of the contact patch, plus a
+//! - electrode `i` changes by `G_i [−A·tanh(a·ΔPDC·g_i/A) + c_far·ΔPDC·(1 − g_i)]` with
+//!   `g_i = max_k exp(−|p_i − c_k|²/2σ²)` over points `c_k` of the contact patch (the
+//!   notes' point-contact model; a line contact presses every electrode along it), plus a
 //!   shear term: electrodes facing the shear direction are pressed;
 //! - AC pressure is mid-scale plus a 10 Hz high-pass of the skin load (bursts at contact
 //!   onset and release), slip noise whose power grows with the frictional power, and the
@@ -121,7 +122,7 @@ pub struct BioTac {
     drift_pdc: f64,
     rest_tac: f64,
     rest_tdc: f64,
-    highpass_in: f64,
+    highpass_in: Option<f64>,
     highpass_out: f64,
     phases: [f64; 3],
     rng: StdRng,
@@ -156,7 +157,7 @@ impl BioTac {
             rest,
             gain,
             drift,
-            highpass_in: 0.0,
+            highpass_in: None,
             highpass_out: 0.0,
             phases: [0.0; 3],
             rng,
@@ -186,14 +187,16 @@ impl BioTac {
                 std::array::from_fn(|k| from + (to - from) * (k as f64 / (POINTS - 1) as f64));
             for (i, delta) in out.iter_mut().enumerate() {
                 let p = Vector3::from(ELECTRODE_POSITIONS[i]);
-                let mut sum = 0.0;
-                for c in &points {
-                    let d2 = (p - c * 1000.0).norm_squared();
-                    let g = (-d2 / (2.0 * m.sigma * m.sigma)).exp();
-                    sum += -m.saturation * (m.near_slope * dpdc * g / m.saturation).tanh()
-                        + m.far_slope * dpdc * (1.0 - g);
-                }
-                *delta = self.gain[i] * sum / POINTS as f64;
+                // Proximity to the patch: its nearest point. For a point contact this is
+                // the notes' g; for a line contact an electrode under any part of the
+                // line is pressed, and only those away from all of it rise.
+                let g = points
+                    .iter()
+                    .map(|c| (-(p - c * 1000.0).norm_squared() / (2.0 * m.sigma * m.sigma)).exp())
+                    .fold(0.0, f64::max);
+                *delta = self.gain[i]
+                    * (-m.saturation * (m.near_slope * dpdc * g / m.saturation).tanh()
+                        + m.far_slope * dpdc * (1.0 - g));
             }
         }
         for (i, delta) in out.iter_mut().enumerate() {
@@ -235,8 +238,11 @@ impl BioTac {
             let power = lerp(|l| l.slip_power).max(0.0);
             let motor = lerp(|l| l.motor_speed);
             let x = self.model.pac_gain * skin;
-            self.highpass_out = alpha * (self.highpass_out + x - self.highpass_in);
-            self.highpass_in = x;
+            // The filter starts settled on the first load: a sensor already touching
+            // something at power-up shows no burst.
+            let previous = self.highpass_in.unwrap_or(x);
+            self.highpass_out = alpha * (self.highpass_out + x - previous);
+            self.highpass_in = Some(x);
             let mut value = 2048.0 + self.highpass_out;
             value += self.gauss(self.model.slip_gain * power.sqrt());
             for (j, &(freq, amp)) in self.model.motor_tones.iter().enumerate() {

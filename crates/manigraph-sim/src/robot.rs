@@ -15,6 +15,9 @@ use crate::biotac::{BioTac, BioTacModel};
 use crate::scene::Noise;
 use crate::world::{DT, FingertipLoad, ObjectState, PAIRS, World};
 
+/// Shortest break between two contacts of a pair that the ground truth keeps (s).
+pub const CONTACT_GAP: f64 = 0.03;
+
 /// Physics steps per control period (10 ms at 1 kHz).
 const SUBSTEPS: usize = 10;
 
@@ -72,16 +75,29 @@ impl SimRobot {
         &self.world
     }
 
-    /// Contact intervals, the open ones closed at the current time.
+    /// Contact intervals, the open ones closed at the current time. Breaks shorter than
+    /// [`CONTACT_GAP`] (a peg rattling in its hole) are merged into one contact.
     pub fn contact_intervals(&self) -> Vec<ContactInterval> {
-        let mut out = self.intervals.clone();
+        let mut all = self.intervals.clone();
         for (i, start) in self.open.iter().enumerate() {
             if let Some(start) = start {
-                out.push(ContactInterval {
+                all.push(ContactInterval {
                     pair: PAIRS[i].to_owned(),
                     start: *start,
                     end: self.world.time,
                 });
+            }
+        }
+        all.sort_by(|a, b| a.pair.cmp(&b.pair).then(a.start.total_cmp(&b.start)));
+        let mut out: Vec<ContactInterval> = Vec::with_capacity(all.len());
+        for interval in all {
+            match out.last_mut() {
+                Some(last)
+                    if last.pair == interval.pair && interval.start - last.end < CONTACT_GAP =>
+                {
+                    last.end = last.end.max(interval.end);
+                }
+                _ => out.push(interval),
             }
         }
         out.sort_by(|a, b| a.start.total_cmp(&b.start).then(a.pair.cmp(&b.pair)));

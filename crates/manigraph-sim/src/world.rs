@@ -33,6 +33,9 @@ const OBJECT_TABLE_STIFFNESS: f64 = 5.0e4;
 const BLADE_STIFFNESS: f64 = 5.0;
 /// Length of a fingertip's pad above its cap centre (m).
 const PAD_LENGTH: f64 = 0.018;
+/// Damping of an object sliding in the fingers (N·s/m): its speed per newton of weight
+/// beyond what friction holds.
+const SLIP_DAMPING: f64 = 2.0;
 /// Least normal force of both fingers for a grasp to hold an object (N).
 const GRASP_FORCE: f64 = 0.3;
 
@@ -245,7 +248,11 @@ impl World {
                 height: *height,
                 mass: *mass,
                 table_friction: *table_friction,
-                position: Vector3::new(object_position.x, object_position.y, table),
+                position: Vector3::new(
+                    object_position.x,
+                    object_position.y,
+                    table - mass * GRAVITY / OBJECT_TABLE_STIFFNESS,
+                ),
                 yaw: object_yaw,
                 held: None,
                 max_lift: 0.0,
@@ -303,7 +310,7 @@ impl World {
                 2.0 * handle_radius
             }
         };
-        World {
+        let mut world = World {
             tool: tool.clone(),
             hand: hand.clone(),
             table,
@@ -332,7 +339,11 @@ impl World {
             external_torque: Vector3::zeros(),
             loads: [FingertipLoad::default(); 2],
             contacts: [false; 5],
-        }
+        };
+        // What the sensors feel before the first step (a tool already in the hand).
+        let forces = world.contact_forces(&position);
+        world.update_loads(&forces);
+        world
     }
 
     /// Sets the impedance target: position, yaw, feed-forward force and stiffnesses.
@@ -436,22 +447,36 @@ impl World {
         at_start: &ContactForces,
     ) -> Vector3<f64> {
         let k = Matrix3::from_diagonal(&self.stiffness);
+        let residual = |p: &Vector3<f64>, force: &Vector3<f64>| {
+            (p - start) * (DAMPING / dt) - (k * (self.target_position - p) + self.force + force)
+        };
         let mut p = start;
-        for _ in 0..4 {
-            let (force, stiffness) = if p == start {
-                (at_start.force, at_start.stiffness)
-            } else {
-                let c = self.contact_forces(&p);
-                (c.force, c.stiffness)
-            };
-            let residual = (p - start) * (DAMPING / dt)
-                - (k * (self.target_position - p) + self.force + force);
-            let jacobian = Matrix3::identity() * (DAMPING / dt) + k + stiffness;
+        let mut contacts = (at_start.force, at_start.stiffness);
+        let mut r = residual(&p, &contacts.0);
+        for _ in 0..12 {
+            let jacobian = Matrix3::identity() * (DAMPING / dt) + k + contacts.1;
             let step = jacobian
                 .cholesky()
-                .map_or_else(|| -residual * (dt / DAMPING), |c| c.solve(&-residual));
-            p += step;
-            if step.norm() < 1e-10 {
+                .map_or_else(|| -r * (dt / DAMPING), |c| c.solve(&-r));
+            // Backtracking: a full step across a contact's kink can overshoot into a
+            // two-cycle (in, out, in…); halve it until the residual shrinks.
+            let mut scale = 1.0;
+            let (mut next, mut next_contacts, mut next_r);
+            loop {
+                next = p + step * scale;
+                let c = self.contact_forces(&next);
+                next_contacts = (c.force, c.stiffness);
+                next_r = residual(&next, &next_contacts.0);
+                if next_r.norm() < r.norm() || scale < 1.0 / 64.0 {
+                    break;
+                }
+                scale *= 0.5;
+            }
+            let moved = (next - p).norm();
+            p = next;
+            contacts = next_contacts;
+            r = next_r;
+            if moved < 1e-10 || r.norm() < 1e-9 {
                 break;
             }
         }
@@ -569,38 +594,36 @@ impl World {
             return;
         };
         if let Some(mut held) = cyl.held {
-            let resting = cyl.position.z <= self.table + 1e-4;
-            let previous_z = cyl.position.z;
-            cyl.position = self.position + rot_z(self.yaw) * held.offset;
+            // Where the object would be if it stuck to the fingers.
+            let stuck = self.position + rot_z(self.yaw) * held.offset;
             let normals = self.finger_normals();
-            let normal = normals[0].min(normals[1]);
-            let table_force = OBJECT_TABLE_STIFFNESS * (self.table - cyl.position.z).max(0.0);
-            let load = cyl.mass * GRAVITY - table_force;
-            let capacity = 2.0 * self.physics.friction * normal;
-            if resting && cyl.position.z > previous_z && capacity < cyl.mass * GRAVITY {
-                // Too weak a grip to lift it: the fingers slide up the object, which stays.
-                held.slip_velocity = (cyl.position.z - previous_z) / DT;
-            } else if load.abs() > capacity {
-                let accel = (load.abs() - capacity) / cyl.mass * load.signum();
-                held.slip_velocity += accel * DT;
+            let capacity = 2.0 * self.physics.friction * normals[0].min(normals[1]);
+            let weight = cyl.mass * GRAVITY;
+            let rest = self.table - weight / OBJECT_TABLE_STIFFNESS;
+            let mut candidate = cyl.clone();
+            candidate.position = stuck;
+            let load = weight - self.table_support(&candidate);
+            // Quasi-static slip of the object in the fingers.
+            let z = if load < -capacity {
+                // Pressed into the table harder than friction holds: the fingers slide
+                // down the object until the table's push is what friction carries.
+                self.table - (weight + capacity) / OBJECT_TABLE_STIFFNESS
+            } else if load > capacity {
+                // Too heavy for the grip: it slides down, stopped by the table.
+                (stuck.z - (load - capacity) / SLIP_DAMPING * DT).max(rest.min(stuck.z))
             } else {
-                held.slip_velocity = 0.0;
-            }
-            held.offset.z -= held.slip_velocity * DT;
+                stuck.z
+            };
+            held.slip_velocity = (stuck.z - z) / DT;
+            held.offset.z -= stuck.z - z;
             cyl.position = self.position + rot_z(self.yaw) * held.offset;
-            if cyl.position.z < self.table && held.slip_velocity > 0.0 {
-                // Slid down onto the table: the table stops it.
-                held.offset.z += self.table - cyl.position.z;
-                held.slip_velocity = 0.0;
-                cyl.position.z = self.table;
-            }
             let f0 = self.fingertip(0, &self.position);
             let slid_out = f0.z > cyl.position.z + cyl.height;
-            if normal < 0.05 || slid_out {
+            if normals[0].min(normals[1]) < 0.05 || slid_out {
                 if cyl.position.z > self.table + 0.01 {
                     cyl.dropped = true;
                 }
-                cyl.position.z = self.table;
+                cyl.position.z = self.table - cyl.mass * GRAVITY / OBJECT_TABLE_STIFFNESS;
                 cyl.held = None;
             } else {
                 cyl.held = Some(held);
@@ -608,6 +631,13 @@ impl World {
             cyl.max_lift = cyl.max_lift.max(cyl.position.z - self.table);
         }
         self.object = ObjectState::Cylinder(cyl);
+    }
+
+    /// Force of the table on a held cylinder: a stiff spring, in which a cylinder standing
+    /// on the table rests at the depth that carries its weight (so a grasp carries nothing
+    /// until the lift takes the weight off the table).
+    fn table_support(&self, cyl: &Cylinder) -> f64 {
+        OBJECT_TABLE_STIFFNESS * (self.table - cyl.position.z).max(0.0)
     }
 
     fn update_screw(&mut self) {
@@ -783,15 +813,18 @@ impl World {
                     out.torque += (f - p).cross(&force);
                 }
             }
-        } else {
-            let table_force = OBJECT_TABLE_STIFFNESS * (self.table - cyl.position.z).max(0.0);
+        } else if let Some(held) = cyl.held {
+            // The held object goes where the wrist goes: its table contact depends on `p`.
+            let mut moved = cyl.clone();
+            moved.position = p + rot_z(self.yaw) * held.offset;
+            let table_force = self.table_support(&moved);
             let normals = self.finger_normals();
             let capacity = 2.0 * self.physics.friction * normals[0].min(normals[1]);
             let load = cyl.mass * GRAVITY - table_force;
             let carried = load.clamp(-capacity, capacity);
             let force = Vector3::new(0.0, 0.0, -carried);
             out.force += force;
-            let centre = cyl.position + Vector3::new(0.0, 0.0, 0.5 * cyl.height);
+            let centre = moved.position + Vector3::new(0.0, 0.0, 0.5 * cyl.height);
             out.torque += (centre - p).cross(&force);
             if table_force > 0.0 && load.abs() < capacity {
                 out.stiffness[(2, 2)] += OBJECT_TABLE_STIFFNESS;
@@ -851,8 +884,7 @@ impl World {
                         contacts[3] = true;
                     }
                     if let Some(h) = held {
-                        let table_force =
-                            OBJECT_TABLE_STIFFNESS * (self.table - cyl.position.z).max(0.0);
+                        let table_force = self.table_support(cyl);
                         let capacity = 2.0
                             * self.physics.friction
                             * capacity_normal[0].min(capacity_normal[1]);
