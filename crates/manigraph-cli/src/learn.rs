@@ -1,20 +1,14 @@
 //! `manigraph learn`: segment the successful demonstrations and build the skill graph.
 
+use crate::recordings::{RecordingFormat, read_recording};
 use crate::segment::{ModelOptions, native_series};
 use anyhow::{Context, Result, bail};
-use clap::{Args, ValueEnum};
-use manigraph::io::{Format, hiro, write_atomic};
+use clap::Args;
+use manigraph::io::write_atomic;
 use manigraph::segment::defaults::SegmentSettings;
 use manigraph::segment::map_segmentation;
 use manigraph::skills::{DemoSegments, SkillGraphParams, demo_segments};
 use std::path::{Path, PathBuf};
-
-#[derive(Clone, Copy, ValueEnum)]
-pub(crate) enum RecordingFormat {
-    Mcap,
-    Csv,
-    Hiro,
-}
 
 #[derive(Args)]
 pub(crate) struct LearnArgs {
@@ -40,19 +34,30 @@ pub(crate) struct LearnArgs {
     model: ModelOptions,
 }
 
-/// Trial folders (HIRO) directly inside `dir`, sorted.
-fn hiro_trials(dir: &Path) -> Result<Vec<PathBuf>> {
-    let mut trials: Vec<PathBuf> = std::fs::read_dir(dir)
+/// Recordings directly inside `dir` in `format` (or any readable one), sorted; ground-truth
+/// files (`*.truth.json`) and anything else are left alone.
+fn recordings(
+    dir: &Path,
+    format: Option<RecordingFormat>,
+) -> Result<Vec<(PathBuf, RecordingFormat)>> {
+    let mut found: Vec<(PathBuf, RecordingFormat)> = std::fs::read_dir(dir)
         .with_context(|| format!("{}: cannot list", dir.display()))?
         .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| Format::infer(p) == Some(Format::Hiro))
+        .filter_map(|p| {
+            let inferred = RecordingFormat::infer(&p)?;
+            (format.is_none() || format == Some(inferred)).then_some((p, inferred))
+        })
         .collect();
-    trials.sort();
-    Ok(trials)
+    found.sort_by(|a, b| a.0.cmp(&b.0));
+    Ok(found)
 }
 
-fn segment_trial(trial: &Path, model: &ModelOptions) -> Result<DemoSegments> {
-    let recording = hiro::read_trial(trial)?;
+fn segment_trial(
+    trial: &Path,
+    format: RecordingFormat,
+    model: &ModelOptions,
+) -> Result<DemoSegments> {
+    let recording = read_recording(trial, Some(format))?;
     let series = native_series(trial, &recording)?.standardized();
     let settings = model.settings(SegmentSettings::default_for(&series));
     let params = settings
@@ -61,15 +66,19 @@ fn segment_trial(trial: &Path, model: &ModelOptions) -> Result<DemoSegments> {
     let changepoints = map_segmentation(&params, &series.values, series.dim())
         .with_context(|| trial.display().to_string())?;
     let times = series.times.as_deref().unwrap_or_default();
-    let id = trial
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
+    // A recording file's name without its extension, or a folder's name.
+    let id = if trial.is_file() {
+        trial.file_stem()
+    } else {
+        trial.file_name()
+    }
+    .map(|n| n.to_string_lossy().into_owned())
+    .unwrap_or_default();
     demo_segments(&id, &recording, times, &changepoints).with_context(|| {
         format!(
-            "{}: no end-effector pose ({} is missing); goal poses need it",
+            "{}: no end-effector pose stream (for a HIRO trial: {}); goal poses need it",
             trial.display(),
-            hiro::CART_POS
+            manigraph::io::hiro::CART_POS
         )
     })
 }
@@ -80,22 +89,16 @@ pub(crate) fn run_learn(args: &LearnArgs) -> Result<()> {
     } else {
         args.dir.clone()
     };
-    let trials = match args.format {
-        Some(RecordingFormat::Hiro) | None => hiro_trials(&dir)?,
-        Some(RecordingFormat::Mcap) | Some(RecordingFormat::Csv) => {
-            bail!("--format mcap and csv recordings are not readable yet; HIRO trial folders are")
-        }
-    };
+    let trials = recordings(&dir, args.format)?;
     if trials.is_empty() {
         bail!(
-            "{}: no demonstrations found (HIRO trial folders with {})",
-            dir.display(),
-            hiro::TORQUES
+            "{}: no demonstrations found (.mcap files, folders of CSV streams or HIRO trial folders)",
+            dir.display()
         );
     }
     let demos = trials
         .iter()
-        .map(|t| segment_trial(t, &args.model))
+        .map(|(t, format)| segment_trial(t, *format, &args.model))
         .collect::<Result<Vec<_>>>()?;
     let mut params = SkillGraphParams::default();
     params.clustering.seed = args.seed;

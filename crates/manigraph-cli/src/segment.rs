@@ -1,5 +1,6 @@
 //! `manigraph segment` and `manigraph score-tcpd`.
 
+use crate::recordings::{RecordingFormat, read_recording};
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use manigraph::io::{Format, csv, hiro, tcpd, write_atomic};
@@ -15,6 +16,7 @@ pub(crate) enum FormatArg {
     Tcpd,
     Csv,
     Hiro,
+    Mcap,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -71,7 +73,8 @@ impl ModelOptions {
 
 #[derive(Args)]
 pub(crate) struct SegmentArgs {
-    /// A TCPD .json file, a .csv file, or a HIRO trial folder.
+    /// A TCPD .json file, a .csv file, a HIRO trial folder, an .mcap recording or a folder
+    /// of CSV streams.
     path: PathBuf,
     /// Input format; inferred from the extension or folder contents when not given.
     #[arg(long, value_enum)]
@@ -93,8 +96,15 @@ pub(crate) fn read_series(path: &Path, format: Option<FormatArg>) -> Result<Seri
         Some(FormatArg::Tcpd) => Format::Tcpd,
         Some(FormatArg::Csv) => Format::Csv,
         Some(FormatArg::Hiro) => Format::Hiro,
+        Some(FormatArg::Mcap) => {
+            return native_series(path, &read_recording(path, Some(RecordingFormat::Mcap))?);
+        }
         None => match Format::infer(path) {
             Some(f) => f,
+            // Multi-stream recordings: an MCAP file, a folder of CSV streams.
+            None if RecordingFormat::infer(path).is_some() => {
+                return native_series(path, &read_recording(path, None)?);
+            }
             None if !path.exists() => bail!("{}: no such file or folder", path.display()),
             None => bail!(
                 "{}: cannot tell the format (a .json, a .csv, or a folder with {}); give --format",

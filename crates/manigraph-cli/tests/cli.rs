@@ -273,3 +273,48 @@ fn simulate_rejects_a_bad_scene_naming_the_line() {
     assert!(!ok);
     assert!(stderr.contains("scene.json, line 3"), "{stderr}");
 }
+
+#[test]
+fn learn_reads_simulated_mcap_and_csv_recordings_and_ignores_the_truth() {
+    for format in ["mcap", "csv"] {
+        let dir = scratch(&format!("learn_sim_{format}"));
+        let (ok, _, stderr) = manigraph(&[
+            "simulate",
+            "--task",
+            "unscrew",
+            "--demos",
+            "3",
+            "--seed",
+            "4",
+            "--format",
+            format,
+            "--out",
+            dir.to_str().expect("utf-8"),
+        ]);
+        assert!(ok, "{stderr}");
+        let out = dir.join("model");
+        let (ok, stdout, stderr) = manigraph(&[
+            "learn",
+            dir.to_str().expect("utf-8"),
+            "--out",
+            out.to_str().expect("utf-8"),
+        ]);
+        assert!(ok, "{format}: {stderr}");
+        assert!(stdout.contains("3 demonstrations"), "{format}: {stdout}");
+        let json: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(out.join("skill_graph.json")).expect("json written"),
+        )
+        .expect("valid");
+        let ids: Vec<&str> = json["demos"]
+            .as_array()
+            .expect("demos")
+            .iter()
+            .filter_map(|d| d["id"].as_str())
+            .collect();
+        assert_eq!(
+            ids,
+            ["unscrew-demo-000", "unscrew-demo-001", "unscrew-demo-002"],
+            "{format}"
+        );
+    }
+}

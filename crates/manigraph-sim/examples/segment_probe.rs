@@ -1,0 +1,174 @@
+//! Segments simulated demonstrations with different stream subsets and reports how many of
+//! the true primitive boundaries lie within 0.5 s of a detected one, and segments per demo.
+use manigraph::segment::Covariance;
+use manigraph::segment::defaults::{Hazard, MeanModel, NoiseEstimate, SegmentSettings};
+use manigraph::segment::map_segmentation;
+use manigraph::signals::align::Alignment;
+use manigraph::signals::{Recording, StreamKind};
+use manigraph_sim::execution::simulate;
+use manigraph_sim::scene::Scene;
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args: Vec<String> = std::env::args().collect();
+    let scene = Scene::load(&args[1])?;
+    let n: usize = args[2].parse()?;
+    let demos = simulate(&scene, n, 0, 555)?;
+    let subsets: Vec<(&str, Vec<StreamKind>)> = vec![
+        (
+            "all",
+            vec![
+                StreamKind::Pose,
+                StreamKind::ObjectPose,
+                StreamKind::Wrench,
+                StreamKind::Other,
+                StreamKind::Electrodes,
+                StreamKind::Pressure,
+                StreamKind::Vibration,
+            ],
+        ),
+        (
+            "no-electrodes",
+            vec![
+                StreamKind::Pose,
+                StreamKind::Wrench,
+                StreamKind::Other,
+                StreamKind::Pressure,
+                StreamKind::Vibration,
+            ],
+        ),
+        ("pose+wrench", vec![StreamKind::Pose, StreamKind::Wrench]),
+        ("pose", vec![StreamKind::Pose]),
+        (
+            "pose+wrench+pdc+pac",
+            vec![
+                StreamKind::Pose,
+                StreamKind::Wrench,
+                StreamKind::Pressure,
+                StreamKind::Vibration,
+            ],
+        ),
+    ];
+    let which = args.get(3).cloned().unwrap_or_default();
+    for (name, kinds) in subsets {
+        let mut grid = vec![(
+            "default".to_string(),
+            NoiseEstimate::Global,
+            0.3,
+            Covariance::Full,
+            2.0,
+            2.0,
+        )];
+        for dpc in [2.0, 10.0, 40.0] {
+            for scale in [1.0, 4.0, 16.0] {
+                grid.push((
+                    format!("robust x{scale} dpc{dpc}"),
+                    NoiseEstimate::RobustDifferences,
+                    scale,
+                    Covariance::Full,
+                    2.0,
+                    dpc,
+                ));
+            }
+        }
+        for (label, noise, scale, cov, hazard, dpc) in grid {
+            let label = label.as_str();
+            if !which.is_empty() && !label.starts_with(&which) {
+                continue;
+            }
+            let (mut hit, mut total, mut segs) = (0, 0, 0);
+            for d in &demos {
+                let rec = Recording {
+                    streams: d
+                        .recording
+                        .streams
+                        .iter()
+                        .filter(|s| kinds.contains(&s.kind))
+                        .cloned()
+                        .collect(),
+                };
+                let mut series = Alignment {
+                    rate: None,
+                    ..Alignment::default()
+                }
+                .align(&rec)
+                .ok_or("align")?;
+                if let Some(h) = std::env::var("VEL")
+                    .ok()
+                    .and_then(|v| v.parse::<usize>().ok())
+                {
+                    // Append the tool's velocity (central differences over ±h samples).
+                    let d = series.dim();
+                    let n = series.n_obs();
+                    let times = series.times.clone().ok_or("t")?;
+                    let mut values = Vec::with_capacity(n * (d + 3));
+                    for i in 0..n {
+                        values.extend_from_slice(series.row(i));
+                        let (a, b) = (i.saturating_sub(h), (i + h).min(n - 1));
+                        for j in 0..3 {
+                            values.push(
+                                (series.values[b * d + j] - series.values[a * d + j])
+                                    / (times[b] - times[a]),
+                            );
+                        }
+                    }
+                    series.values = values;
+                    series
+                        .channels
+                        .extend(["vx", "vy", "vz"].iter().map(|c| c.to_string()));
+                }
+                let series = series.standardized();
+                let settings = SegmentSettings {
+                    noise,
+                    noise_scale: scale,
+                    covariance: cov,
+                    hazard: Hazard::Seconds(hazard),
+                    dof_per_channel: dpc,
+                    mean: match std::env::var("MEAN").as_deref() {
+                        Ok("constant") => MeanModel::Constant,
+                        Ok("linear") => MeanModel::Linear,
+                        _ => MeanModel::Mixed,
+                    },
+                    pruning: if std::env::var("EXACT").is_ok() {
+                        None
+                    } else {
+                        SegmentSettings::default_for(&series).pruning
+                    },
+                    ..SegmentSettings::default_for(&series)
+                };
+                let params = settings.params_for(&series)?;
+                let cps = map_segmentation(&params, &series.values, series.dim())?;
+                let times = series.times.as_deref().ok_or("t")?;
+                let found: Vec<f64> = cps.iter().map(|&i| times[i]).collect();
+                segs += found.len() + 1;
+                if std::env::var("SHOW").is_ok() {
+                    let truth: Vec<String> = d
+                        .truth
+                        .primitives
+                        .iter()
+                        .map(|p| format!("{}@{:.2}", p.name, p.start))
+                        .collect();
+                    println!(
+                        "  {name} {label}: found {:?}\n    truth {:?}",
+                        found
+                            .iter()
+                            .map(|t| (t * 100.0).round() / 100.0)
+                            .collect::<Vec<_>>(),
+                        truth
+                    );
+                }
+                for p in d.truth.primitives.iter().skip(1) {
+                    total += 1;
+                    if found.iter().any(|t| (t - p.start).abs() <= 0.5) {
+                        hit += 1;
+                    }
+                }
+            }
+            println!(
+                "{name:<22} {label:<16} recall {hit}/{total}  segments/demo {:.1} (truth {})",
+                segs as f64 / demos.len() as f64,
+                scene.steps.len()
+            );
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,62 @@
+#!/usr/bin/env python3
+"""Scores a skill graph learned from simulated demonstrations against the teacher's true
+primitives: the adjusted Rand index between learned skill and true primitive over time
+samples (100 Hz, pooled over demonstrations), the number of skills and segments.
+
+    manigraph simulate --task peg --demos 20 --seed 7 --out /tmp/peg
+    manigraph learn /tmp/peg --out /tmp/peg/model
+    python3 scripts/score_sim_skills.py /tmp/peg/model /tmp/peg
+
+Reads DATA/demos/NAME.truth.json for the truth (the learner never does).
+"""
+import json
+import sys
+from collections import Counter
+from math import comb
+from pathlib import Path
+
+
+def label_at(intervals, t):
+    for start, end, label in intervals:
+        if start <= t < end:
+            return label
+    return None
+
+
+def adjusted_rand_index(a, b):
+    pairs = Counter(zip(a, b))
+    rows, cols = Counter(a), Counter(b)
+    n = len(a)
+    index = sum(comb(v, 2) for v in pairs.values())
+    sum_rows = sum(comb(v, 2) for v in rows.values())
+    sum_cols = sum(comb(v, 2) for v in cols.values())
+    expected = sum_rows * sum_cols / comb(n, 2)
+    maximum = (sum_rows + sum_cols) / 2
+    return 1.0 if maximum == expected else (index - expected) / (maximum - expected)
+
+
+def main():
+    model, data = Path(sys.argv[1]), Path(sys.argv[2])
+    graph = json.loads((model / "skill_graph.json").read_text())
+    learned, true = [], []
+    segments = 0
+    for demo in graph["demos"]:
+        truth = json.loads((data / "demos" / f"{demo['id']}.truth.json").read_text())
+        prims = [(p["start"], p["end"], p["name"]) for p in truth["primitives"]]
+        segs = [(s["start"], s["end"], s["skill"]) for s in demo["segments"]]
+        segments += len(segs)
+        end = prims[-1][1]
+        for k in range(int(end * 100)):
+            t = k / 100
+            a, b = label_at(segs, t), label_at(prims, t)
+            if a is not None and b is not None:
+                learned.append(a)
+                true.append(b)
+    n = len(graph["demos"])
+    print(f"{n} demonstrations, {len(graph['nodes'])} skills "
+          f"({len(set(true))} true primitives), {segments / n:.1f} segments per demonstration, "
+          f"ARI over {len(true)} time samples: {adjusted_rand_index(learned, true):.3f}")
+
+
+if __name__ == "__main__":
+    main()
