@@ -1,5 +1,11 @@
-//! Segments simulated demonstrations with different stream subsets and reports how many of
-//! the true primitive boundaries lie within 0.5 s of a detected one, and segments per demo.
+//! Segments simulated demonstrations with different stream subsets and segmenter settings
+//! and reports how many of the true primitive boundaries lie within 0.5 s of a detected
+//! changepoint, and the segments per demonstration.
+//!
+//! `cargo run --release -p manigraph-sim --example segment_probe -- TASK N [SETTING]`;
+//! environment: `VEL=h` appends the tool velocity (central differences over ±h samples),
+//! `MEAN=constant|linear` replaces the mixed mean, `EXACT=1` turns pruning off, `SHOW=1`
+//! prints every demonstration's changepoints beside the truth.
 use manigraph::segment::Covariance;
 use manigraph::segment::defaults::{Hazard, MeanModel, NoiseEstimate, SegmentSettings};
 use manigraph::segment::map_segmentation;
@@ -10,8 +16,8 @@ use manigraph_sim::scene::Scene;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
-    let scene = Scene::load(&args[1])?;
-    let n: usize = args[2].parse()?;
+    let scene = Scene::load(args.get(1).map_or("grasp", String::as_str))?;
+    let n: usize = args.get(2).map_or(Ok(6), |s| s.parse())?;
     let demos = simulate(&scene, n, 0, 555)?;
     let subsets: Vec<(&str, Vec<StreamKind>)> = vec![
         (

@@ -137,14 +137,14 @@ impl BioTac {
     /// DC pressure at rest 2412–2437.
     pub fn new(model: BioTacModel, noise: Noise, seed: u64) -> Self {
         let mut rng = StdRng::seed_from_u64(seed);
-        let gains = LogNormal::new(0.0, 0.3).expect("valid lognormal");
+        let gains = LogNormal::new(0.0, 0.3).ok();
         let per_second = noise.drift_per_minute / 60.0;
         let mut rest = [0.0; ELECTRODES];
         let mut gain = [0.0; ELECTRODES];
         let mut drift = [0.0; ELECTRODES];
         for i in 0..ELECTRODES {
             rest[i] = rng.random_range(2990.0..3500.0);
-            gain[i] = gains.sample(&mut rng);
+            gain[i] = gains.as_ref().map_or(1.0, |g| g.sample(&mut rng));
             drift[i] = rng.random_range(-per_second..=per_second);
         }
         Self {
