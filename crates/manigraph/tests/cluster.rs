@@ -138,3 +138,53 @@ fn degenerate_input_has_a_documented_result_or_a_clear_error() {
         Err(ClusterError::Ragged { .. })
     ));
 }
+
+/// With every other point as a neighbour the sparse affinity is the dense one: LOBPCG must
+/// give the dense decomposition's eigenvalues and the same partition.
+#[test]
+fn knn_with_every_neighbour_equals_the_dense_path() {
+    use manigraph::cluster::Affinity;
+    for name in ["two_moons", "circles", "anisotropic_blobs"] {
+        let f = fixture(name);
+        let points: Vec<f64> = f.points.iter().flatten().copied().collect();
+        let n = f.points.len();
+        let base = SpectralParams {
+            clusters: Clusters::Fixed(f.n_clusters),
+            bandwidth: Some((1.0 / (2.0 * f.gamma)).sqrt()),
+            affinity: Affinity::Dense,
+            ..SpectralParams::default()
+        };
+        let sparse = SpectralParams {
+            affinity: Affinity::Knn { neighbours: n - 1 },
+            ..base.clone()
+        };
+        let (d, s) = (
+            base.fit(&points, f.dim).expect("dense"),
+            sparse.fit(&points, f.dim).expect("sparse"),
+        );
+        for (a, b) in d.eigenvalues().iter().zip(s.eigenvalues()) {
+            assert!((a - b).abs() < 1e-6, "{name}: eigenvalue {a} vs {b}");
+        }
+        assert_eq!(adjusted_rand_index(d.labels(), s.labels()), 1.0, "{name}");
+    }
+}
+
+/// The sparse path on its own graph: 15 neighbours per point.
+#[test]
+fn knn_affinity_recovers_the_fixtures_partitions() {
+    use manigraph::cluster::Affinity;
+    for name in ["two_moons", "circles", "anisotropic_blobs"] {
+        let f = fixture(name);
+        let points: Vec<f64> = f.points.iter().flatten().copied().collect();
+        let params = SpectralParams {
+            clusters: Clusters::Fixed(f.n_clusters),
+            bandwidth: Some((1.0 / (2.0 * f.gamma)).sqrt()),
+            affinity: Affinity::Knn { neighbours: 15 },
+            ..SpectralParams::default()
+        };
+        let fit = params.fit(&points, f.dim).expect("fits");
+        let ari = adjusted_rand_index(fit.labels(), &f.sklearn_labels);
+        eprintln!("{name}: ARI {ari} (15 neighbours) against scikit-learn's dense partition");
+        assert!(ari > 0.95, "{name}: ARI {ari}");
+    }
+}

@@ -5,10 +5,11 @@
 //! kernel width, Laplacian eigenvalues).
 
 mod kmeans;
+mod sparse;
 mod spectral;
 
 pub use kmeans::{KMeans, kmeans};
-pub use spectral::{Clusters, Spectral, SpectralParams};
+pub use spectral::{Affinity, Clusters, Spectral, SpectralParams};
 
 /// Squared Euclidean distance.
 fn sq_dist(a: &[f64], b: &[f64]) -> f64 {

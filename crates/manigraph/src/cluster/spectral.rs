@@ -6,7 +6,7 @@
 //! `1 − μ` for `μ` of `S`), which is what is decomposed. The points are embedded in the `k`
 //! eigenvectors of the smallest eigenvalues and clustered there by k-means++.
 
-use super::{ClusterError, kmeans, sq_dist};
+use super::{ClusterError, kmeans, sparse, sq_dist};
 use crate::stats::median_in_place;
 
 /// How many clusters.
@@ -18,6 +18,27 @@ pub enum Clusters {
     Eigengap {
         /// The largest number considered.
         max: usize,
+    },
+}
+
+/// How the affinity between points is built and decomposed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Affinity {
+    /// Every pair, and a full dense eigendecomposition: exact; O(n²) memory, O(n³) time.
+    Dense,
+    /// Each point with its `neighbours` nearest (symmetrised: `i ~ j` when either is among
+    /// the other's), stored sparse, and LOBPCG for the leading eigenvectors: for 10⁴–10⁵
+    /// points.
+    Knn {
+        /// Neighbours per point.
+        neighbours: usize,
+    },
+    /// [`Affinity::Dense`] up to `dense_up_to` points, [`Affinity::Knn`] beyond.
+    Auto {
+        /// The largest n clustered densely.
+        dense_up_to: usize,
+        /// Neighbours per point beyond it.
+        neighbours: usize,
     },
 }
 
@@ -33,8 +54,10 @@ pub struct SpectralParams {
     pub bandwidth: Option<f64>,
     /// k-means++ restarts in the embedding (default 10).
     pub restarts: usize,
-    /// Seed of k-means++.
+    /// Seed of k-means++ and of the iterative eigensolver's start.
     pub seed: u64,
+    /// Affinity and eigensolver (default: dense up to 3000 points, 15 neighbours beyond).
+    pub affinity: Affinity,
 }
 
 impl Default for SpectralParams {
@@ -44,6 +67,10 @@ impl Default for SpectralParams {
             bandwidth: None,
             restarts: 10,
             seed: 0,
+            affinity: Affinity::Auto {
+                dense_up_to: 3000,
+                neighbours: 15,
+            },
         }
     }
 }
@@ -147,24 +174,20 @@ impl SpectralParams {
             Clusters::Eigengap { max } => max + 1,
         }
         .min(n);
-        let row = |i: usize| &points[i * dim..(i + 1) * dim];
-        let dist2: Vec<f64> = (0..n * n)
-            .map(|k| sq_dist(row(k / n), row(k % n)))
-            .collect();
-        let bandwidth = self
-            .bandwidth
-            .unwrap_or_else(|| default_bandwidth(&dist2, n));
-        let (inv_sqrt, mu, vectors) = if bandwidth == 0.0 || n == 1 {
-            (Vec::new(), Vec::new(), Vec::new())
-        } else {
-            let gamma = 1.0 / (2.0 * bandwidth * bandwidth);
-            let kernel: Vec<f64> = dist2.iter().map(|d| (-gamma * d).exp()).collect();
-            let inv_sqrt: Vec<f64> = kernel
-                .chunks(n)
-                .map(|row| 1.0 / row.iter().sum::<f64>().sqrt())
-                .collect();
-            let (mu, vectors) = leading_eigenpairs(&kernel, &inv_sqrt, wanted);
-            (inv_sqrt, mu, vectors)
+        let neighbours = match self.affinity {
+            Affinity::Dense => None,
+            Affinity::Knn { neighbours } => Some(neighbours),
+            Affinity::Auto {
+                dense_up_to,
+                neighbours,
+            } => (n > dense_up_to).then_some(neighbours),
+        };
+        let (bandwidth, inv_sqrt, mu, vectors) = match neighbours {
+            None => self.dense(points, dim, wanted),
+            Some(0) => {
+                return Err(ClusterError::Setting("neighbours must be ≥ 1".into()));
+            }
+            Some(k) => self.knn(points, dim, k, wanted),
         };
         if mu.is_empty() {
             // All points identical (or just one): one cluster.
@@ -216,6 +239,68 @@ impl SpectralParams {
             bandwidth,
             eigenvalues: laplacian,
         })
+    }
+}
+
+/// Kernel width, `D^-½`, leading eigenvalues of `S` (descending) and eigenvectors.
+type Decomposition = (f64, Vec<f64>, Vec<f64>, Vec<Vec<f64>>);
+
+impl SpectralParams {
+    /// The dense path: every pair.
+    fn dense(&self, points: &[f64], dim: usize, wanted: usize) -> Decomposition {
+        let n = points.len() / dim;
+        let row = |i: usize| &points[i * dim..(i + 1) * dim];
+        let dist2: Vec<f64> = (0..n * n)
+            .map(|k| sq_dist(row(k / n), row(k % n)))
+            .collect();
+        let bandwidth = self
+            .bandwidth
+            .unwrap_or_else(|| default_bandwidth(&dist2, n));
+        if bandwidth == 0.0 || n == 1 {
+            return (bandwidth, Vec::new(), Vec::new(), Vec::new());
+        }
+        let gamma = 1.0 / (2.0 * bandwidth * bandwidth);
+        let kernel: Vec<f64> = dist2.iter().map(|d| (-gamma * d).exp()).collect();
+        let inv_sqrt: Vec<f64> = kernel
+            .chunks(n)
+            .map(|row| 1.0 / row.iter().sum::<f64>().sqrt())
+            .collect();
+        let (mu, vectors) = leading_eigenpairs(&kernel, &inv_sqrt, wanted);
+        (bandwidth, inv_sqrt, mu, vectors)
+    }
+
+    /// The sparse path: `k` nearest neighbours, LOBPCG.
+    fn knn(&self, points: &[f64], dim: usize, k: usize, wanted: usize) -> Decomposition {
+        let n = points.len() / dim;
+        let neighbours = sparse::nearest_neighbours(points, dim, k);
+        let bandwidth = self.bandwidth.unwrap_or_else(|| {
+            // The same rule as the dense path, from the neighbour lists (m ≤ 7).
+            let m = bandwidth_rank(n);
+            let mut local: Vec<f64> = neighbours
+                .iter()
+                .filter_map(|list| list.get(m.saturating_sub(1)).map(|e| e.1.sqrt()))
+                .collect();
+            let median = median_in_place(&mut local);
+            if median > 0.0 {
+                median
+            } else {
+                let mut nonzero: Vec<f64> = neighbours
+                    .iter()
+                    .flatten()
+                    .filter(|e| e.1 > 0.0)
+                    .map(|e| e.1.sqrt())
+                    .collect();
+                median_in_place(&mut nonzero)
+            }
+        });
+        if bandwidth == 0.0 || n == 1 {
+            return (bandwidth, Vec::new(), Vec::new(), Vec::new());
+        }
+        let kernel = sparse::SparseSymmetric::knn_kernel(&neighbours, bandwidth);
+        let inv_sqrt: Vec<f64> = kernel.row_sums().iter().map(|d| 1.0 / d.sqrt()).collect();
+        let s = kernel.scaled(&inv_sqrt);
+        let (mu, vectors) = sparse::leading_eigenpairs(&s, wanted, self.seed, 1e-6, 1000);
+        (bandwidth, inv_sqrt, mu, vectors)
     }
 }
 
