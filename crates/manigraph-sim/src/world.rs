@@ -597,12 +597,11 @@ impl World {
             // Where the object would be if it stuck to the fingers.
             let stuck = self.position + rot_z(self.yaw) * held.offset;
             let normals = self.finger_normals();
-            let capacity = 2.0 * self.physics.friction * normals[0].min(normals[1]);
             let weight = cyl.mass * GRAVITY;
             let rest = self.table - weight / OBJECT_TABLE_STIFFNESS;
             let mut candidate = cyl.clone();
             candidate.position = stuck;
-            let load = weight - self.table_support(&candidate);
+            let (load, capacity) = self.grasp_load(&candidate);
             // Quasi-static slip of the object in the fingers.
             let z = if load < -capacity {
                 // Pressed into the table harder than friction holds: the fingers slide
@@ -638,6 +637,14 @@ impl World {
     /// until the lift takes the weight off the table).
     fn table_support(&self, cyl: &Cylinder) -> f64 {
         OBJECT_TABLE_STIFFNESS * (self.table - cyl.position.z).max(0.0)
+    }
+
+    /// What the grasp must carry of a held cylinder standing at `cyl.position`: its weight
+    /// less the table's push (N, up positive), and what friction can carry (2·μ·F_n).
+    fn grasp_load(&self, cyl: &Cylinder) -> (f64, f64) {
+        let normals = self.finger_normals();
+        let capacity = 2.0 * self.physics.friction * normals[0].min(normals[1]);
+        (cyl.mass * GRAVITY - self.table_support(cyl), capacity)
     }
 
     fn update_screw(&mut self) {
@@ -818,9 +825,7 @@ impl World {
             let mut moved = cyl.clone();
             moved.position = p + rot_z(self.yaw) * held.offset;
             let table_force = self.table_support(&moved);
-            let normals = self.finger_normals();
-            let capacity = 2.0 * self.physics.friction * normals[0].min(normals[1]);
-            let load = cyl.mass * GRAVITY - table_force;
+            let (load, capacity) = self.grasp_load(&moved);
             let carried = load.clamp(-capacity, capacity);
             let force = Vector3::new(0.0, 0.0, -carried);
             out.force += force;
@@ -844,7 +849,6 @@ impl World {
                 let r = self.hand.tip_radius;
                 let sides = self.side_contacts(cyl);
                 let held = cyl.held;
-                let capacity_normal = self.finger_normals();
                 for i in 0..2 {
                     let side = if i == 0 { 1.0 } else { -1.0 };
                     let z_s = axis * side;
@@ -884,11 +888,8 @@ impl World {
                         contacts[3] = true;
                     }
                     if let Some(h) = held {
-                        let table_force = self.table_support(cyl);
-                        let capacity = 2.0
-                            * self.physics.friction
-                            * capacity_normal[0].min(capacity_normal[1]);
-                        let carried = (cyl.mass * GRAVITY - table_force).clamp(-capacity, capacity);
+                        let (load_on_grasp, capacity) = self.grasp_load(cyl);
+                        let carried = load_on_grasp.clamp(-capacity, capacity);
                         load.shear = Vector2::new(0.5 * carried, 0.0);
                         load.slip_power = 0.5 * capacity * h.slip_velocity.abs();
                     }
