@@ -11,6 +11,7 @@ use manigraph::robot::{HandCommand, ImpedanceTarget, Robot, SensorFrame, downwar
 
 use crate::robot::yaw_of;
 use crate::scene::{Action, Frame, Scene, Step, TeacherStyle, Until};
+use crate::world::shortest_turn;
 
 /// Default translational stiffness (N/m).
 const STIFFNESS: f64 = 1000.0;
@@ -387,7 +388,7 @@ impl Teacher {
         let start = self.target_position;
         let start_yaw = self.target_yaw;
         let pi = std::f64::consts::PI;
-        let dyaw = (goal_yaw - start_yaw + pi).rem_euclid(2.0 * pi) - pi;
+        let dyaw = shortest_turn(start_yaw, goal_yaw);
         let path = goal - start;
         let v = speed * self.speed_factor;
         let duration = (path.norm() / v).max(dyaw.abs() / 1.0).max(0.2);

@@ -214,6 +214,12 @@ fn rot_z(yaw: f64) -> Rotation3<f64> {
     Rotation3::from_axis_angle(&Vector3::z_axis(), yaw)
 }
 
+/// The signed turn from yaw `from` to yaw `to` the short way round, in `[-π, π)`.
+pub(crate) fn shortest_turn(from: f64, to: f64) -> f64 {
+    let pi = std::f64::consts::PI;
+    (to - from + pi).rem_euclid(2.0 * pi) - pi
+}
+
 /// `angle` wrapped into `(-π/2, π/2]`: a blade is symmetric under a half turn.
 fn wrap_half_turn(angle: f64) -> f64 {
     let pi = std::f64::consts::PI;
@@ -357,9 +363,7 @@ impl World {
     ) {
         self.target_position = position;
         // The nearest equivalent of the target yaw: the controller never turns the long way.
-        let pi = std::f64::consts::PI;
-        let diff = (yaw - self.yaw + pi).rem_euclid(2.0 * pi) - pi;
-        self.target_yaw = self.yaw + diff;
+        self.target_yaw = self.yaw + shortest_turn(self.yaw, yaw);
         self.force = force;
         self.stiffness = stiffness.map(|k| k.max(0.0));
         self.rotational_stiffness = rotational_stiffness.max(0.0);
