@@ -1,9 +1,10 @@
 //! `manigraph learn`: segment the successful demonstrations and build the skill graph.
 
-use crate::recordings::{RecordingFormat, read_recording};
+use crate::recordings::RecordingFormat;
 use crate::segment::{ModelOptions, native_series};
 use anyhow::{Context, Result, bail};
 use clap::Args;
+use manigraph::io::recording::{self, RecordingFormat as Format};
 use manigraph::io::write_atomic;
 use manigraph::segment::defaults::SegmentSettings;
 use manigraph::segment::map_segmentation;
@@ -36,28 +37,24 @@ pub(crate) struct LearnArgs {
 
 /// Recordings directly inside `dir` in `format` (or any readable one), sorted; ground-truth
 /// files (`*.truth.json`) and anything else are left alone.
-fn recordings(
-    dir: &Path,
-    format: Option<RecordingFormat>,
-) -> Result<Vec<(PathBuf, RecordingFormat)>> {
-    let mut found: Vec<(PathBuf, RecordingFormat)> = std::fs::read_dir(dir)
+fn recordings(dir: &Path, format: Option<RecordingFormat>) -> Result<Vec<(PathBuf, Format)>> {
+    let wanted = format.map(Format::from);
+    let mut found: Vec<(PathBuf, Format)> = std::fs::read_dir(dir)
         .with_context(|| format!("{}: cannot list", dir.display()))?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter_map(|p| {
-            let inferred = RecordingFormat::infer(&p)?;
-            (format.is_none() || format == Some(inferred)).then_some((p, inferred))
+            let inferred = Format::infer(&p)?;
+            wanted
+                .is_none_or(|w| w == inferred)
+                .then_some((p, inferred))
         })
         .collect();
     found.sort_by(|a, b| a.0.cmp(&b.0));
     Ok(found)
 }
 
-fn segment_trial(
-    trial: &Path,
-    format: RecordingFormat,
-    model: &ModelOptions,
-) -> Result<DemoSegments> {
-    let recording = read_recording(trial, Some(format))?;
+fn segment_trial(trial: &Path, format: Format, model: &ModelOptions) -> Result<DemoSegments> {
+    let recording = recording::read(trial, Some(format))?;
     let series = native_series(trial, &recording)?.standardized();
     let settings = model.settings(SegmentSettings::default_for(&series));
     let params = settings

@@ -102,7 +102,7 @@ pub(crate) fn read_series(path: &Path, format: Option<FormatArg>) -> Result<Seri
         None => match Format::infer(path) {
             Some(f) => f,
             // Multi-stream recordings: an MCAP file, a folder of CSV streams.
-            None if RecordingFormat::infer(path).is_some() => {
+            None if manigraph::io::recording::RecordingFormat::infer(path).is_some() => {
                 return native_series(path, &read_recording(path, None)?);
             }
             None if !path.exists() => bail!("{}: no such file or folder", path.display()),

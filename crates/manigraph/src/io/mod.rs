@@ -8,6 +8,7 @@ pub mod csv;
 pub mod csv_recording;
 pub mod hiro;
 pub mod mcap;
+pub mod recording;
 pub mod ros2;
 pub mod tcpd;
 

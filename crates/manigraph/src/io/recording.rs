@@ -1,0 +1,63 @@
+//! Multi-stream recordings in any readable format, by name or inferred from the path.
+
+use std::path::Path;
+
+use super::{ReadError, csv_recording, hiro, mcap};
+use crate::signals::Recording;
+
+/// Formats a multi-stream [`Recording`] is read from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RecordingFormat {
+    /// An `.mcap` file with ROS 2 messages ([`mcap`]).
+    Mcap,
+    /// A folder of CSV files, one per stream ([`csv_recording`]).
+    CsvFolder,
+    /// A HIRO trial folder ([`hiro`]).
+    Hiro,
+}
+
+fn has_csv(dir: &Path, depth: usize) -> bool {
+    std::fs::read_dir(dir).is_ok_and(|entries| {
+        entries.filter_map(|e| e.ok()).any(|e| {
+            let p = e.path();
+            p.extension().is_some_and(|x| x.eq_ignore_ascii_case("csv"))
+                || (depth > 0 && p.is_dir() && has_csv(&p, depth - 1))
+        })
+    })
+}
+
+impl RecordingFormat {
+    /// The format of `path`: an `.mcap` file, a HIRO trial folder (`R_Torques.dat`), a
+    /// folder holding CSV files (directly or one level down); `None` otherwise.
+    pub fn infer(path: &Path) -> Option<Self> {
+        if path.is_file() {
+            return path
+                .extension()
+                .is_some_and(|e| e.eq_ignore_ascii_case("mcap"))
+                .then_some(Self::Mcap);
+        }
+        if path.join(hiro::TORQUES).is_file() {
+            return Some(Self::Hiro);
+        }
+        (path.is_dir() && has_csv(path, 1)).then_some(Self::CsvFolder)
+    }
+}
+
+/// Reads the recording at `path` in `format` (inferred when `None`).
+pub fn read(path: &Path, format: Option<RecordingFormat>) -> Result<Recording, ReadError> {
+    let Some(format) = format.or_else(|| RecordingFormat::infer(path)) else {
+        return Err(ReadError::new(
+            path,
+            if path.exists() {
+                "not a recording (an .mcap file, a HIRO trial folder, a folder of CSV streams)"
+            } else {
+                "no such file or folder"
+            },
+        ));
+    };
+    match format {
+        RecordingFormat::Mcap => mcap::read(path),
+        RecordingFormat::CsvFolder => csv_recording::read_dir(path),
+        RecordingFormat::Hiro => hiro::read_trial(path),
+    }
+}
