@@ -4,7 +4,8 @@
 //!
 //! `cargo run --release -p manigraph-sim --example segment_probe -- TASK N [SETTING]`;
 //! environment: `VEL=h` appends the tool velocity (central differences over ±h samples),
-//! `MEAN=constant|linear` replaces the mixed mean, `EXACT=1` turns pruning off, `SHOW=1`
+//! `MEAN=constant|linear` replaces the mixed mean, `DIAG=1` adds diagonal-covariance settings,
+//! `EXACT=1` turns pruning off, `NANS=1` reports missing or extreme channels, `SHOW=1`
 //! prints every demonstration's changepoints beside the truth.
 use manigraph::segment::Covariance;
 use manigraph::segment::defaults::{Hazard, MeanModel, NoiseEstimate, SegmentSettings};
@@ -64,6 +65,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             2.0,
             2.0,
         )];
+        if std::env::var("DIAG").is_ok() {
+            for scale in [1.0, 4.0, 16.0] {
+                grid.push((
+                    format!("diag robust x{scale}"),
+                    NoiseEstimate::RobustDifferences,
+                    scale,
+                    Covariance::Diagonal,
+                    2.0,
+                    2.0,
+                ));
+            }
+        }
         for dpc in [2.0, 10.0, 40.0] {
             for scale in [1.0, 4.0, 16.0] {
                 grid.push((
@@ -123,6 +136,23 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                         .extend(["vx", "vy", "vz"].iter().map(|c| c.to_string()));
                 }
                 let series = series.standardized();
+                if std::env::var("NANS").is_ok() {
+                    let d = series.dim();
+                    for j in 0..d {
+                        let bad = (0..series.n_obs())
+                            .filter(|&i| !series.values[i * d + j].is_finite())
+                            .count();
+                        let max = (0..series.n_obs())
+                            .map(|i| series.values[i * d + j].abs())
+                            .fold(0.0, f64::max);
+                        if bad > 0 || max > 20.0 {
+                            println!(
+                                "  {name}: channel {} non-finite {bad}, max |z| {max:.1}",
+                                series.channels[j]
+                            );
+                        }
+                    }
+                }
                 let settings = SegmentSettings {
                     noise,
                     noise_scale: scale,
