@@ -389,28 +389,18 @@ fn names(prefix: &str, n: usize) -> Vec<String> {
     (1..=n).map(|i| format!("{prefix}{i}")).collect()
 }
 
-fn stream(name: &str, kind: StreamKind, channels: Vec<String>) -> Stream {
-    Stream {
-        name: name.to_owned(),
-        kind,
-        channels,
-        times: Vec::new(),
-        values: Vec::new(),
-    }
-}
-
 /// The streams of a recording from the robot's sensor frames.
 pub fn recording_from_frames(frames: &[SensorFrame]) -> Recording {
     let strs = |v: &[&str]| v.iter().map(|s| (*s).to_owned()).collect::<Vec<_>>();
     let pose_channels = strs(&["x", "y", "z", "qw", "qx", "qy", "qz"]);
-    let mut tool = stream("tool/pose", StreamKind::Pose, pose_channels.clone());
-    let mut object = stream("object/pose", StreamKind::ObjectPose, pose_channels);
-    let mut wrench = stream(
+    let mut tool = Stream::empty("tool/pose", StreamKind::Pose, pose_channels.clone());
+    let mut object = Stream::empty("object/pose", StreamKind::ObjectPose, pose_channels);
+    let mut wrench = Stream::empty(
         "wrist/wrench",
         StreamKind::Wrench,
         strs(&["fx", "fy", "fz", "mx", "my", "mz"]),
     );
-    let mut hand = stream(
+    let mut hand = Stream::empty(
         "hand/joints",
         StreamKind::Other,
         strs(&["aperture", "velocity"]),
@@ -418,7 +408,7 @@ pub fn recording_from_frames(frames: &[SensorFrame]) -> Recording {
     let tips = frames.first().map_or(0, |f| f.fingertips.len());
     let mut electrodes: Vec<Stream> = (0..tips)
         .map(|i| {
-            stream(
+            Stream::empty(
                 &format!("tip{i}/electrodes"),
                 StreamKind::Electrodes,
                 names("e", ELECTRODES),
@@ -427,7 +417,7 @@ pub fn recording_from_frames(frames: &[SensorFrame]) -> Recording {
         .collect();
     let mut pressure: Vec<Stream> = (0..tips)
         .map(|i| {
-            stream(
+            Stream::empty(
                 &format!("tip{i}/pressure"),
                 StreamKind::Pressure,
                 strs(&["pdc"]),
@@ -436,7 +426,7 @@ pub fn recording_from_frames(frames: &[SensorFrame]) -> Recording {
         .collect();
     let mut temperature: Vec<Stream> = (0..tips)
         .map(|i| {
-            stream(
+            Stream::empty(
                 &format!("tip{i}/temperature"),
                 StreamKind::Temperature,
                 strs(&["tac", "tdc"]),
@@ -445,7 +435,7 @@ pub fn recording_from_frames(frames: &[SensorFrame]) -> Recording {
         .collect();
     let mut vibration: Vec<Stream> = (0..tips)
         .map(|i| {
-            stream(
+            Stream::empty(
                 &format!("tip{i}/vibration"),
                 StreamKind::Vibration,
                 strs(&["pac"]),

@@ -284,16 +284,6 @@ pub fn read(path: &Path) -> Result<Recording, ReadError> {
     parse(path, &bytes)
 }
 
-fn stream_of(name: &str, kind: StreamKind, channels: Vec<String>) -> Stream {
-    Stream {
-        name: name.to_owned(),
-        kind,
-        channels,
-        times: Vec::new(),
-        values: Vec::new(),
-    }
-}
-
 fn strings(names: &[&str]) -> Vec<String> {
     names.iter().map(|s| (*s).to_owned()).collect()
 }
@@ -331,7 +321,7 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<Recording, ReadError> {
                     None => StreamKind::Pose,
                 };
                 let s = streams.entry(channel.id).or_insert_with(|| {
-                    vec![stream_of(
+                    vec![Stream::empty(
                         topic,
                         kind,
                         strings(&["x", "y", "z", "qw", "qx", "qy", "qz"]),
@@ -352,7 +342,7 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<Recording, ReadError> {
             ros2::WRENCH_STAMPED => {
                 let m: WrenchStamped = ros2::decode(data).map_err(bad)?;
                 let s = streams.entry(channel.id).or_insert_with(|| {
-                    vec![stream_of(
+                    vec![Stream::empty(
                         topic,
                         StreamKind::Wrench,
                         strings(&["fx", "fy", "fz", "mx", "my", "mz"]),
@@ -364,9 +354,9 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<Recording, ReadError> {
             }
             ros2::JOINT_STATE => {
                 let m: JointState = ros2::decode(data).map_err(bad)?;
-                let s = streams
-                    .entry(channel.id)
-                    .or_insert_with(|| vec![stream_of(topic, StreamKind::Other, m.name.clone())]);
+                let s = streams.entry(channel.id).or_insert_with(|| {
+                    vec![Stream::empty(topic, StreamKind::Other, m.name.clone())]
+                });
                 if m.position.len() != s[0].dim() {
                     return Err(bad(format!(
                         "{} positions where earlier messages had {}",
@@ -382,22 +372,22 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<Recording, ReadError> {
                 let prefix = topic.strip_suffix("/biotac").unwrap_or(topic);
                 let s = streams.entry(channel.id).or_insert_with(|| {
                     vec![
-                        stream_of(
+                        Stream::empty(
                             &format!("{prefix}/electrodes"),
                             StreamKind::Electrodes,
                             (1..=19).map(|i| format!("e{i}")).collect(),
                         ),
-                        stream_of(
+                        Stream::empty(
                             &format!("{prefix}/pressure"),
                             StreamKind::Pressure,
                             strings(&["pdc"]),
                         ),
-                        stream_of(
+                        Stream::empty(
                             &format!("{prefix}/temperature"),
                             StreamKind::Temperature,
                             strings(&["tac", "tdc"]),
                         ),
-                        stream_of(
+                        Stream::empty(
                             &format!("{prefix}/vibration"),
                             StreamKind::Vibration,
                             strings(&["pac"]),

@@ -37,6 +37,16 @@ pub struct Stream {
 }
 
 impl Stream {
+    /// A stream with no samples yet.
+    pub fn empty(name: &str, kind: StreamKind, channels: Vec<String>) -> Self {
+        Self {
+            name: name.to_owned(),
+            kind,
+            channels,
+            times: Vec::new(),
+            values: Vec::new(),
+        }
+    }
     /// Number of channels.
     pub fn dim(&self) -> usize {
         self.channels.len()
