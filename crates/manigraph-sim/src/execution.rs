@@ -11,7 +11,7 @@ use manigraph::signals::{Recording, Stream, StreamKind};
 
 use crate::biotac::BioTacModel;
 use crate::robot::{ContactInterval, SimRobot};
-use crate::scene::{Object, Scene, Success};
+use crate::scene::{Object, Placement, Scene, Success};
 use crate::teacher::{Deviation, PrimitiveInterval, Teacher};
 use crate::world::{ObjectState, Physics, World};
 
@@ -161,23 +161,18 @@ fn draw_injection(failure: &crate::scene::Failure, rng: &mut StdRng) -> Injected
     }
 }
 
+/// A position and yaw drawn within a placement's spread (x, y, z, then yaw).
+fn draw_placement(rng: &mut StdRng, place: &Placement) -> (Vector3<f64>, f64) {
+    let position =
+        Vector3::from_fn(|i, _| place.position[i] + spread(rng, place.position_spread[i]));
+    (position, place.yaw + spread(rng, place.yaw_spread))
+}
+
 /// Runs one execution of `scene` from `seed`, with a failure injected if given.
 fn run(scene: &Scene, seed: u64, injected: Option<&Injected>) -> (Recording, Truth, bool) {
     let mut rng = StdRng::seed_from_u64(seed);
-    let place = &scene.object_pose;
-    let object_position = Vector3::new(
-        place.position[0] + spread(&mut rng, place.position_spread[0]),
-        place.position[1] + spread(&mut rng, place.position_spread[1]),
-        place.position[2] + spread(&mut rng, place.position_spread[2]),
-    );
-    let object_yaw = place.yaw + spread(&mut rng, place.yaw_spread);
-    let start = &scene.start;
-    let tool_position = Vector3::new(
-        start.position[0] + spread(&mut rng, start.position_spread[0]),
-        start.position[1] + spread(&mut rng, start.position_spread[1]),
-        start.position[2] + spread(&mut rng, start.position_spread[2]),
-    );
-    let tool_yaw = start.yaw + spread(&mut rng, start.yaw_spread);
+    let (object_position, object_yaw) = draw_placement(&mut rng, &scene.object_pose);
+    let (tool_position, tool_yaw) = draw_placement(&mut rng, &scene.start);
     let friction = rng.random_range(scene.friction.min..=scene.friction.max)
         * injected.map_or(1.0, |i| i.friction_scale);
     let breakaway = match &scene.object {

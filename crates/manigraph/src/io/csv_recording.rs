@@ -47,14 +47,7 @@ pub fn stream_csv(stream: &Stream) -> String {
 /// Writes `recording` as the folder `dir`, atomically: into a temporary folder beside it,
 /// renamed into place when complete.
 pub fn write_dir(dir: &Path, recording: &Recording) -> Result<(), std::io::Error> {
-    let parent = dir
-        .parent()
-        .map_or_else(|| PathBuf::from("."), Path::to_path_buf);
-    let name = dir
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = parent.join(format!(".{name}.tmp-{}", std::process::id()));
+    let tmp = super::temporary_beside(dir);
     let result = (|| {
         if tmp.exists() {
             std::fs::remove_dir_all(&tmp)?;
