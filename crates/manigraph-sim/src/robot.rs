@@ -133,12 +133,17 @@ impl SimRobot {
             ObjectState::Screw(s) => (s.position, s.yaw),
         };
         let sp = self.noise.mocap_position;
-        let noisy = position + Vector3::new(self.gauss(sp), self.gauss(sp), self.gauss(sp));
-        let yaw = yaw + self.gauss(self.noise.mocap_yaw);
+        let noisy = position + self.gauss3(sp);
+        let error = UnitQuaternion::from_scaled_axis(self.gauss3(self.noise.mocap_rotation));
         Isometry3::from_parts(
             Translation3::from(noisy),
-            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw),
+            error * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw),
         )
+    }
+
+    /// Three independent draws of [`Self::gauss`].
+    fn gauss3(&mut self, sigma: f64) -> Vector3<f64> {
+        Vector3::new(self.gauss(sigma), self.gauss(sigma), self.gauss(sigma))
     }
 }
 
@@ -189,9 +194,10 @@ impl Robot for SimRobot {
             self.tips[1].frame(t, &self.loads[1]),
         ];
         let sp = self.noise.tool_position;
-        let measured =
-            self.world.position + Vector3::new(self.gauss(sp), self.gauss(sp), self.gauss(sp));
-        let world_from_tool = downward_pose(measured, self.world.yaw);
+        let measured = self.world.position + self.gauss3(sp);
+        let mut world_from_tool = downward_pose(measured, self.world.yaw);
+        let error = UnitQuaternion::from_scaled_axis(self.gauss3(self.noise.tool_rotation));
+        world_from_tool.rotation = error * world_from_tool.rotation;
         let tool_from_world = world_from_tool.rotation.inverse();
         let force = tool_from_world * self.world.external_force;
         let torque = tool_from_world * self.world.external_torque;
@@ -212,8 +218,8 @@ impl Robot for SimRobot {
             world_from_object,
             wrench,
             hand: HandState {
-                aperture: self.world.aperture,
-                velocity: self.world.aperture_velocity,
+                aperture: self.world.aperture + self.gauss(self.noise.hand_aperture),
+                velocity: self.world.aperture_velocity + self.gauss(self.noise.hand_aperture),
             },
             fingertips,
         })

@@ -192,8 +192,12 @@ pub struct Noise {
     pub tool_position: f64,
     /// Motion-capture position noise (m).
     pub mocap_position: f64,
-    /// Motion-capture yaw noise (rad).
-    pub mocap_yaw: f64,
+    /// Tool orientation noise of the arm's kinematics (rad, about each axis).
+    pub tool_rotation: f64,
+    /// Motion-capture orientation noise (rad, about each axis).
+    pub mocap_rotation: f64,
+    /// Finger joint encoder noise of the hand's aperture (m) and aperture speed (m/s).
+    pub hand_aperture: f64,
 }
 
 impl Default for Noise {
@@ -207,7 +211,9 @@ impl Default for Noise {
             torque: 0.003,
             tool_position: 0.0001,
             mocap_position: 0.0002,
-            mocap_yaw: 0.002,
+            tool_rotation: 0.0002,
+            mocap_rotation: 0.002,
+            hand_aperture: 0.00005,
         }
     }
 }

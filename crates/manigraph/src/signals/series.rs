@@ -17,7 +17,8 @@ pub struct Series {
 pub struct Standardization {
     /// Mean of each channel (over its non-missing values).
     pub mean: Vec<f64>,
-    /// Standard deviation of each channel; 1 where a channel is constant or empty.
+    /// Standard deviation of each channel; where a channel is constant, empty or varies by
+    /// rounding noise only, its stream's largest standard deviation (or 1).
     pub std: Vec<f64>,
 }
 
@@ -70,8 +71,25 @@ impl Series {
             let m = column().sum::<f64>() / n as f64;
             let var = column().map(|v| (v - m) * (v - m)).sum::<f64>() / n as f64;
             mean[j] = m;
-            if var.sqrt() > 1e-12 * m.abs().max(1e-300) {
-                std[j] = var.sqrt();
+            std[j] = var.sqrt();
+        }
+        // A channel that varies by less than a millionth of the most-varying channel of its
+        // stream (the name up to its last `/`), or by less than 10⁻¹² of its own magnitude,
+        // carries rounding noise only (a rotation vector's unused components, a resting
+        // joint): z-scoring it would blow that noise up to unit variance, so it is scaled as
+        // a constant.
+        let stream_of = |j: usize| self.channels[j].rsplit_once('/').map(|(s, _)| s);
+        for j in 0..d {
+            let widest = match stream_of(j) {
+                Some(prefix) => (0..d)
+                    .filter(|&k| stream_of(k) == Some(prefix))
+                    .map(|k| std[k])
+                    .fold(0.0, f64::max),
+                None => std[j],
+            };
+            let floor = (1e-6 * widest).max(1e-12 * mean[j].abs()).max(1e-300);
+            if !(std[j] > floor) {
+                std[j] = if widest > 1e-300 { widest } else { 1.0 };
             }
         }
         Standardization { mean, std }
@@ -92,5 +110,50 @@ impl Series {
             values,
             times: self.times.clone(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn two_channel(names: [&str; 2], rounding: f64) -> Series {
+        let values = (0..100)
+            .flat_map(|i| {
+                let t = i as f64 / 100.0;
+                [0.1 * t, rounding * ((i * 7919) % 13) as f64]
+            })
+            .collect();
+        Series {
+            channels: names.iter().map(|n| n.to_string()).collect(),
+            values,
+            times: None,
+        }
+    }
+
+    #[test]
+    fn rounding_noise_in_a_stream_is_scaled_as_a_constant() {
+        let z = two_channel(["tool/pose/z", "tool/pose/rx"], 1e-18).standardized();
+        let widest = (0..100)
+            .map(|i| z.values[2 * i + 1].abs())
+            .fold(0.0, f64::max);
+        assert!(
+            widest < 1e-9,
+            "rounding noise became {widest} standard deviations"
+        );
+    }
+
+    #[test]
+    fn real_variation_in_a_stream_keeps_its_own_scale() {
+        let z = two_channel(["tool/pose/z", "tool/pose/rx"], 1e-4).standardized();
+        let var = (0..100).map(|i| z.values[2 * i + 1].powi(2)).sum::<f64>() / 100.0;
+        assert!((var - 1.0).abs() < 1e-9, "variance {var}");
+    }
+
+    #[test]
+    fn channels_of_different_streams_are_scaled_apart() {
+        let z = two_channel(["tool/pose/z", "hand/aperture"], 1e-18).standardized();
+        let var = (0..100).map(|i| z.values[2 * i + 1].powi(2)).sum::<f64>() / 100.0;
+        assert!((var - 1.0).abs() < 1e-6, "variance {var}");
     }
 }
