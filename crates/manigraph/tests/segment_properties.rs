@@ -156,3 +156,40 @@ fn bad_settings_and_samples_are_errors() {
         "dof too small"
     );
 }
+
+/// Many precise channels, one of which changes level by 5 noise standard deviations: a new
+/// segment falls far behind while it learns every channel's mean, then catches up. Pruning
+/// by ratio alone drops it; a minimum age keeps it long enough, and the answer is the exact
+/// one.
+#[test]
+fn a_minimum_age_keeps_the_changepoint_a_ratio_alone_prunes() {
+    let (n, d, at) = (400, 20, 200);
+    let mut rng = StdRng::seed_from_u64(5);
+    let noise = Normal::new(0.0, 0.01).expect("valid");
+    let data: Vec<f64> = (0..n)
+        .flat_map(|t| {
+            let shift = if t >= at { 0.05 } else { 0.0 };
+            let mut row: Vec<f64> = (0..d)
+                .map(|j| j as f64 / d as f64 - 0.5 + noise.sample(&mut rng))
+                .collect();
+            row[0] += shift;
+            row
+        })
+        .collect();
+    let prior = Prior::with_variances(vec![0.0; d], &vec![1e-4; d], 1e-4, 3.0 * d as f64 - 1.0)
+        .expect("prior");
+    let exact = BocpdParams::new(200.0, ModelSpec::full(prior));
+    let ratio_only = exact.clone().pruned(Pruning::default());
+    let with_age = exact.clone().pruned(Pruning {
+        min_age: 50,
+        ..Pruning::default()
+    });
+    let truth = map_segmentation(&exact, &data, d).expect("exact");
+    assert_eq!(truth, vec![at]);
+    assert_eq!(map_segmentation(&with_age, &data, d).expect("aged"), truth);
+    assert!(
+        map_segmentation(&ratio_only, &data, d)
+            .expect("ratio")
+            .is_empty()
+    );
+}

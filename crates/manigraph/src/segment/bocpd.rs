@@ -19,8 +19,8 @@ use super::prior::ModelSpec;
 /// Drops run-length hypotheses that cannot matter.
 ///
 /// A hypothesis is dropped when both its log posterior and its Viterbi score are more than
-/// `log_ratio` below the best ones, and the lowest are dropped while more than
-/// `max_hypotheses` remain. The newest hypothesis (r = 0), the MAP and the head of the best
+/// `log_ratio` below the best ones and it is at least `min_age` samples old, and the lowest
+/// are dropped while more than `max_hypotheses` remain. The newest hypothesis (r = 0), the MAP and the head of the best
 /// Viterbi path are always kept.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pruning {
@@ -28,14 +28,21 @@ pub struct Pruning {
     pub log_ratio: f64,
     /// Hard cap on the number of hypotheses kept (≥ 3).
     pub max_hypotheses: usize,
+    /// Hypotheses younger than this many samples are kept whatever their standing (the cap
+    /// still applies). A new segment pays for learning its mean, trend and noise in every
+    /// channel before its better fit pays back: with many precise channels it falls hundreds
+    /// of nats behind first, and a ratio rule alone drops exactly the changepoints that
+    /// matter.
+    pub min_age: usize,
 }
 
 impl Default for Pruning {
-    /// `log_ratio = 30` (a ratio of about 1e-13) and at most 2000 hypotheses.
+    /// `log_ratio = 30` (a ratio of about 1e-13), at most 2000 hypotheses, no minimum age.
     fn default() -> Self {
         Self {
             log_ratio: 30.0,
             max_hypotheses: 2000,
+            min_age: 0,
         }
     }
 }
@@ -420,6 +427,7 @@ impl Bocpd {
         // Viterbi score (normalised to a maximum of 0), whichever is better — so both the
         // posterior and the MAP path keep what they need.
         let standing = |c: &Component, i: usize| (c.log_post[i] - best).max(c.viterbi[i]);
+        let young = |start: usize| t - start < pruning.min_age.max(1);
         let protected = |m: usize, i: usize, start: usize| {
             start == t || Some((m, i)) == map || Some((m, i)) == vit
         };
@@ -427,7 +435,9 @@ impl Bocpd {
         for (m, c) in self.components.iter_mut().enumerate() {
             c.keep.clear();
             for i in 0..c.starts.len() {
-                let k = standing(c, i) >= -pruning.log_ratio || protected(m, i, c.starts[i]);
+                let k = standing(c, i) >= -pruning.log_ratio
+                    || young(c.starts[i])
+                    || protected(m, i, c.starts[i]);
                 c.keep.push(k);
                 if k {
                     kept.push(standing(c, i));
