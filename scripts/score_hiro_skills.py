@@ -40,6 +40,12 @@ def main():
         i = args.index("--shift")
         shift = float(args[i + 1])
         del args[i : i + 2]
+    # Everything after `--` goes to `manigraph learn` (e.g. `-- --noise robust`).
+    extra = []
+    if "--" in args:
+        i = args.index("--")
+        extra = args[i + 1 :]
+        del args[i:]
     root = pathlib.Path(args[0] if args else "../shared/data/hiro_snap/success")
     binary = pathlib.Path(__file__).resolve().parent.parent / "target" / "release" / "manigraph"
     with tempfile.TemporaryDirectory() as tmp:
@@ -48,7 +54,9 @@ def main():
         if shift:
             data = tmp / "shifted"
             shifted_copy(root, data, shift)
-        subprocess.run([str(binary), "learn", str(data), "--out", str(tmp / "model")], check=True)
+        subprocess.run(
+            [str(binary), "learn", str(data), "--out", str(tmp / "model"), *extra], check=True
+        )
         graph = json.loads((tmp / "model" / "skill_graph.json").read_text())
         labels = {}
         for d in graph["demos"]:

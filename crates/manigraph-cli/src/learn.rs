@@ -56,7 +56,11 @@ fn recordings(dir: &Path, format: Option<RecordingFormat>) -> Result<Vec<(PathBu
 fn segment_trial(trial: &Path, format: Format, model: &ModelOptions) -> Result<DemoSegments> {
     let recording = recording::read(trial, Some(format))?;
     let series = native_series(trial, &recording)?.standardized();
-    let settings = model.settings(SegmentSettings::default_for(&series));
+    let base = match format {
+        Format::Mcap | Format::CsvFolder => SegmentSettings::recording_default(),
+        Format::Hiro => SegmentSettings::default_for(&series),
+    };
+    let settings = model.settings(base);
     let params = settings
         .params_for(&series)
         .with_context(|| trial.display().to_string())?;

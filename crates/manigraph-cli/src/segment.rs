@@ -5,7 +5,7 @@ use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use manigraph::io::{Format, csv, hiro, tcpd, write_atomic};
 use manigraph::score::tcpd::{SeriesScore, counts_in_summary, evaluate};
-use manigraph::segment::defaults::{Hazard, MeanModel, SegmentSettings};
+use manigraph::segment::defaults::{Hazard, MeanModel, NoiseEstimate, SegmentSettings};
 use manigraph::segment::{Bocpd, Covariance};
 use manigraph::signals::align::Alignment;
 use manigraph::signals::{Recording, Series};
@@ -34,6 +34,14 @@ pub(crate) enum MeanArg {
     Mixed,
 }
 
+#[derive(Clone, Copy, ValueEnum)]
+pub(crate) enum NoiseArg {
+    /// The series' variance (1 after z-scoring).
+    Global,
+    /// From the median absolute first difference of each channel.
+    Robust,
+}
+
 /// Options shared by every command that segments.
 #[derive(Args)]
 pub(crate) struct ModelOptions {
@@ -47,6 +55,20 @@ pub(crate) struct ModelOptions {
     /// Mean inside a segment: constant, linear trend, or either (mixed).
     #[arg(long, value_enum, default_value = "mixed")]
     mean: MeanArg,
+    /// Prior noise variance of a segment: a share of the series' variance, or from each
+    /// channel's sample-to-sample differences. Default: robust for multi-stream robot
+    /// recordings (MCAP, CSV folders), global otherwise.
+    #[arg(long, value_enum)]
+    noise: Option<NoiseArg>,
+    /// Multiplier on the prior noise variance (default 0.3 for global, 1 for robust).
+    #[arg(long)]
+    noise_scale: Option<f64>,
+    /// Prior strength of a segment's mean, in pseudo-samples (default 0.1).
+    #[arg(long)]
+    kappa: Option<f64>,
+    /// Prior strength of a segment's slope, in pseudo-samples (default 0.01).
+    #[arg(long)]
+    slope_kappa: Option<f64>,
     /// Run the exact recursion (no pruning of run-length hypotheses).
     #[arg(long)]
     exact: bool,
@@ -65,6 +87,19 @@ impl ModelOptions {
                 MeanArg::Linear => MeanModel::Linear,
                 MeanArg::Mixed => MeanModel::Mixed,
             },
+            noise: match self.noise {
+                Some(NoiseArg::Global) => NoiseEstimate::Global,
+                Some(NoiseArg::Robust) => NoiseEstimate::RobustDifferences,
+                None => base.noise,
+            },
+            noise_scale: match (self.noise_scale, self.noise) {
+                (Some(scale), _) => scale,
+                (None, Some(NoiseArg::Global)) => SegmentSettings::index_default().noise_scale,
+                (None, Some(NoiseArg::Robust)) => 1.0,
+                (None, None) => base.noise_scale,
+            },
+            kappa: self.kappa.unwrap_or(base.kappa),
+            slope_kappa: self.slope_kappa.unwrap_or(base.slope_kappa),
             pruning: if self.exact { None } else { base.pruning },
             ..base
         }
@@ -90,20 +125,30 @@ pub(crate) struct SegmentArgs {
     out: Option<PathBuf>,
 }
 
-/// Reads a series in any supported format.
-pub(crate) fn read_series(path: &Path, format: Option<FormatArg>) -> Result<Series> {
+/// Reads a series in any supported format, with the segmenter's default settings for it
+/// (multi-stream recordings: [`SegmentSettings::recording_default`]).
+pub(crate) fn read_series(
+    path: &Path,
+    format: Option<FormatArg>,
+) -> Result<(Series, SegmentSettings)> {
+    let recording_series = |recording: &Recording| -> Result<(Series, SegmentSettings)> {
+        Ok((
+            native_series(path, recording)?,
+            SegmentSettings::recording_default(),
+        ))
+    };
     let format = match format {
         Some(FormatArg::Tcpd) => Format::Tcpd,
         Some(FormatArg::Csv) => Format::Csv,
         Some(FormatArg::Hiro) => Format::Hiro,
         Some(FormatArg::Mcap) => {
-            return native_series(path, &read_recording(path, Some(RecordingFormat::Mcap))?);
+            return recording_series(&read_recording(path, Some(RecordingFormat::Mcap))?);
         }
         None => match Format::infer(path) {
             Some(f) => f,
             // Multi-stream recordings: an MCAP file, a folder of CSV streams.
             None if manigraph::io::recording::RecordingFormat::infer(path).is_some() => {
-                return native_series(path, &read_recording(path, None)?);
+                return recording_series(&read_recording(path, None)?);
             }
             None if !path.exists() => bail!("{}: no such file or folder", path.display()),
             None => bail!(
@@ -113,11 +158,13 @@ pub(crate) fn read_series(path: &Path, format: Option<FormatArg>) -> Result<Seri
             ),
         },
     };
-    Ok(match format {
+    let series = match format {
         Format::Tcpd => tcpd::read(path)?,
         Format::Csv => csv::read(path)?,
         Format::Hiro => native_series(path, &hiro::read_trial(path)?)?,
-    })
+    };
+    let settings = SegmentSettings::default_for(&series);
+    Ok((series, settings))
 }
 
 /// A recording's streams on the time base of its first stream (no resampling).
@@ -139,8 +186,9 @@ struct SegmentOutput {
 }
 
 pub(crate) fn run_segment(args: &SegmentArgs) -> Result<()> {
-    let series = read_series(&args.path, args.format)?.standardized();
-    let settings = args.model.settings(SegmentSettings::default_for(&series));
+    let (series, base) = read_series(&args.path, args.format)?;
+    let series = series.standardized();
+    let settings = args.model.settings(base);
     let params = settings.params_for(&series).context("segment")?;
     let mut detector: Bocpd = params.build()?;
     for i in 0..series.n_obs() {

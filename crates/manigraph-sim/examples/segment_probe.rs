@@ -5,8 +5,10 @@
 //! `cargo run --release -p manigraph-sim --example segment_probe -- TASK N [SETTING]`;
 //! environment: `VEL=h` appends the tool velocity (central differences over ±h samples),
 //! `MEAN=constant|linear` replaces the mixed mean, `DIAG=1` adds diagonal-covariance settings,
-//! `EXACT=1` turns pruning off, `NANS=1` reports missing or extreme channels, `SHOW=1`
-//! prints every demonstration's changepoints beside the truth.
+//! `EXACT=1` turns pruning off, `DPCS=a,b` and `SCALES=a,b` replace the grid's
+//! `dof_per_channel` and noise scales, `NANS=1` reports missing or extreme channels, `SHOW=1`
+//! prints every demonstration's changepoints beside the truth, `SUBSET=Pose,Wrench` segments
+//! one subset of stream kinds, `EPC=k` keeps k electrode components (`EPC=all`: raw).
 use manigraph::segment::Covariance;
 use manigraph::segment::defaults::{Hazard, MeanModel, NoiseEstimate, SegmentSettings};
 use manigraph::segment::map_segmentation;
@@ -55,6 +57,26 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             ],
         ),
     ];
+    let subsets = match std::env::var("SUBSET") {
+        // A custom subset: kinds by name, e.g. `SUBSET=Pose,Pressure`.
+        Ok(names) => {
+            let all = [
+                StreamKind::Pose,
+                StreamKind::ObjectPose,
+                StreamKind::Wrench,
+                StreamKind::Other,
+                StreamKind::Electrodes,
+                StreamKind::Pressure,
+                StreamKind::Vibration,
+            ];
+            let kinds = all
+                .into_iter()
+                .filter(|k| names.split(',').any(|n| n == format!("{k:?}")))
+                .collect();
+            vec![("custom", kinds)]
+        }
+        Err(_) => subsets,
+    };
     let which = args.get(3).cloned().unwrap_or_default();
     for (name, kinds) in subsets {
         let mut grid = vec![(
@@ -77,8 +99,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 ));
             }
         }
-        for dpc in [2.0, 10.0, 40.0] {
-            for scale in [1.0, 4.0, 16.0] {
+        let list = |var: &str, default: &[f64]| -> Vec<f64> {
+            std::env::var(var).map_or(default.to_vec(), |v| {
+                v.split(',').filter_map(|x| x.parse().ok()).collect()
+            })
+        };
+        for dpc in list("DPCS", &[2.0, 10.0, 40.0]) {
+            for scale in list("SCALES", &[1.0, 4.0, 16.0]) {
                 grid.push((
                     format!("robust x{scale} dpc{dpc}"),
                     NoiseEstimate::RobustDifferences,
@@ -107,6 +134,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 };
                 let mut series = Alignment {
                     rate: None,
+                    electrode_components: std::env::var("EPC")
+                        .map_or(Alignment::default().electrode_components, |v| {
+                            v.parse().ok()
+                        }),
                     ..Alignment::default()
                 }
                 .align(&rec)

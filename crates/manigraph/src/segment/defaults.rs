@@ -114,7 +114,8 @@ pub struct SegmentSettings {
     /// Prior precision of a trend's slope (pseudo-samples), the slope measured per
     /// expected segment length.
     pub slope_kappa: f64,
-    /// Pruning of run-length hypotheses.
+    /// Pruning of run-length hypotheses; a [`Pruning::min_age`] of 0 becomes a quarter of the
+    /// expected segment length.
     pub pruning: Option<Pruning>,
     /// Lag of the online decision, in samples.
     pub decision_lag: usize,
@@ -143,6 +144,24 @@ impl SegmentSettings {
         Self {
             hazard: Hazard::TIMED_DEFAULT,
             ..Self::index_default()
+        }
+    }
+
+    /// The default for multi-stream robot recordings with tactile and proprioceptive
+    /// streams (MCAP, CSV folders): [`Self::timed_default`] with each channel's noise from
+    /// its sample-to-sample differences ([`NoiseEstimate::RobustDifferences`] × 1). Such
+    /// channels differ in precision by orders of magnitude (kinematics to 0.1 mm over
+    /// metres of travel, electrodes to a count over hundreds), and one share of the
+    /// series' variance for all of them hides every change in the precise ones. (On
+    /// simulated demonstrations this finds 22 of 24 grasp boundaries against 6 of 24 with
+    /// the global noise: `examples/segment_probe.rs` of `manigraph-sim`; on the HIRO
+    /// trials, whose commanded poses repeat exactly, it scores worse, so they keep
+    /// [`Self::timed_default`].)
+    pub fn recording_default() -> Self {
+        Self {
+            noise: NoiseEstimate::RobustDifferences,
+            noise_scale: 1.0,
+            ..Self::timed_default()
         }
     }
 
@@ -188,10 +207,19 @@ impl SegmentSettings {
             MeanModel::Linear => vec![(linear, 1.0)],
             MeanModel::Mixed => vec![(constant, 1.0), (linear, 1.0)],
         };
+        // A minimum age of 0 becomes a quarter of the expected segment length (see Pruning::min_age).
+        let pruning = self.pruning.map(|p| Pruning {
+            min_age: if p.min_age == 0 {
+                (expected_run / 4.0).ceil() as usize
+            } else {
+                p.min_age
+            },
+            ..p
+        });
         Ok(BocpdParams {
             expected_run,
             models,
-            pruning: self.pruning,
+            pruning,
             decision_lag: self.decision_lag,
         })
     }
