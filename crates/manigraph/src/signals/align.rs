@@ -3,6 +3,7 @@
 use super::orientation::{from_wxyz, rotation_vector_from};
 use super::vibration::VibrationFeatures;
 use super::{Recording, Series, Stream, StreamKind};
+use nalgebra::{DMatrix, DVector};
 
 /// How streams become one feature series.
 #[derive(Debug, Clone, PartialEq)]
@@ -12,15 +13,90 @@ pub struct Alignment {
     pub rate: Option<f64>,
     /// Vibration features.
     pub vibration: VibrationFeatures,
+    /// Electrode streams become their first this-many principal components (over the
+    /// recording), or stay one channel per electrode (`None`). The 19 electrodes of a
+    /// BioTac move together: as raw channels they are 19 dimensions a changepoint must
+    /// re-learn, which hides every change of the other signals (see [`electrode_components`]).
+    pub electrode_components: Option<usize>,
 }
 
 impl Default for Alignment {
-    /// 100 Hz (the electrode rate of a BioTac) and the default vibration bands.
+    /// 100 Hz (the electrode rate of a BioTac), the default vibration bands and
+    /// [`ELECTRODE_COMPONENTS`] components per electrode array.
     fn default() -> Self {
         Self {
             rate: Some(100.0),
             vibration: VibrationFeatures::default(),
+            electrode_components: Some(ELECTRODE_COMPONENTS),
         }
+    }
+}
+
+/// Principal components kept per electrode array by default.
+pub const ELECTRODE_COMPONENTS: usize = 3;
+
+/// The first `k` principal components of a stream's channels: the projections of each
+/// sample, centred on the stream's mean, onto the `k` leading eigenvectors of the channels'
+/// covariance (over the whole stream), in order of variance; channels `NAME/pc1`…. Each
+/// eigenvector's sign is fixed so that its largest entry is positive. A stream with `k` or
+/// fewer channels is returned as it is.
+///
+/// ```
+/// use manigraph::signals::align::electrode_components;
+/// use manigraph::signals::{Stream, StreamKind};
+/// // Three channels moving together, one of them noise-free: one component carries it all.
+/// let mut s = Stream::empty("tip0/electrodes", StreamKind::Electrodes, vec!["a".into(), "b".into(), "c".into()]);
+/// for i in 0..50 {
+///     let x = (i as f64 * 0.3).sin();
+///     s.times.push(i as f64 * 0.01);
+///     s.values.extend([x, 2.0 * x, -x]);
+/// }
+/// let pcs = electrode_components(&s, 2);
+/// assert_eq!(pcs.channels, vec!["tip0/electrodes/pc1", "tip0/electrodes/pc2"]);
+/// let second: f64 = (0..50).map(|i| pcs.values[2 * i + 1].abs()).sum();
+/// assert!(second < 1e-9);
+/// ```
+pub fn electrode_components(stream: &Stream, k: usize) -> Stream {
+    let d = stream.dim();
+    let n = stream.times.len();
+    if d <= k || n == 0 {
+        return stream.clone();
+    }
+    let mut mean = DVector::<f64>::zeros(d);
+    for i in 0..n {
+        mean += DVector::from_row_slice(stream.row(i));
+    }
+    mean /= n as f64;
+    let mut cov = DMatrix::<f64>::zeros(d, d);
+    for i in 0..n {
+        let x = DVector::from_row_slice(stream.row(i)) - &mean;
+        cov.syger(1.0, &x, &x, 1.0);
+    }
+    let eigen = cov.symmetric_eigen();
+    let mut order: Vec<usize> = (0..d).collect();
+    order.sort_by(|&a, &b| eigen.eigenvalues[b].total_cmp(&eigen.eigenvalues[a]));
+    let axes: Vec<DVector<f64>> = order[..k]
+        .iter()
+        .map(|&c| {
+            let v = eigen.eigenvectors.column(c).into_owned();
+            let largest = v
+                .iter()
+                .copied()
+                .fold(0.0, |m: f64, x| if x.abs() > m.abs() { x } else { m });
+            if largest < 0.0 { -v } else { v }
+        })
+        .collect();
+    let mut values = Vec::with_capacity(n * k);
+    for i in 0..n {
+        let x = DVector::from_row_slice(stream.row(i)) - &mean;
+        values.extend(axes.iter().map(|a| a.dot(&x)));
+    }
+    Stream {
+        name: stream.name.clone(),
+        kind: stream.kind,
+        channels: (1..=k).map(|c| format!("{}/pc{c}", stream.name)).collect(),
+        times: stream.times.clone(),
+        values,
     }
 }
 
@@ -131,12 +207,12 @@ impl Alignment {
                     }
                 }
                 kind => {
-                    let features = if matches!(kind, StreamKind::Pose | StreamKind::ObjectPose)
-                        && stream.dim() == 7
-                    {
-                        pose_features(stream)
-                    } else {
-                        stream.clone()
+                    let features = match (kind, self.electrode_components) {
+                        (StreamKind::Pose | StreamKind::ObjectPose, _) if stream.dim() == 7 => {
+                            pose_features(stream)
+                        }
+                        (StreamKind::Electrodes, Some(k)) => electrode_components(stream, k),
+                        _ => stream.clone(),
                     };
                     for (j, name) in features.channels.iter().enumerate() {
                         columns.push((
