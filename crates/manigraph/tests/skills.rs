@@ -42,6 +42,7 @@ fn demos(n: usize, seed: u64) -> Vec<DemoSegments> {
                         end: t + 1.0,
                         goal,
                         goal_wrench: Some(wrench),
+                        goal_pressure: Vec::new(),
                     });
                     t += 1.0;
                 }

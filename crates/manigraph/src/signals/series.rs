@@ -88,7 +88,7 @@ impl Series {
                 None => std[j],
             };
             let floor = (1e-6 * widest).max(1e-12 * mean[j].abs()).max(1e-300);
-            if !(std[j] > floor) {
+            if std[j].is_nan() || std[j] <= floor {
                 std[j] = if widest > 1e-300 { widest } else { 1.0 };
             }
         }

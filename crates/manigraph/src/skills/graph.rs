@@ -20,6 +20,12 @@ pub struct SkillGraphParams {
     pub metres_per_newton: Option<f64>,
     /// Metres that weigh as much as one newton-metre of torque (default 0.01).
     pub metres_per_newton_metre: f64,
+    /// Metres that weigh as much as one count of tactile DC pressure above rest (default
+    /// 2·10⁻⁵: 1000 counts ≙ 2 cm; a BioTac's PDC rises by about 150 counts per newton).
+    /// The pressure joins the features when every segment has the same number of pressure
+    /// streams: grasping an object and arriving beside it end at one pose, and only touch
+    /// tells them apart. `None` leaves it out.
+    pub metres_per_count: Option<f64>,
     /// Spectral clustering of the goal features (default: data-driven bandwidth, number of
     /// skills from the eigengap, at most 12).
     pub clustering: SpectralParams,
@@ -31,6 +37,7 @@ impl Default for SkillGraphParams {
             metres_per_radian: 0.1,
             metres_per_newton: Some(0.001),
             metres_per_newton_metre: 0.01,
+            metres_per_count: Some(2e-5),
             clustering: SpectralParams::default(),
         }
     }
@@ -43,6 +50,15 @@ pub struct WrenchStats {
     pub mean: [f64; 6],
     /// Standard deviation per axis.
     pub std: [f64; 6],
+}
+
+/// Mean and standard deviation of a vector quantity over a skill's goals, per component.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AxisStats {
+    /// Mean per component.
+    pub mean: Vec<f64>,
+    /// Standard deviation per component.
+    pub std: Vec<f64>,
 }
 
 /// A skill: the segments of one cluster.
@@ -58,6 +74,9 @@ pub struct SkillNode {
     pub orientation_spread: f64,
     /// Wrench at the goal, where recorded.
     pub goal_wrench: Option<WrenchStats>,
+    /// Tactile DC pressure above rest at the goal, per fingertip (counts), where every goal
+    /// has the same number of pressure streams.
+    pub goal_pressure: Option<AxisStats>,
     /// Number of (merged) segments in the skill.
     pub count: usize,
 }
@@ -115,13 +134,22 @@ impl SkillGraphParams {
         let wrench_scale = self
             .metres_per_newton
             .filter(|_| all.iter().all(|s| s.goal_wrench.is_some()));
-        let dim = if wrench_scale.is_some() { 12 } else { 6 };
+        let tips = all[0].goal_pressure.len();
+        let pressure_scale = self
+            .metres_per_count
+            .filter(|_| tips > 0 && all.iter().all(|s| s.goal_pressure.len() == tips));
+        let dim = 6
+            + if wrench_scale.is_some() { 6 } else { 0 }
+            + if pressure_scale.is_some() { tips } else { 0 };
         let mut points: Vec<f64> = Vec::with_capacity(all.len() * dim);
         for s in &all {
             points.extend(pose_features(&s.goal, &reference, self.metres_per_radian));
             if let (Some(per_newton), Some(w)) = (wrench_scale, s.goal_wrench) {
                 points.extend(w[..3].iter().map(|f| f * per_newton));
                 points.extend(w[3..].iter().map(|m| m * self.metres_per_newton_metre));
+            }
+            if let Some(per_count) = pressure_scale {
+                points.extend(s.goal_pressure.iter().map(|p| p * per_count));
             }
         }
         let mut clustering = self.clustering.clone();
@@ -145,6 +173,7 @@ impl SkillGraphParams {
                         last.end = s.end;
                         last.goal = s.goal;
                         last.goal_wrench = s.goal_wrench;
+                        last.goal_pressure.clone_from(&s.goal_pressure);
                     }
                     _ => out.push((s.clone(), label)),
                 }
@@ -258,6 +287,20 @@ fn node(id: usize, merged: &[(String, Vec<(Segment, usize)>)]) -> SkillNode {
         }
         WrenchStats { mean, std }
     });
+    let tips = goals.first().map_or(0, |g| g.goal_pressure.len());
+    let goal_pressure =
+        (tips > 0 && goals.iter().all(|g| g.goal_pressure.len() == tips)).then(|| {
+            let per_tip: Vec<Vec<f64>> = (0..tips)
+                .map(|k| goals.iter().map(|g| g.goal_pressure[k]).collect())
+                .collect();
+            AxisStats {
+                mean: per_tip
+                    .iter()
+                    .map(|v| v.iter().sum::<f64>() / v.len() as f64)
+                    .collect(),
+                std: per_tip.iter().map(|v| std_of(v)).collect(),
+            }
+        });
     SkillNode {
         id,
         goal_pose: GoalPose {
@@ -267,6 +310,7 @@ fn node(id: usize, merged: &[(String, Vec<(Segment, usize)>)]) -> SkillNode {
         position_spread,
         orientation_spread,
         goal_wrench,
+        goal_pressure,
         count: goals.len(),
     }
 }
@@ -284,6 +328,7 @@ struct NodeJson<'a> {
     position_spread_m: f64,
     orientation_spread_rad: f64,
     goal_wrench: &'a Option<WrenchStats>,
+    goal_pressure: &'a Option<AxisStats>,
     count: usize,
 }
 
@@ -329,6 +374,7 @@ impl SkillGraph {
                     position_spread_m: n.position_spread,
                     orientation_spread_rad: n.orientation_spread,
                     goal_wrench: &n.goal_wrench,
+                    goal_pressure: &n.goal_pressure,
                     count: n.count,
                 })
                 .collect(),

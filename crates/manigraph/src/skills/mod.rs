@@ -13,7 +13,9 @@ use crate::signals::orientation::from_wxyz;
 use crate::signals::{Recording, Stream, StreamKind};
 
 pub use goal::{GoalPose, mean_orientation};
-pub use graph::{Edge, SCHEMA_VERSION, SkillGraph, SkillGraphParams, SkillNode, WrenchStats};
+pub use graph::{
+    AxisStats, Edge, SCHEMA_VERSION, SkillGraph, SkillGraphParams, SkillNode, WrenchStats,
+};
 
 /// One segment of a demonstration, with what it ended in.
 #[derive(Debug, Clone, PartialEq)]
@@ -26,6 +28,9 @@ pub struct Segment {
     pub goal: GoalPose,
     /// Wrench (Fx Fy Fz N, Mx My Mz N·m) at the segment's last sample, where recorded.
     pub goal_wrench: Option<[f64; 6]>,
+    /// Tactile DC pressure at the segment's last sample above the recording's first sample,
+    /// one value per pressure stream (fingertip) in its counts; empty where none is recorded.
+    pub goal_pressure: Vec<f64>,
 }
 
 /// The segments of one demonstration, in time order.
@@ -38,8 +43,8 @@ pub struct DemoSegments {
 }
 
 /// Cuts a recording at `changepoints` (indices into `times`, the time base it was segmented
-/// on) into segments whose goal is the end-effector pose — and the wrench, where recorded —
-/// at each segment's last sample. `None` when the recording has no 7-channel pose stream.
+/// on) into segments whose goal is the end-effector pose — and the wrench and tactile
+/// pressure, where recorded — at each segment's last sample. `None` when the recording has no 7-channel pose stream.
 pub fn demo_segments(
     id: &str,
     recording: &Recording,
@@ -52,6 +57,11 @@ pub fn demo_segments(
     let wrench = recording
         .stream(StreamKind::Wrench)
         .filter(|s| s.dim() == 6);
+    let pressures: Vec<&Stream> = recording
+        .streams
+        .iter()
+        .filter(|s| s.kind == StreamKind::Pressure && s.dim() == 1 && !s.times.is_empty())
+        .collect();
     let at = |stream: &Stream, t: f64| {
         let k = stream.times.partition_point(|&s| s <= t).saturating_sub(1);
         stream.row(k).to_vec()
@@ -84,6 +94,10 @@ pub fn demo_segments(
                     let r = at(s, last);
                     [r[0], r[1], r[2], r[3], r[4], r[5]]
                 }),
+                goal_pressure: pressures
+                    .iter()
+                    .map(|s| at(s, last)[0] - s.values[0])
+                    .collect(),
             }
         })
         .collect();
