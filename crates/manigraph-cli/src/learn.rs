@@ -1,14 +1,13 @@
 //! `manigraph learn`: segment the successful demonstrations and build the skill graph.
 
 use crate::recordings::RecordingFormat;
-use crate::segment::{ModelOptions, native_series};
+use crate::segment::ModelOptions;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use manigraph::io::recording::{self, RecordingFormat as Format};
 use manigraph::io::write_atomic;
 use manigraph::segment::defaults::SegmentSettings;
-use manigraph::segment::map_segmentation;
-use manigraph::skills::{DemoSegments, SkillGraphParams, demo_segments};
+use manigraph::skills::{DemoSegmentation, DemoSegments, SkillGraphParams};
 use std::path::{Path, PathBuf};
 
 #[derive(Args)]
@@ -31,6 +30,9 @@ pub(crate) struct LearnArgs {
     /// Kernel width of the goal clustering in feature units (m); by default from the data.
     #[arg(long)]
     bandwidth: Option<f64>,
+    /// Segments shorter than this many seconds are merged into the next.
+    #[arg(long, default_value_t = 0.2)]
+    min_segment: f64,
     #[command(flatten)]
     model: ModelOptions,
 }
@@ -53,20 +55,17 @@ fn recordings(dir: &Path, format: Option<RecordingFormat>) -> Result<Vec<(PathBu
     Ok(found)
 }
 
-fn segment_trial(trial: &Path, format: Format, model: &ModelOptions) -> Result<DemoSegments> {
+fn segment_trial(
+    trial: &Path,
+    format: Format,
+    model: &ModelOptions,
+    min_segment: f64,
+) -> Result<DemoSegments> {
     let recording = recording::read(trial, Some(format))?;
-    let series = native_series(trial, &recording)?.standardized();
     let base = match format {
         Format::Mcap | Format::CsvFolder => SegmentSettings::recording_default(),
-        Format::Hiro => SegmentSettings::default_for(&series),
+        Format::Hiro => SegmentSettings::timed_default(),
     };
-    let settings = model.settings(base);
-    let params = settings
-        .params_for(&series)
-        .with_context(|| trial.display().to_string())?;
-    let changepoints = map_segmentation(&params, &series.values, series.dim())
-        .with_context(|| trial.display().to_string())?;
-    let times = series.times.as_deref().unwrap_or_default();
     // A recording file's name without its extension, or a folder's name.
     let id = if trial.is_file() {
         trial.file_stem()
@@ -75,12 +74,18 @@ fn segment_trial(trial: &Path, format: Format, model: &ModelOptions) -> Result<D
     }
     .map(|n| n.to_string_lossy().into_owned())
     .unwrap_or_default();
-    demo_segments(&id, &recording, times, &changepoints).with_context(|| {
-        format!(
-            "{}: no end-effector pose stream (for a HIRO trial: {}); goal poses need it",
+    DemoSegmentation {
+        settings: model.settings(base),
+        min_segment,
+    }
+    .segment(&id, &recording)
+    .with_context(|| match format {
+        Format::Hiro => format!(
+            "{} (a HIRO trial's pose log is {})",
             trial.display(),
             manigraph::io::hiro::CART_POS
-        )
+        ),
+        _ => trial.display().to_string(),
     })
 }
 
@@ -99,7 +104,7 @@ pub(crate) fn run_learn(args: &LearnArgs) -> Result<()> {
     }
     let demos = trials
         .iter()
-        .map(|(t, format)| segment_trial(t, *format, &args.model))
+        .map(|(t, format)| segment_trial(t, *format, &args.model, args.min_segment))
         .collect::<Result<Vec<_>>>()?;
     let mut params = SkillGraphParams::default();
     params.clustering.seed = args.seed;

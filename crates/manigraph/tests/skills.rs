@@ -1,6 +1,6 @@
 //! Skill graphs from segments with known correspondence.
 
-use manigraph::skills::{DemoSegments, GoalPose, Segment, SkillGraphParams};
+use manigraph::skills::{DemoSegments, GoalFrame, GoalPose, Segment, SkillGraphParams};
 use nalgebra::{UnitQuaternion, Vector3};
 use rand::{SeedableRng, rngs::StdRng};
 use rand_distr::{Distribution, Normal};
@@ -50,6 +50,7 @@ fn demos(n: usize, seed: u64) -> Vec<DemoSegments> {
             DemoSegments {
                 id: format!("demo{d}"),
                 segments,
+                frame: GoalFrame::World,
             }
         })
         .collect()
@@ -135,6 +136,40 @@ fn one_demonstration_and_empty_input() {
     let empty = DemoSegments {
         id: "x".into(),
         segments: vec![],
+        frame: GoalFrame::World,
     };
     assert!(SkillGraphParams::default().learn(&[empty]).is_err());
+}
+
+/// A stray segment in one demonstration, ending far from every skill's goal (a changepoint
+/// in the middle of a motion), is no skill of its own: it joins the nearest skill.
+#[test]
+fn a_goal_seen_in_one_demonstration_only_joins_the_nearest_skill() {
+    let mut demos = demos(8, 5);
+    let stray = Segment {
+        start: 3.0,
+        end: 3.5,
+        goal: GoalPose {
+            position: [0.4, 0.12, 0.45],
+            orientation: UnitQuaternion::from_axis_angle(
+                &Vector3::z_axis(),
+                std::f64::consts::FRAC_PI_2,
+            ),
+        },
+        goal_wrench: Some([0.0; 6]),
+        goal_pressure: Vec::new(),
+    };
+    demos[3].segments.push(stray);
+    let graph = SkillGraphParams::default().learn(&demos).expect("learns");
+    assert_eq!(graph.nodes.len(), 3);
+    // Nearest is the third skill's goal (the quarter turn at 0.35 m): merged into it.
+    let (_, segments) = &graph.demos[3];
+    assert_eq!(segments.len(), 3);
+    assert_eq!(segments[2].0.end, 3.5);
+    // With no support required it is a skill.
+    let lenient = SkillGraphParams {
+        min_support: 0.0,
+        ..SkillGraphParams::default()
+    };
+    assert_eq!(lenient.learn(&demos).expect("learns").nodes.len(), 4);
 }

@@ -9,10 +9,10 @@ mod sparse;
 mod spectral;
 
 pub use kmeans::{KMeans, kmeans};
-pub use spectral::{Affinity, Clusters, Spectral, SpectralParams};
+pub use spectral::{Affinity, Clusters, Spectral, SpectralParams, neighbour_scale};
 
 /// Squared Euclidean distance.
-fn sq_dist(a: &[f64], b: &[f64]) -> f64 {
+pub(crate) fn sq_dist(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
 }
 

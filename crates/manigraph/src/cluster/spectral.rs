@@ -349,9 +349,35 @@ fn bandwidth_rank(n: usize) -> usize {
 /// Median over points of the distance to the m-th nearest neighbour, m = round(ln n) in
 /// 1..=7 (and < n); if that is 0, the median of the non-zero pairwise distances; 0 if all
 /// points coincide.
+/// The median over points of the distance to their `m`-th nearest neighbour (`m` clamped
+/// to `1..n`), or the median nonzero distance where that is 0; 0 for fewer than two points.
+/// A kernel width at the scale of groups of about `m + 1` points.
+///
+/// ```
+/// use manigraph::cluster::neighbour_scale;
+/// // Two groups of three points 1 apart inside, 10 apart between.
+/// let points = [0.0, 1.0, 2.0, 10.0, 11.0, 12.0];
+/// assert_eq!(neighbour_scale(&points, 1, 1), 1.0);
+/// assert_eq!(neighbour_scale(&points, 1, 2), 2.0);
+/// ```
+pub fn neighbour_scale(points: &[f64], dim: usize, m: usize) -> f64 {
+    if dim == 0 {
+        return 0.0;
+    }
+    let n = points.len() / dim;
+    let row = |i: usize| &points[i * dim..(i + 1) * dim];
+    let dist2: Vec<f64> = (0..n * n)
+        .map(|k| sq_dist(row(k / n), row(k % n)))
+        .collect();
+    scale_at_rank(&dist2, n, m.clamp(1, n.saturating_sub(1).max(1)))
+}
+
 fn default_bandwidth(dist2: &[f64], n: usize) -> f64 {
-    let kth = bandwidth_rank(n);
-    if kth == 0 {
+    scale_at_rank(dist2, n, bandwidth_rank(n))
+}
+
+fn scale_at_rank(dist2: &[f64], n: usize, kth: usize) -> f64 {
+    if kth == 0 || n < 2 {
         return 0.0;
     }
     let mut local: Vec<f64> = (0..n)

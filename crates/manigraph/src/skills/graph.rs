@@ -1,8 +1,8 @@
 //! The skill graph: clusters of goal poses as nodes, observed successions as edges.
 
 use super::goal::{GoalPose, mean_orientation, pose_features};
-use super::{DemoSegments, Segment, SkillError};
-use crate::cluster::{Clusters, SpectralParams};
+use super::{DemoSegments, GoalFrame, Segment, SkillError};
+use crate::cluster::{Clusters, SpectralParams, neighbour_scale};
 use rand::{RngExt, SeedableRng, rngs::StdRng};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -26,9 +26,15 @@ pub struct SkillGraphParams {
     /// streams: grasping an object and arriving beside it end at one pose, and only touch
     /// tells them apart. `None` leaves it out.
     pub metres_per_count: Option<f64>,
-    /// Spectral clustering of the goal features (default: data-driven bandwidth, number of
-    /// skills from the eigengap, at most 12).
+    /// Spectral clustering of the goal features (default: number of skills from the
+    /// eigengap, at most 12; when no bandwidth is given, the median distance of a goal to
+    /// its ⌈D/2⌉-th nearest goal, D the number of demonstrations — a skill has a goal in
+    /// about every demonstration).
     pub clustering: SpectralParams,
+    /// Smallest share of the demonstrations a skill must occur in (default 0.25). The
+    /// segments of a cluster seen in fewer — a stray over-segmentation's goal somewhere
+    /// along a motion — join the skill of the nearest goal outside such clusters.
+    pub min_support: f64,
 }
 
 impl Default for SkillGraphParams {
@@ -39,6 +45,7 @@ impl Default for SkillGraphParams {
             metres_per_newton_metre: 0.01,
             metres_per_count: Some(2e-5),
             clustering: SpectralParams::default(),
+            min_support: 0.25,
         }
     }
 }
@@ -97,6 +104,8 @@ pub struct Edge {
 /// A learned skill graph.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SkillGraph {
+    /// The frame of the goal poses.
+    pub frame: GoalFrame,
     /// Skills.
     pub nodes: Vec<SkillNode>,
     /// Successions.
@@ -124,6 +133,10 @@ impl SkillGraphParams {
     pub fn learn(&self, demos: &[DemoSegments]) -> Result<SkillGraph, SkillError> {
         if let Some(d) = demos.iter().find(|d| d.segments.is_empty()) {
             return Err(SkillError::EmptyDemo(d.id.clone()));
+        }
+        let frame = demos.first().map_or(GoalFrame::World, |d| d.frame);
+        if let Some(d) = demos.iter().find(|d| d.frame != frame) {
+            return Err(SkillError::MixedFrames(d.id.clone()));
         }
         let all: Vec<&Segment> = demos.iter().flat_map(|d| &d.segments).collect();
         if all.is_empty() {
@@ -153,13 +166,32 @@ impl SkillGraphParams {
             }
         }
         let mut clustering = self.clustering.clone();
+        if clustering.bandwidth.is_none() {
+            // A skill has a goal in about every demonstration: the kernel width is the scale
+            // at which a goal sees half the demonstrations' goals of its skill.
+            let m = demos.len().div_ceil(2);
+            let width = neighbour_scale(&points, dim, m);
+            clustering.bandwidth = (width > 0.0).then_some(width);
+        }
         if let Clusters::Eigengap { max } = clustering.clusters {
             clustering.clusters = Clusters::Eigengap {
                 max: max.min(all.len()),
             };
         }
         let fit = clustering.fit(&points, dim)?;
-        let labels = fit.labels();
+        let demo_of: Vec<usize> = demos
+            .iter()
+            .enumerate()
+            .flat_map(|(d, demo)| std::iter::repeat_n(d, demo.segments.len()))
+            .collect();
+        let labels = &dissolve_unsupported(
+            fit.labels(),
+            &demo_of,
+            demos.len(),
+            self.min_support,
+            &points,
+            dim,
+        );
         // Merge consecutive same-cluster segments per demonstration.
         let mut merged: Vec<(String, Vec<(Segment, usize)>)> = Vec::new();
         let mut k = 0;
@@ -181,7 +213,7 @@ impl SkillGraphParams {
             merged.push((d.id.clone(), out));
         }
         // Order skills by their mean relative time in the demonstrations.
-        let n_clusters = fit.n_clusters();
+        let n_clusters = labels.iter().max().map_or(0, |m| m + 1);
         let mut when = vec![(0.0, 0usize); n_clusters];
         for (_, segs) in &merged {
             let (t0, t1) = (segs[0].0.start, segs[segs.len() - 1].0.end);
@@ -232,12 +264,70 @@ impl SkillGraphParams {
             .map(|(s, c)| (s, c as f64 / merged.len() as f64))
             .collect();
         Ok(SkillGraph {
+            frame,
             nodes,
             edges,
             start,
             demos: merged,
         })
     }
+}
+
+/// Labels `0..k` after moving the points of clusters seen in fewer than
+/// `⌈min_support · n_demos⌉` demonstrations to the cluster of their nearest point in a
+/// supported one (all clusters stay when none is supported).
+fn dissolve_unsupported(
+    labels: &[usize],
+    demo_of: &[usize],
+    n_demos: usize,
+    min_support: f64,
+    points: &[f64],
+    dim: usize,
+) -> Vec<usize> {
+    let k = labels.iter().max().map_or(0, |m| m + 1);
+    let mut seen = vec![vec![false; n_demos]; k];
+    for (&l, &d) in labels.iter().zip(demo_of) {
+        seen[l][d] = true;
+    }
+    let needed = (min_support * n_demos as f64).ceil().max(1.0) as usize;
+    let supported: Vec<bool> = seen
+        .iter()
+        .map(|s| s.iter().filter(|&&x| x).count() >= needed)
+        .collect();
+    if !supported.iter().any(|&s| s) {
+        return labels.to_vec();
+    }
+    let row = |i: usize| &points[i * dim..(i + 1) * dim];
+    let anchors: Vec<usize> = (0..labels.len())
+        .filter(|&i| supported[labels[i]])
+        .collect();
+    let moved: Vec<usize> = (0..labels.len())
+        .map(|i| {
+            if supported[labels[i]] {
+                return labels[i];
+            }
+            anchors
+                .iter()
+                .min_by(|&&a, &&b| {
+                    crate::cluster::sq_dist(row(i), row(a))
+                        .total_cmp(&crate::cluster::sq_dist(row(i), row(b)))
+                })
+                .map_or(labels[i], |&a| labels[a])
+        })
+        .collect();
+    // Renumber the surviving clusters 0..k' in order of first appearance.
+    let mut map = vec![usize::MAX; k];
+    let mut next = 0;
+    moved
+        .iter()
+        .map(|&l| {
+            if map[l] == usize::MAX {
+                map[l] = next;
+                next += 1;
+            }
+            map[l]
+        })
+        .collect()
 }
 
 fn node(id: usize, merged: &[(String, Vec<(Segment, usize)>)]) -> SkillNode {
@@ -348,6 +438,7 @@ struct DemoJson<'a> {
 #[derive(Serialize)]
 struct GraphJson<'a> {
     schema_version: u32,
+    goal_frame: GoalFrame,
     nodes: Vec<NodeJson<'a>>,
     edges: &'a [Edge],
     start: BTreeMap<String, f64>,
@@ -362,6 +453,7 @@ impl SkillGraph {
     pub fn to_json(&self) -> Result<String, serde_json::Error> {
         let doc = GraphJson {
             schema_version: SCHEMA_VERSION,
+            goal_frame: self.frame,
             nodes: self
                 .nodes
                 .iter()

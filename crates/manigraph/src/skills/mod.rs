@@ -9,8 +9,12 @@
 mod goal;
 mod graph;
 
+use crate::segment::defaults::SegmentSettings;
+use crate::segment::{drop_short_segments, map_segmentation};
+use crate::signals::align::Alignment;
 use crate::signals::orientation::from_wxyz;
 use crate::signals::{Recording, Stream, StreamKind};
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
 pub use goal::{GoalPose, mean_orientation};
 pub use graph::{
@@ -33,6 +37,18 @@ pub struct Segment {
     pub goal_pressure: Vec<f64>,
 }
 
+/// The frame goal poses are expressed in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GoalFrame {
+    /// The world (robot base) frame.
+    World,
+    /// The frame of the object's pose at the start of the demonstration (motion capture,
+    /// averaged over its first samples): the task's own frame, so that a demonstration
+    /// with the object placed or turned differently has the same goals.
+    ObjectStart,
+}
+
 /// The segments of one demonstration, in time order.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DemoSegments {
@@ -40,11 +56,39 @@ pub struct DemoSegments {
     pub id: String,
     /// Its segments.
     pub segments: Vec<Segment>,
+    /// The frame of their goal poses.
+    pub frame: GoalFrame,
+}
+
+/// Object-pose samples averaged for the task frame.
+const OBJECT_START_SAMPLES: usize = 20;
+
+/// The object's pose at the start of a recording: the mean position and the rotation mean
+/// of the first [`OBJECT_START_SAMPLES`] samples of its 7-channel object pose stream.
+fn object_start(recording: &Recording) -> Option<Isometry3<f64>> {
+    let stream = recording
+        .stream(StreamKind::ObjectPose)
+        .filter(|s| s.dim() == 7 && !s.times.is_empty())?;
+    let n = stream.times.len().min(OBJECT_START_SAMPLES);
+    let mut position = Vector3::zeros();
+    let mut rotations = Vec::with_capacity(n);
+    for i in 0..n {
+        let r = stream.row(i);
+        position += Vector3::new(r[0], r[1], r[2]) / n as f64;
+        rotations.push(from_wxyz([r[3], r[4], r[5], r[6]]));
+    }
+    let rotation = mean_orientation(&rotations)?;
+    Some(Isometry3::from_parts(
+        Translation3::from(position),
+        rotation,
+    ))
 }
 
 /// Cuts a recording at `changepoints` (indices into `times`, the time base it was segmented
 /// on) into segments whose goal is the end-effector pose — and the wrench and tactile
-/// pressure, where recorded — at each segment's last sample. `None` when the recording has no 7-channel pose stream.
+/// pressure, where recorded — at each segment's last sample. The pose is in the frame of the
+/// object's starting pose when the recording has an object pose stream
+/// ([`GoalFrame::ObjectStart`]), in the world frame otherwise. `None` when the recording has no 7-channel pose stream.
 pub fn demo_segments(
     id: &str,
     recording: &Recording,
@@ -70,6 +114,17 @@ pub fn demo_segments(
     if n == 0 {
         return None;
     }
+    let task_frame = object_start(recording);
+    let to_task = |position: Vector3<f64>, orientation: UnitQuaternion<f64>| match task_frame {
+        Some(frame) => {
+            let inverse = frame.inverse();
+            (
+                inverse * Point3::from(position),
+                inverse.rotation * orientation,
+            )
+        }
+        None => (Point3::from(position), orientation),
+    };
     let period = if n > 1 {
         times[n - 1] - times[n - 2]
     } else {
@@ -83,12 +138,16 @@ pub fn demo_segments(
         .map(|w| {
             let last = times[w[1] - 1];
             let p = at(pose, last);
+            let (position, orientation) = to_task(
+                Vector3::new(p[0], p[1], p[2]),
+                from_wxyz([p[3], p[4], p[5], p[6]]),
+            );
             Segment {
                 start: times[w[0]],
                 end: if w[1] < n { times[w[1]] } else { last + period },
                 goal: GoalPose {
-                    position: [p[0], p[1], p[2]],
-                    orientation: from_wxyz([p[3], p[4], p[5], p[6]]),
+                    position: [position.x, position.y, position.z],
+                    orientation,
                 },
                 goal_wrench: wrench.map(|s| {
                     let r = at(s, last);
@@ -104,7 +163,69 @@ pub fn demo_segments(
     Some(DemoSegments {
         id: id.to_owned(),
         segments,
+        frame: if task_frame.is_some() {
+            GoalFrame::ObjectStart
+        } else {
+            GoalFrame::World
+        },
     })
+}
+
+/// How a demonstration is segmented for skill learning.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DemoSegmentation {
+    /// Settings of the detector (default [`SegmentSettings::recording_default`]).
+    pub settings: SegmentSettings,
+    /// Segments shorter than this (s) are merged into the next ([`drop_short_segments`];
+    /// default 0.2 s, a fifth of a second: contact bursts and release jolts last less).
+    pub min_segment: f64,
+}
+
+impl Default for DemoSegmentation {
+    fn default() -> Self {
+        Self {
+            settings: SegmentSettings::recording_default(),
+            min_segment: 0.2,
+        }
+    }
+}
+
+impl DemoSegmentation {
+    /// Segments one demonstration: its streams on the time base of the first
+    /// non-vibration stream ([`Alignment`] at the default settings, no resampling),
+    /// z-scored, MAP changepoints, short segments merged, goals taken
+    /// ([`demo_segments`]).
+    pub fn segment(&self, id: &str, recording: &Recording) -> Result<DemoSegments, SkillError> {
+        if !(self.min_segment.is_finite() && self.min_segment >= 0.0) {
+            return Err(SkillError::Recording(
+                id.to_owned(),
+                format!("min_segment must be ≥ 0 s, got {}", self.min_segment),
+            ));
+        }
+        let series = Alignment {
+            rate: None,
+            ..Alignment::default()
+        }
+        .align(recording)
+        .ok_or_else(|| {
+            SkillError::Recording(id.to_owned(), "the streams share no time span".into())
+        })?
+        .standardized();
+        let params = self
+            .settings
+            .params_for(&series)
+            .map_err(|e| SkillError::Recording(id.to_owned(), e.to_string()))?;
+        let changepoints = map_segmentation(&params, &series.values, series.dim())
+            .map_err(|e| SkillError::Recording(id.to_owned(), e.to_string()))?;
+        let times = series.times.as_deref().unwrap_or_default();
+        let changepoints = drop_short_segments(&changepoints, times, self.min_segment);
+        demo_segments(id, recording, times, &changepoints).ok_or_else(|| {
+            SkillError::Recording(
+                id.to_owned(),
+                "no end-effector pose stream (x y z w qx qy qz); goal poses need it".into(),
+            )
+        })
+    }
 }
 
 /// What can go wrong learning skills.
@@ -116,6 +237,14 @@ pub enum SkillError {
     /// A demonstration has no segment.
     #[error("demonstration {0:?} has no segment")]
     EmptyDemo(String),
+    /// A demonstration's recording cannot be segmented.
+    #[error("demonstration {0:?}: {1}")]
+    Recording(String, String),
+    /// Demonstrations whose goals are in different frames.
+    #[error(
+        "demonstration {0:?} has its goals in another frame than the first (some recordings have an object pose stream and some do not)"
+    )]
+    MixedFrames(String),
     /// Clustering failed.
     #[error("clustering the goal poses: {0}")]
     Cluster(#[from] crate::cluster::ClusterError),
