@@ -168,8 +168,18 @@ fn draw_placement(rng: &mut StdRng, place: &Placement) -> (Vector3<f64>, f64) {
     (position, place.yaw + spread(rng, place.yaw_spread))
 }
 
-/// Runs one execution of `scene` from `seed`, with a failure injected if given.
-fn run(scene: &Scene, seed: u64, injected: Option<&Injected>) -> (Recording, Truth, bool) {
+/// A scene drawn from a seed: the robot in its starting state and the teacher who will
+/// demonstrate on it.
+struct Prepared {
+    robot: SimRobot,
+    teacher: Teacher,
+    object_position: Vector3<f64>,
+    object_yaw: f64,
+    friction: f64,
+}
+
+/// Draws `scene` from `seed`, with a failure injected if given.
+fn prepare(scene: &Scene, seed: u64, injected: Option<&Injected>) -> Prepared {
     let mut rng = StdRng::seed_from_u64(seed);
     let (object_position, object_yaw) = draw_placement(&mut rng, &scene.object_pose);
     let (tool_position, tool_yaw) = draw_placement(&mut rng, &scene.start);
@@ -197,21 +207,78 @@ fn run(scene: &Scene, seed: u64, injected: Option<&Injected>) -> (Recording, Tru
         tool_position,
         tool_yaw,
     );
-    let initial_depth_reference = object_position.z;
-    let mut robot = SimRobot::new(
+    let robot = SimRobot::new(
         world,
         &BioTacModel::default(),
         scene.noise.clone(),
         derive_seed(seed, &[1]),
     );
     let deviation = injected.map(|i| i.deviation.clone()).unwrap_or_default();
-    let mut teacher = Teacher::new(
+    let teacher = Teacher::new(
         scene,
         object_position,
         object_yaw,
         deviation,
         derive_seed(seed, &[2]),
     );
+    Prepared {
+        robot,
+        teacher,
+        object_position,
+        object_yaw,
+        friction,
+    }
+}
+
+/// The failure of kind `failure` of `scene`, drawn for `seed`; `Some(None)` for no failure,
+/// `None` when the scene has no such kind.
+fn injected_for(scene: &Scene, seed: u64, failure: Option<&str>) -> Option<Option<Injected>> {
+    match failure {
+        Some(kind) => {
+            let failure = scene.failures.iter().find(|f| f.kind == kind)?;
+            let mut rng = StdRng::seed_from_u64(derive_seed(seed, &[3]));
+            Some(Some(draw_injection(failure, &mut rng)))
+        }
+        None => Some(None),
+    }
+}
+
+/// The teacher's first `steps` steps of `scene` drawn from `seed` (the same draw as
+/// [`execute`] with the same seed and failure), on the simulated robot; returns the robot in
+/// the state they left it, for exploring or replaying from there, and the frames measured.
+/// `None` when the scene has no failure of kind `failure`.
+pub fn run_steps(
+    scene: &Scene,
+    seed: u64,
+    failure: Option<&str>,
+    steps: usize,
+) -> Option<(SimRobot, Vec<SensorFrame>)> {
+    let injected = injected_for(scene, seed, failure)?;
+    let Prepared {
+        mut robot,
+        mut teacher,
+        ..
+    } = prepare(scene, seed, injected.as_ref());
+    let mut partial = scene.clone();
+    partial.steps.truncate(steps);
+    let mut frames = Vec::new();
+    match teacher.demonstrate(&partial, &mut robot, &mut frames) {
+        Ok(_) => {}
+        Err(never) => match never {},
+    }
+    Some((robot, frames))
+}
+
+/// Runs one execution of `scene` from `seed`, with a failure injected if given.
+fn run(scene: &Scene, seed: u64, injected: Option<&Injected>) -> (Recording, Truth, bool) {
+    let Prepared {
+        mut robot,
+        mut teacher,
+        object_position,
+        object_yaw,
+        friction,
+    } = prepare(scene, seed, injected);
+    let initial_depth_reference = object_position.z;
     let mut frames = Vec::new();
     let primitives = match teacher.demonstrate(scene, &mut robot, &mut frames) {
         Ok(p) => p,
@@ -283,14 +350,7 @@ fn judge(scene: &Scene, robot: &SimRobot, board_top: f64) -> (bool, f64) {
 /// One execution from `seed` whatever its outcome, with the failure of kind `failure`
 /// injected if given (`None` when the scene has no such kind).
 pub fn execute(scene: &Scene, seed: u64, failure: Option<&str>) -> Option<Execution> {
-    let injected = match failure {
-        Some(kind) => {
-            let failure = scene.failures.iter().find(|f| f.kind == kind)?;
-            let mut rng = StdRng::seed_from_u64(derive_seed(seed, &[3]));
-            Some(draw_injection(failure, &mut rng))
-        }
-        None => None,
-    };
+    let injected = injected_for(scene, seed, failure)?;
     let (recording, truth, _) = run(scene, seed, injected.as_ref());
     Some(Execution {
         name: format!("{}-{}-{seed}", scene.name, failure.unwrap_or("demo")),

@@ -5,7 +5,9 @@
 //! finds changepoints in them, [`score`] measures segmentations against labels.
 
 pub mod cluster;
+pub mod explore;
 pub mod io;
+pub mod modes;
 pub mod robot;
 pub mod score;
 pub mod segment;

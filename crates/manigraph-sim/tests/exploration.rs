@@ -1,0 +1,59 @@
+//! Exploratory movements after a simulated grasp: the tactile signatures of a held
+//! cylinder and of fingers that closed on nothing fall into different contact modes, and a
+//! contact state never trained on comes out as novel.
+
+use manigraph::explore::{Exploration, TactileSignature, TipRest};
+use manigraph::modes::ModeParams;
+use manigraph_sim::execution::run_steps;
+use manigraph_sim::scene::Scene;
+
+/// The signature of exploring after the grasp's first three steps (reach, descend, close).
+fn signature_after_close(scene: &Scene, seed: u64, failure: Option<&str>) -> TactileSignature {
+    let (mut robot, frames) = run_steps(scene, seed, failure, 3).expect("failure kind exists");
+    let rest = TipRest::from_frames(&frames[..20]);
+    let home = frames.last().expect("frames").world_from_tool;
+    let explored = match Exploration::default().run(&mut robot, &home) {
+        Ok(f) => f,
+        Err(never) => match never {},
+    };
+    TactileSignature::from_frames(&explored, &rest).expect("signature")
+}
+
+#[test]
+fn held_and_missed_grasps_are_different_modes_and_a_slipping_grip_is_novel() {
+    let scene = Scene::load("grasp").expect("builtin");
+    let held: Vec<_> = (0..8)
+        .map(|s| signature_after_close(&scene, 100 + s, None))
+        .collect();
+    let missed: Vec<_> = (0..8)
+        .map(|s| signature_after_close(&scene, 200 + s, Some("missed_grasp")))
+        .collect();
+    let training: Vec<_> = held.iter().chain(&missed).cloned().collect();
+    let modes = ModeParams::default().discover(&training).expect("modes");
+    assert_eq!(modes.n_modes(), 2);
+    let labels = modes.labels();
+    assert!(labels[..8].iter().all(|&l| l == labels[0]), "{labels:?}");
+    assert!(labels[8..].iter().all(|&l| l == labels[8]), "{labels:?}");
+    assert_ne!(labels[0], labels[8]);
+    // Fresh executions of both kinds are recognised, not novel.
+    let fresh_held = modes.classify(&signature_after_close(&scene, 300, None));
+    assert_eq!(fresh_held.mode, labels[0]);
+    assert!(!fresh_held.novel, "{fresh_held:?}");
+    let fresh_missed = modes.classify(&signature_after_close(&scene, 301, Some("missed_grasp")));
+    assert_eq!(fresh_missed.mode, labels[8]);
+    assert!(!fresh_missed.novel, "{fresh_missed:?}");
+    // A grip at a fifth of its force, never trained on.
+    let slipping: Vec<_> = (0..4)
+        .map(|s| {
+            modes.classify(&signature_after_close(
+                &scene,
+                400 + s,
+                Some("slipping_grasp"),
+            ))
+        })
+        .collect();
+    assert!(
+        slipping.iter().filter(|v| v.novel).count() >= 3,
+        "{slipping:?}"
+    );
+}

@@ -1,0 +1,254 @@
+//! Exploratory movements at the end of a skill and the tactile signature they leave
+//! (Su et al. 2018, Sec. III-D).
+//!
+//! After a skill, the robot moves its end effector ±5 mm along each of the tool's three axes
+//! and turns it ±5° about the palm normal (the tool's z axis), returning to where it was
+//! after each movement, while the hand holds. How the fingertips answer — electrodes
+//! pressed or relieved, pressure rising or not, vibration from slip — tells a held object
+//! from empty fingers, a peg in its hole from one on the rim. [`Exploration::run`] drives a
+//! [`Robot`]; [`TactileSignature::from_frames`] turns what it measured into a fixed-length
+//! vector per execution.
+
+use crate::robot::{
+    ELECTRODES, HandCommand, ImpedanceTarget, PAC_PER_FRAME, PAC_RATE, Robot, SensorFrame,
+};
+use crate::signals::vibration::VibrationFeatures;
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+
+/// The exploratory movements.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Exploration {
+    /// Displacement along each tool axis (m; default 5 mm).
+    pub step: f64,
+    /// Rotation about the palm normal, the tool's z axis (rad; default 5°).
+    pub angle: f64,
+    /// Time to move out, and again to move back (s; default 0.25 s).
+    pub move_time: f64,
+    /// Time held at each extreme and after returning (s; default 0.1 s).
+    pub hold_time: f64,
+    /// Translational stiffness of the impedance controller during the movements (N/m,
+    /// default 1000: a 5 mm push against a rigid surface presses with about 5 N).
+    pub stiffness: f64,
+    /// Rotational stiffness (N·m/rad, default 20).
+    pub rotational_stiffness: f64,
+}
+
+impl Default for Exploration {
+    fn default() -> Self {
+        Self {
+            step: 0.005,
+            angle: 5f64.to_radians(),
+            move_time: 0.25,
+            hold_time: 0.1,
+            stiffness: 1000.0,
+            rotational_stiffness: 20.0,
+        }
+    }
+}
+
+/// One exploratory movement: a displacement in the tool frame and a turn about tool z.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Movement {
+    offset: Vector3<f64>,
+    turn: f64,
+}
+
+impl Exploration {
+    /// The eight movements in order: +x, −x, +y, −y, +z, −z (tool frame), then +angle and
+    /// −angle about tool z.
+    fn movements(&self) -> Vec<Movement> {
+        let mut out = Vec::with_capacity(8);
+        for axis in 0..3 {
+            for sign in [1.0, -1.0] {
+                let mut offset = Vector3::zeros();
+                offset[axis] = sign * self.step;
+                out.push(Movement { offset, turn: 0.0 });
+            }
+        }
+        for sign in [1.0, -1.0] {
+            out.push(Movement {
+                offset: Vector3::zeros(),
+                turn: sign * self.angle,
+            });
+        }
+        out
+    }
+
+    /// Runs the movements about the tool pose `home` (normally the last measured pose),
+    /// the hand holding, and returns every frame measured, in order.
+    ///
+    /// Each movement goes out along a straight line (linear in time over
+    /// [`Exploration::move_time`]), holds, comes back and holds again.
+    pub fn run<R: Robot>(
+        &self,
+        robot: &mut R,
+        home: &Isometry3<f64>,
+    ) -> Result<Vec<SensorFrame>, R::Error> {
+        robot.command_hand(HandCommand::Hold)?;
+        let period = robot.period();
+        let ticks = |seconds: f64| (seconds / period).round().max(1.0) as usize;
+        let mut frames = Vec::new();
+        let target = |m: &Movement, s: f64| {
+            let rotation =
+                home.rotation * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), s * m.turn);
+            let translation = home.translation.vector + home.rotation * (s * m.offset);
+            ImpedanceTarget {
+                world_from_tool_target: Isometry3::from_parts(
+                    Translation3::from(translation),
+                    rotation,
+                ),
+                force: Vector3::zeros(),
+                stiffness: Vector3::repeat(self.stiffness),
+                rotational_stiffness: self.rotational_stiffness,
+            }
+        };
+        for m in self.movements() {
+            for (from, to) in [(0.0, 1.0), (1.0, 0.0)] {
+                let n = ticks(self.move_time);
+                for k in 1..=n {
+                    let s = from + (to - from) * k as f64 / n as f64;
+                    robot.command(&target(&m, s))?;
+                    frames.push(robot.step()?);
+                }
+                for _ in 0..ticks(self.hold_time) {
+                    frames.push(robot.step()?);
+                }
+            }
+        }
+        Ok(frames)
+    }
+}
+
+/// Resting values of one fingertip, against which a signature is measured.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TipRest {
+    /// Electrode values at rest (counts).
+    pub electrodes: [f64; ELECTRODES],
+    /// DC pressure at rest (counts).
+    pub pdc: f64,
+}
+
+impl TipRest {
+    /// The rest of every fingertip of `frames`: the mean of each value over them (frames
+    /// without contact: the start of an execution).
+    pub fn from_frames(frames: &[SensorFrame]) -> Vec<TipRest> {
+        let tips = frames.first().map_or(0, |f| f.fingertips.len());
+        (0..tips)
+            .map(|tip| {
+                let n = frames.len() as f64;
+                let mut electrodes = [0.0; ELECTRODES];
+                let mut pdc = 0.0;
+                for f in frames {
+                    let b = &f.fingertips[tip];
+                    for (e, &v) in electrodes.iter_mut().zip(&b.electrodes) {
+                        *e += f64::from(v) / n;
+                    }
+                    pdc += f64::from(b.pdc) / n;
+                }
+                TipRest { electrodes, pdc }
+            })
+            .collect()
+    }
+}
+
+/// Values per fingertip in a signature: 19 electrode deltas, mean and range of the DC
+/// pressure above rest, mean log power in the three vibration bands.
+pub const VALUES_PER_TIP: usize = ELECTRODES + 2 + 3;
+
+/// The tactile response to an exploration, per fingertip: the mean electrode deltas from
+/// rest (counts), the mean and the range (max − min) of the DC pressure above rest
+/// (counts), and the mean log₁₀ vibration band power in 10–100, 100–400 and 400–1040 Hz
+/// ([`VibrationFeatures`]) — [`VALUES_PER_TIP`] values for each fingertip, concatenated.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TactileSignature {
+    /// The values, fingertip by fingertip.
+    pub values: Vec<f64>,
+}
+
+impl TactileSignature {
+    /// The signature of the exploration `frames` measured against `rest` (one per
+    /// fingertip). `None` when there are no frames or the fingertips do not match `rest`.
+    ///
+    /// ```
+    /// use manigraph::explore::{TactileSignature, TipRest, VALUES_PER_TIP};
+    /// use manigraph::robot::{BioTacFrame, HandState, SensorFrame, ELECTRODES, PAC_PER_FRAME};
+    /// use nalgebra::Isometry3;
+    /// let frame = |t: f64, pdc: u16| SensorFrame {
+    ///     time: t,
+    ///     world_from_tool: Isometry3::identity(),
+    ///     world_from_object: None,
+    ///     wrench: [0.0; 6],
+    ///     hand: HandState { aperture: 0.05, velocity: 0.0 },
+    ///     fingertips: vec![BioTacFrame {
+    ///         electrodes: [3000; ELECTRODES], pdc, tac: 0, tdc: 0, pac: [2048; PAC_PER_FRAME],
+    ///     }],
+    /// };
+    /// let rest = TipRest::from_frames(&[frame(0.0, 2400)]);
+    /// let frames: Vec<_> = (0..20).map(|i| frame(0.01 * i as f64, 2400 + 10 * i as u16)).collect();
+    /// let s = TactileSignature::from_frames(&frames, &rest).unwrap();
+    /// assert_eq!(s.values.len(), VALUES_PER_TIP);
+    /// assert_eq!(s.values[ELECTRODES], 95.0);      // mean PDC above rest
+    /// assert_eq!(s.values[ELECTRODES + 1], 190.0); // its range
+    /// ```
+    pub fn from_frames(frames: &[SensorFrame], rest: &[TipRest]) -> Option<Self> {
+        let first = frames.first()?;
+        if first.fingertips.len() != rest.len()
+            || frames.iter().any(|f| f.fingertips.len() != rest.len())
+        {
+            return None;
+        }
+        let n = frames.len() as f64;
+        let vibration = VibrationFeatures::default();
+        let mut values = Vec::with_capacity(rest.len() * VALUES_PER_TIP);
+        for (tip, r) in rest.iter().enumerate() {
+            let mut deltas = [0.0; ELECTRODES];
+            let (mut sum, mut lo, mut hi) = (0.0, f64::INFINITY, f64::NEG_INFINITY);
+            for f in frames {
+                let b = &f.fingertips[tip];
+                for ((d, &v), &r0) in deltas.iter_mut().zip(&b.electrodes).zip(&r.electrodes) {
+                    *d += (f64::from(v) - r0) / n;
+                }
+                let p = f64::from(b.pdc) - r.pdc;
+                sum += p;
+                lo = lo.min(p);
+                hi = hi.max(p);
+            }
+            values.extend(deltas);
+            values.push(sum / n);
+            values.push(hi - lo);
+            values.extend(vibration_means(frames, tip, &vibration));
+        }
+        Some(Self { values })
+    }
+}
+
+/// Mean log band powers of one fingertip's AC pressure over `frames`, one window per frame
+/// (frames before the first full window left out; 0 where no window is full).
+fn vibration_means(frames: &[SensorFrame], tip: usize, features: &VibrationFeatures) -> Vec<f64> {
+    let nb = features.bands.len();
+    let mut times = Vec::with_capacity(frames.len() * PAC_PER_FRAME);
+    let mut samples = Vec::with_capacity(frames.len() * PAC_PER_FRAME);
+    for f in frames {
+        for (k, &v) in f.fingertips[tip].pac.iter().enumerate() {
+            // The frame's samples end at its time.
+            times.push(f.time - (PAC_PER_FRAME - 1 - k) as f64 / PAC_RATE);
+            samples.push(f64::from(v));
+        }
+    }
+    let frame_times: Vec<f64> = frames.iter().map(|f| f.time).collect();
+    let powers = features.band_powers(&times, &samples, &frame_times);
+    let mut means = vec![0.0; nb];
+    let mut counted = 0usize;
+    for row in powers.chunks_exact(nb) {
+        if row.iter().all(|v| v.is_finite()) {
+            counted += 1;
+            for (m, v) in means.iter_mut().zip(row) {
+                *m += v;
+            }
+        }
+    }
+    if counted > 0 {
+        means.iter_mut().for_each(|m| *m /= counted as f64);
+    }
+    means
+}

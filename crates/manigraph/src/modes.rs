@@ -1,0 +1,331 @@
+//! Contact modes: clusters of tactile signatures from successful and failed executions
+//! (Su et al. 2018, Sec. III-D), and the online test of a new signature against them —
+//! which mode it is, or none seen before.
+//!
+//! Signatures are z-scored per value over the training set; the similarity of two is
+//! `exp(−|a − b|² / (2σ²))` in that space (the paper's Fig. 7 heat map); modes are spectral
+//! clusters ([`crate::cluster`]), their number from the eigengap. A new signature is scored
+//! by its distance to each mode's centre relative to that mode's typical spread; it is
+//! *novel* when even its best score exceeds a threshold calibrated on the training
+//! signatures, each scored against centres computed without it, so that a chosen share of
+//! them (`false_alarm`, default 5 %) would have been called novel.
+
+use crate::cluster::{ClusterError, Clusters, SpectralParams, neighbour_scale};
+use crate::explore::TactileSignature;
+
+/// Settings of mode discovery.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModeParams {
+    /// Spectral clustering of the standardised signatures (default: eigengap up to 10
+    /// modes; kernel width the median distance to the ⌈√n⌉-th nearest signature).
+    pub clustering: SpectralParams,
+    /// Share of training signatures the novelty threshold would call novel (default 0.05).
+    pub false_alarm: f64,
+}
+
+impl Default for ModeParams {
+    fn default() -> Self {
+        Self {
+            clustering: SpectralParams {
+                clusters: Clusters::Eigengap { max: 10 },
+                ..SpectralParams::default()
+            },
+            false_alarm: 0.05,
+        }
+    }
+}
+
+/// What can go wrong discovering modes.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum ModeError {
+    /// Fewer than two signatures.
+    #[error("mode discovery needs at least 2 signatures, got {0}")]
+    TooFew(usize),
+    /// Signatures of different lengths.
+    #[error("signature {index} has {got} values, the first has {expected}")]
+    Length {
+        /// Which signature.
+        index: usize,
+        /// Its length.
+        got: usize,
+        /// The first one's length.
+        expected: usize,
+    },
+    /// A setting is out of range.
+    #[error("invalid setting: {0}")]
+    Setting(String),
+    /// Clustering failed.
+    #[error("clustering the signatures: {0}")]
+    Cluster(#[from] ClusterError),
+}
+
+/// Contact modes learned from signatures.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Modes {
+    mean: Vec<f64>,
+    scale: Vec<f64>,
+    bandwidth: f64,
+    labels: Vec<usize>,
+    centres: Vec<Vec<f64>>,
+    spreads: Vec<f64>,
+    threshold: f64,
+}
+
+/// The verdict on one signature.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Verdict {
+    /// The mode it is closest to (relative to each mode's spread).
+    pub mode: usize,
+    /// Its distance to that mode's centre over the mode's spread.
+    pub score: f64,
+    /// Whether the score exceeds the calibrated threshold: a contact state never seen.
+    pub novel: bool,
+}
+
+impl ModeParams {
+    /// Discovers the modes of `signatures`.
+    ///
+    /// ```
+    /// use manigraph::explore::TactileSignature;
+    /// use manigraph::modes::ModeParams;
+    /// // Two contact states, eight executions each, and a little noise.
+    /// let sig = |a: f64, b: f64, i: usize| TactileSignature {
+    ///     values: vec![a + 0.01 * (i % 3) as f64, b - 0.01 * (i % 2) as f64],
+    /// };
+    /// let training: Vec<_> = (0..16).map(|i| if i < 8 { sig(0.0, 5.0, i) } else { sig(3.0, 0.0, i) }).collect();
+    /// let modes = ModeParams::default().discover(&training).unwrap();
+    /// assert_eq!(modes.n_modes(), 2);
+    /// let held = modes.classify(&sig(0.0, 5.0, 1));
+    /// assert_eq!(held.mode, modes.labels()[0]);
+    /// assert!(!held.novel);
+    /// assert!(modes.classify(&sig(-3.0, -5.0, 0)).novel);
+    /// ```
+    pub fn discover(&self, signatures: &[TactileSignature]) -> Result<Modes, ModeError> {
+        let n = signatures.len();
+        if n < 2 {
+            return Err(ModeError::TooFew(n));
+        }
+        if !(self.false_alarm > 0.0 && self.false_alarm < 1.0) {
+            return Err(ModeError::Setting(format!(
+                "false_alarm must be in (0, 1), got {}",
+                self.false_alarm
+            )));
+        }
+        let dim = signatures[0].values.len();
+        if let Some((index, s)) = signatures
+            .iter()
+            .enumerate()
+            .find(|(_, s)| s.values.len() != dim)
+        {
+            return Err(ModeError::Length {
+                index,
+                got: s.values.len(),
+                expected: dim,
+            });
+        }
+        let (mean, scale) = standardisation(signatures, dim);
+        let z: Vec<Vec<f64>> = signatures
+            .iter()
+            .map(|s| standardise(&s.values, &mean, &scale))
+            .collect();
+        let flat: Vec<f64> = z.iter().flatten().copied().collect();
+        let mut clustering = self.clustering.clone();
+        if clustering.bandwidth.is_none() {
+            let m = (n as f64).sqrt().ceil() as usize;
+            let width = neighbour_scale(&flat, dim, m);
+            clustering.bandwidth = (width > 0.0).then_some(width);
+        }
+        if let Clusters::Eigengap { max } = clustering.clusters {
+            clustering.clusters = Clusters::Eigengap { max: max.min(n) };
+        }
+        let bandwidth = clustering.bandwidth.unwrap_or(1.0);
+        let fit = clustering.fit(&flat, dim)?;
+        let labels = fit.labels().to_vec();
+        let k = fit.n_clusters();
+        let members: Vec<Vec<usize>> = (0..k)
+            .map(|c| (0..n).filter(|&i| labels[i] == c).collect())
+            .collect();
+        let centres: Vec<Vec<f64>> = members.iter().map(|m| centre(&z, m, None)).collect();
+        // A mode's spread: the median distance of its members to its centre, at least a
+        // tenth of the kernel width (a mode of identical signatures still has a scale).
+        let spreads: Vec<f64> = members
+            .iter()
+            .zip(&centres)
+            .map(|(m, c)| {
+                let mut d: Vec<f64> = m.iter().map(|&i| distance(&z[i], c)).collect();
+                d.sort_by(f64::total_cmp);
+                d.get(d.len() / 2)
+                    .copied()
+                    .unwrap_or(0.0)
+                    .max(0.1 * bandwidth)
+            })
+            .collect();
+        // Calibration: each training signature against its own mode's centre without it
+        // (other modes as they are), best score over modes.
+        let mut scores: Vec<f64> = (0..n)
+            .map(|i| {
+                (0..k)
+                    .map(|c| {
+                        let own = labels[i] == c;
+                        if own && members[c].len() < 2 {
+                            return f64::INFINITY;
+                        }
+                        let centre_c = if own {
+                            centre(&z, &members[c], Some(i))
+                        } else {
+                            centres[c].clone()
+                        };
+                        distance(&z[i], &centre_c) / spreads[c]
+                    })
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .collect();
+        scores.sort_by(f64::total_cmp);
+        let rank = (((1.0 - self.false_alarm) * (n + 1) as f64).ceil() as usize).clamp(1, n);
+        let threshold = scores[rank - 1];
+        Ok(Modes {
+            mean,
+            scale,
+            bandwidth,
+            labels,
+            centres,
+            spreads,
+            threshold: if threshold.is_finite() {
+                threshold
+            } else {
+                scores
+                    .iter()
+                    .copied()
+                    .filter(|s| s.is_finite())
+                    .fold(1.0, f64::max)
+            },
+        })
+    }
+}
+
+impl Modes {
+    /// Number of modes.
+    pub fn n_modes(&self) -> usize {
+        self.centres.len()
+    }
+
+    /// The mode of each training signature.
+    pub fn labels(&self) -> &[usize] {
+        &self.labels
+    }
+
+    /// The novelty threshold on the score.
+    pub fn threshold(&self) -> f64 {
+        self.threshold
+    }
+
+    /// The verdict on `signature`: its closest mode and whether it is novel. One call per
+    /// executed skill; nothing is re-fitted. A signature of another length is novel.
+    pub fn classify(&self, signature: &TactileSignature) -> Verdict {
+        if signature.values.len() != self.mean.len() {
+            return Verdict {
+                mode: 0,
+                score: f64::INFINITY,
+                novel: true,
+            };
+        }
+        let z = standardise(&signature.values, &self.mean, &self.scale);
+        let (mode, score) = self
+            .centres
+            .iter()
+            .zip(&self.spreads)
+            .map(|(c, s)| distance(&z, c) / s)
+            .enumerate()
+            .fold(
+                (0, f64::INFINITY),
+                |best, (m, s)| {
+                    if s < best.1 { (m, s) } else { best }
+                },
+            );
+        Verdict {
+            mode,
+            score,
+            novel: score.is_nan() || score > self.threshold,
+        }
+    }
+
+    /// The similarity matrix (`n × n`, row-major) of `signatures` in the modes'
+    /// standardised space with their kernel width: the heat map of the paper's Fig. 7.
+    pub fn similarity(&self, signatures: &[TactileSignature]) -> Vec<f64> {
+        let z: Vec<Vec<f64>> = signatures
+            .iter()
+            .map(|s| standardise(&s.values, &self.mean, &self.scale))
+            .collect();
+        let two_s2 = 2.0 * self.bandwidth * self.bandwidth;
+        z.iter()
+            .flat_map(|a| {
+                z.iter().map(move |b| {
+                    if a.len() == b.len() {
+                        (-distance(a, b).powi(2) / two_s2).exp()
+                    } else {
+                        0.0
+                    }
+                })
+            })
+            .collect()
+    }
+}
+
+/// Per-value mean and standard deviation over the signatures; a value that does not vary
+/// (by more than 10⁻⁹ of the widest) is scaled by 1.
+fn standardisation(signatures: &[TactileSignature], dim: usize) -> (Vec<f64>, Vec<f64>) {
+    let n = signatures.len() as f64;
+    let mean: Vec<f64> = (0..dim)
+        .map(|j| signatures.iter().map(|s| s.values[j]).sum::<f64>() / n)
+        .collect();
+    let std: Vec<f64> = (0..dim)
+        .map(|j| {
+            (signatures
+                .iter()
+                .map(|s| (s.values[j] - mean[j]).powi(2))
+                .sum::<f64>()
+                / n)
+                .sqrt()
+        })
+        .collect();
+    let widest = std.iter().copied().fold(0.0, f64::max);
+    let scale = std
+        .iter()
+        .map(|&s| if s > 1e-9 * widest && s > 0.0 { s } else { 1.0 })
+        .collect();
+    (mean, scale)
+}
+
+fn standardise(values: &[f64], mean: &[f64], scale: &[f64]) -> Vec<f64> {
+    values
+        .iter()
+        .zip(mean)
+        .zip(scale)
+        .map(|((v, m), s)| (v - m) / s)
+        .collect()
+}
+
+fn distance(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y) * (x - y))
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// Mean of the points `members` of `z`, leaving out `without` if given.
+fn centre(z: &[Vec<f64>], members: &[usize], without: Option<usize>) -> Vec<f64> {
+    let dim = z.first().map_or(0, Vec::len);
+    let used: Vec<usize> = members
+        .iter()
+        .copied()
+        .filter(|&i| Some(i) != without)
+        .collect();
+    let mut c = vec![0.0; dim];
+    for &i in &used {
+        for (a, v) in c.iter_mut().zip(&z[i]) {
+            *a += v / used.len() as f64;
+        }
+    }
+    c
+}
