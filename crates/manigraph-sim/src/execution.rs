@@ -278,13 +278,12 @@ fn run(scene: &Scene, seed: u64, injected: Option<&Injected>) -> (Recording, Tru
         object_yaw,
         friction,
     } = prepare(scene, seed, injected);
-    let initial_depth_reference = object_position.z;
     let mut frames = Vec::new();
     let primitives = match teacher.demonstrate(scene, &mut robot, &mut frames) {
         Ok(p) => p,
         Err(never) => match never {},
     };
-    let (succeeded, measure) = judge(scene, &robot, initial_depth_reference);
+    let (succeeded, measure) = judge(scene, &robot);
     let contacts = robot.contact_intervals();
     let mut events: Vec<ContactEvent> = contacts
         .iter()
@@ -324,8 +323,15 @@ fn run(scene: &Scene, seed: u64, injected: Option<&Injected>) -> (Recording, Tru
 }
 
 /// Success of an execution from the simulated outcome, and the measured quantity.
-fn judge(scene: &Scene, robot: &SimRobot, board_top: f64) -> (bool, f64) {
+///
+/// Grasp: the cylinder's highest lift (m), placed means released standing; unscrew: the
+/// screw's turn (rad); peg: the peg's depth below the board's top (m).
+pub fn judge(scene: &Scene, robot: &SimRobot) -> (bool, f64) {
     let world = robot.world();
+    let board_top = match &world.object {
+        ObjectState::Board(b) => b.position.z,
+        _ => 0.0,
+    };
     match (scene.success, &world.object) {
         (Success::LiftedAndPlaced { min_lift }, ObjectState::Cylinder(c)) => {
             let placed = c.held.is_none() && !c.dropped;

@@ -8,6 +8,7 @@ pub mod cluster;
 pub mod explore;
 pub mod io;
 pub mod modes;
+pub mod replay;
 pub mod robot;
 pub mod score;
 pub mod segment;

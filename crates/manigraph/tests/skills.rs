@@ -43,6 +43,7 @@ fn demos(n: usize, seed: u64) -> Vec<DemoSegments> {
                         goal,
                         goal_wrench: Some(wrench),
                         goal_pressure: Vec::new(),
+                        goal_aperture: None,
                     });
                     t += 1.0;
                 }
@@ -158,6 +159,7 @@ fn a_goal_seen_in_one_demonstration_only_joins_the_nearest_skill() {
         },
         goal_wrench: Some([0.0; 6]),
         goal_pressure: Vec::new(),
+        goal_aperture: None,
     };
     demos[3].segments.push(stray);
     let graph = SkillGraphParams::default().learn(&demos).expect("learns");

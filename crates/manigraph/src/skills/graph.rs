@@ -84,6 +84,10 @@ pub struct SkillNode {
     /// Tactile DC pressure above rest at the goal, per fingertip (counts), where every goal
     /// has the same number of pressure streams.
     pub goal_pressure: Option<AxisStats>,
+    /// Mean hand aperture at the goal (m), where recorded: the hand's target.
+    pub goal_aperture: Option<f64>,
+    /// Mean duration of the skill's (merged) segments (s): the pace of the motion.
+    pub duration: f64,
     /// Number of (merged) segments in the skill.
     pub count: usize,
 }
@@ -206,6 +210,7 @@ impl SkillGraphParams {
                         last.goal = s.goal;
                         last.goal_wrench = s.goal_wrench;
                         last.goal_pressure.clone_from(&s.goal_pressure);
+                        last.goal_aperture = s.goal_aperture;
                     }
                     _ => out.push((s.clone(), label)),
                 }
@@ -391,12 +396,18 @@ fn node(id: usize, merged: &[(String, Vec<(Segment, usize)>)]) -> SkillNode {
                 std: per_tip.iter().map(|v| std_of(v)).collect(),
             }
         });
+    let apertures: Vec<f64> = goals.iter().filter_map(|g| g.goal_aperture).collect();
+    let goal_aperture =
+        (!apertures.is_empty()).then(|| apertures.iter().sum::<f64>() / apertures.len() as f64);
+    let duration = goals.iter().map(|g| g.end - g.start).sum::<f64>() / count;
     SkillNode {
         id,
         goal_pose: GoalPose {
             position,
             orientation,
         },
+        goal_aperture,
+        duration,
         position_spread,
         orientation_spread,
         goal_wrench,
@@ -419,6 +430,8 @@ struct NodeJson<'a> {
     orientation_spread_rad: f64,
     goal_wrench: &'a Option<WrenchStats>,
     goal_pressure: &'a Option<AxisStats>,
+    goal_aperture_m: Option<f64>,
+    duration_s: f64,
     count: usize,
 }
 
@@ -467,6 +480,8 @@ impl SkillGraph {
                     orientation_spread_rad: n.orientation_spread,
                     goal_wrench: &n.goal_wrench,
                     goal_pressure: &n.goal_pressure,
+                    goal_aperture_m: n.goal_aperture,
+                    duration_s: n.duration,
                     count: n.count,
                 })
                 .collect(),

@@ -35,6 +35,9 @@ pub struct Segment {
     /// Tactile DC pressure at the segment's last sample above the recording's first sample,
     /// one value per pressure stream (fingertip) in its counts; empty where none is recorded.
     pub goal_pressure: Vec<f64>,
+    /// The hand's aperture (m) at the segment's last sample, where a stream has a channel
+    /// named `aperture` (the simulator's `hand/joints`).
+    pub goal_aperture: Option<f64>,
 }
 
 /// The frame goal poses are expressed in.
@@ -101,6 +104,10 @@ pub fn demo_segments(
     let wrench = recording
         .stream(StreamKind::Wrench)
         .filter(|s| s.dim() == 6);
+    let aperture = recording.streams.iter().find_map(|s| {
+        let j = s.channels.iter().position(|c| c == "aperture")?;
+        (!s.times.is_empty()).then_some((s, j))
+    });
     let pressures: Vec<&Stream> = recording
         .streams
         .iter()
@@ -157,6 +164,7 @@ pub fn demo_segments(
                     .iter()
                     .map(|s| at(s, last)[0] - s.values[0])
                     .collect(),
+                goal_aperture: aperture.map(|(s, j)| at(s, last)[j]),
             }
         })
         .collect();

@@ -1,0 +1,51 @@
+//! Replaying a skill graph learned from simulated demonstrations on fresh draws of the
+//! scene: the learned grasp lifts and places the cylinder, and the same chain without its
+//! lifting skill does not.
+
+use manigraph::replay::Replay;
+use manigraph::skills::{DemoSegmentation, SkillGraph, SkillGraphParams};
+use manigraph_sim::execution::{judge, run_steps, simulate};
+use manigraph_sim::scene::Scene;
+
+fn learned(scene: &Scene, demos: usize, seed: u64) -> SkillGraph {
+    let segmented: Vec<_> = simulate(scene, demos, 0, seed)
+        .expect("demonstrations")
+        .iter()
+        .map(|e| {
+            DemoSegmentation::default()
+                .segment(&e.name, &e.recording)
+                .expect("segments")
+        })
+        .collect();
+    SkillGraphParams::default()
+        .learn(&segmented)
+        .expect("skills")
+}
+
+fn replay(scene: &Scene, graph: &SkillGraph, traversal: &[usize], seed: u64) -> (bool, usize) {
+    let (mut robot, _) = run_steps(scene, seed, None, 0).expect("scene");
+    let runs = Replay::default()
+        .run(&mut robot, graph, traversal)
+        .expect("replay");
+    assert!(runs.iter().all(|r| !r.exploration.is_empty()));
+    (judge(scene, &robot).0, runs.len())
+}
+
+#[test]
+fn a_learned_grasp_replays_and_lifts_the_cylinder() {
+    let scene = Scene::load("grasp").expect("builtin");
+    let graph = learned(&scene, 6, 31);
+    let chain = graph.sample_traversal(5, 20);
+    assert!(chain.len() >= 4, "{chain:?}");
+    for seed in [1001, 1002] {
+        assert_eq!(replay(&scene, &graph, &chain, seed), (true, chain.len()));
+    }
+    // Without the skill that ends highest (the lift) the cylinder is never lifted.
+    let lift = (0..graph.nodes.len())
+        .max_by(|&a, &b| {
+            graph.nodes[a].goal_pose.position[2].total_cmp(&graph.nodes[b].goal_pose.position[2])
+        })
+        .expect("skills");
+    let without: Vec<usize> = chain.iter().copied().filter(|&s| s != lift).collect();
+    assert!(!replay(&scene, &graph, &without, 1001).0);
+}
