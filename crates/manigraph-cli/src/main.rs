@@ -3,6 +3,7 @@
 //! Subcommands follow the pipeline; each prints JSON or a table and names the file, line or
 //! setting at fault when something is wrong.
 
+mod evaluate;
 mod learn;
 mod plot;
 mod recordings;
@@ -34,6 +35,8 @@ enum Command {
     Simulate(simulate::SimulateArgs),
     /// Draw a recording (MCAP or CSV folder) over time as SVG, with its truth if given.
     Plot(plot::PlotArgs),
+    /// Run the whole pipeline on fresh simulated data and score the execution monitor.
+    Evaluate(evaluate::EvaluateArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -44,6 +47,7 @@ fn main() -> std::process::ExitCode {
         Command::Learn(args) => learn::run_learn(&args),
         Command::Simulate(args) => simulate::run_simulate(&args),
         Command::Plot(args) => plot::run_plot(&args),
+        Command::Evaluate(args) => evaluate::run_evaluate(&args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -1,6 +1,7 @@
 //! Learns a task's skill graph from simulated demonstrations, replays sampled traversals on
 //! fresh draws of the scene and reports how many the simulator judges successful:
-//! `cargo run --release -p manigraph-sim --example replay_probe -- TASK DEMOS REPLAYS [SEED]`.
+//! `cargo run --release -p manigraph-sim --example replay_probe -- TASK DEMOS REPLAYS [SEED]`;
+//! `FAULT=STEP,DX,DY` displaces the goal of that traversal step (m).
 use manigraph::replay::Replay;
 use manigraph::skills::{DemoSegmentation, SkillGraphParams};
 use manigraph_sim::execution::{derive_seed, judge, run_steps, simulate};
@@ -38,7 +39,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let Some((mut robot, _)) = run_steps(&scene, s, None, 0) else {
             return Err("no scene".into());
         };
-        let runs = Replay::default().run(&mut robot, &graph, &traversal)?;
+        // `FAULT=STEP,DX,DY`: a pose error at that step of the traversal.
+        let fault = std::env::var("FAULT").ok().and_then(|v| {
+            let f: Vec<f64> = v.split(',').filter_map(|x| x.parse().ok()).collect();
+            (f.len() == 3).then(|| (f[0] as usize, nalgebra::Vector3::new(f[1], f[2], 0.0)))
+        });
+        let runs = Replay::default().run_with_offset(&mut robot, &graph, &traversal, fault)?;
         let (success, measure) = judge(&scene, &robot);
         ok += usize::from(success);
         println!(

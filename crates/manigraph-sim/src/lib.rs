@@ -6,6 +6,7 @@
 //! implements; nothing downstream knows which one it talks to.
 
 pub mod biotac;
+pub mod evaluate;
 pub mod execution;
 pub mod output;
 pub mod robot;

@@ -155,10 +155,15 @@ impl TipRest {
 /// pressure above rest, mean log power in the three vibration bands.
 pub const VALUES_PER_TIP: usize = ELECTRODES + 2 + 3;
 
+/// Counts per unit of a signature's electrode and pressure values: 100 counts, about 0.7 N
+/// on a BioTac's DC pressure, weigh like one decade of vibration power.
+pub const COUNTS_PER_UNIT: f64 = 100.0;
+
 /// The tactile response to an exploration, per fingertip: the mean electrode deltas from
-/// rest (counts), the mean and the range (max − min) of the DC pressure above rest
-/// (counts), and the mean log₁₀ vibration band power in 10–100, 100–400 and 400–1040 Hz
-/// ([`VibrationFeatures`]) — [`VALUES_PER_TIP`] values for each fingertip, concatenated.
+/// rest, the mean and the range (max − min) of the DC pressure above rest — all in units of
+/// [`COUNTS_PER_UNIT`] counts — and the mean log₁₀ vibration band power in 10–100, 100–400
+/// and 400–1040 Hz ([`VibrationFeatures`]): [`VALUES_PER_TIP`] values for each fingertip,
+/// concatenated, on one scale so that distances between signatures mean something.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TactileSignature {
     /// The values, fingertip by fingertip.
@@ -187,8 +192,8 @@ impl TactileSignature {
     /// let frames: Vec<_> = (0..20).map(|i| frame(0.01 * i as f64, 2400 + 10 * i as u16)).collect();
     /// let s = TactileSignature::from_frames(&frames, &rest).unwrap();
     /// assert_eq!(s.values.len(), VALUES_PER_TIP);
-    /// assert_eq!(s.values[ELECTRODES], 95.0);      // mean PDC above rest
-    /// assert_eq!(s.values[ELECTRODES + 1], 190.0); // its range
+    /// assert!((s.values[ELECTRODES] - 0.95).abs() < 1e-12); // mean PDC above rest, /100
+    /// assert!((s.values[ELECTRODES + 1] - 1.9).abs() < 1e-12); // its range
     /// ```
     pub fn from_frames(frames: &[SensorFrame], rest: &[TipRest]) -> Option<Self> {
         let first = frames.first()?;
@@ -206,9 +211,9 @@ impl TactileSignature {
             for f in frames {
                 let b = &f.fingertips[tip];
                 for ((d, &v), &r0) in deltas.iter_mut().zip(&b.electrodes).zip(&r.electrodes) {
-                    *d += (f64::from(v) - r0) / n;
+                    *d += (f64::from(v) - r0) / (n * COUNTS_PER_UNIT);
                 }
-                let p = f64::from(b.pdc) - r.pdc;
+                let p = (f64::from(b.pdc) - r.pdc) / COUNTS_PER_UNIT;
                 sum += p;
                 lo = lo.min(p);
                 hi = hi.max(p);

@@ -7,6 +7,7 @@
 pub mod cluster;
 pub mod explore;
 pub mod io;
+pub mod manipulation;
 pub mod modes;
 pub mod replay;
 pub mod robot;

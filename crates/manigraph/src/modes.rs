@@ -2,8 +2,11 @@
 //! (Su et al. 2018, Sec. III-D), and the online test of a new signature against them —
 //! which mode it is, or none seen before.
 //!
-//! Signatures are z-scored per value over the training set; the similarity of two is
-//! `exp(−|a − b|² / (2σ²))` in that space (the paper's Fig. 7 heat map); modes are spectral
+//! Signatures are compared as they are, in their own units ([`TactileSignature`] puts its
+//! values on one scale; z-scoring each value would blow up the ones that are noise in
+//! every contact state to the weight of the ones that tell states apart), centred on the
+//! training mean; the similarity of two is `exp(−|a − b|² / (2σ²))` (the paper's Fig. 7
+//! heat map); modes are spectral
 //! clusters ([`crate::cluster`]), their number from the eigengap. A new signature is scored
 //! by its distance to each mode's centre relative to that mode's typical spread; it is
 //! *novel* when even its best score exceeds a threshold calibrated on the training
@@ -16,7 +19,7 @@ use crate::explore::TactileSignature;
 /// Settings of mode discovery.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModeParams {
-    /// Spectral clustering of the standardised signatures (default: eigengap up to 10
+    /// Spectral clustering of the signatures (default: eigengap up to 10
     /// modes; kernel width the median distance to the ⌈√n⌉-th nearest signature).
     pub clustering: SpectralParams,
     /// Share of training signatures the novelty threshold would call novel (default 0.05).
@@ -249,8 +252,8 @@ impl Modes {
         }
     }
 
-    /// The similarity matrix (`n × n`, row-major) of `signatures` in the modes'
-    /// standardised space with their kernel width: the heat map of the paper's Fig. 7.
+    /// The similarity matrix (`n × n`, row-major) of `signatures` with the modes' kernel
+    /// width: the heat map of the paper's Fig. 7.
     pub fn similarity(&self, signatures: &[TactileSignature]) -> Vec<f64> {
         let z: Vec<Vec<f64>> = signatures
             .iter()
@@ -271,29 +274,13 @@ impl Modes {
     }
 }
 
-/// Per-value mean and standard deviation over the signatures; a value that does not vary
-/// (by more than 10⁻⁹ of the widest) is scaled by 1.
+/// Per-value mean over the signatures, and a unit scale.
 fn standardisation(signatures: &[TactileSignature], dim: usize) -> (Vec<f64>, Vec<f64>) {
     let n = signatures.len() as f64;
     let mean: Vec<f64> = (0..dim)
         .map(|j| signatures.iter().map(|s| s.values[j]).sum::<f64>() / n)
         .collect();
-    let std: Vec<f64> = (0..dim)
-        .map(|j| {
-            (signatures
-                .iter()
-                .map(|s| (s.values[j] - mean[j]).powi(2))
-                .sum::<f64>()
-                / n)
-                .sqrt()
-        })
-        .collect();
-    let widest = std.iter().copied().fold(0.0, f64::max);
-    let scale = std
-        .iter()
-        .map(|&s| if s > 1e-9 * widest && s > 0.0 { s } else { 1.0 })
-        .collect();
-    (mean, scale)
+    (mean, vec![1.0; dim])
 }
 
 fn standardise(values: &[f64], mean: &[f64], scale: &[f64]) -> Vec<f64> {

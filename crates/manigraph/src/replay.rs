@@ -88,6 +88,18 @@ impl Replay {
         graph: &SkillGraph,
         traversal: &[usize],
     ) -> Result<Vec<SkillRun>, ReplayError<R::Error>> {
+        self.run_with_offset(robot, graph, traversal, None)
+    }
+
+    /// Like [`Replay::run`], with the goal of step `offset.0` of the traversal displaced by
+    /// `offset.1` (world frame, m): a pose error injected into one skill.
+    pub fn run_with_offset<R: Robot>(
+        &self,
+        robot: &mut R,
+        graph: &SkillGraph,
+        traversal: &[usize],
+        offset: Option<(usize, Vector3<f64>)>,
+    ) -> Result<Vec<SkillRun>, ReplayError<R::Error>> {
         if let Some(&bad) = traversal.iter().find(|&&s| s >= graph.nodes.len()) {
             return Err(ReplayError::UnknownSkill(bad, graph.nodes.len()));
         }
@@ -107,13 +119,16 @@ impl Replay {
         let mut last = start.last().cloned().ok_or(ReplayError::NoObjectPose)?;
         let mut target_pose = last.world_from_tool;
         let mut runs = Vec::with_capacity(traversal.len());
-        for &skill in traversal {
+        for (step, &skill) in traversal.iter().enumerate() {
             let node = &graph.nodes[skill];
-            let goal = task_frame
+            let mut goal = task_frame
                 * Isometry3::from_parts(
                     Translation3::from(Vector3::from(node.goal_pose.position)),
                     node.goal_pose.orientation,
                 );
+            if let Some((_, d)) = offset.filter(|(at, _)| *at == step) {
+                goal.translation.vector += d;
+            }
             let force = node.goal_wrench.as_ref().map_or(Vector3::zeros(), |w| {
                 // The wrench is the world's force on the tool, in the tool frame at the goal:
                 // feeding its opposite forward presses (or carries) as the demonstrations did.

@@ -1,0 +1,71 @@
+//! `manigraph evaluate`: the whole pipeline on fresh simulated data, scored.
+
+use anyhow::{Context, Result};
+use clap::Args;
+use manigraph::io::write_atomic;
+use manigraph_sim::evaluate::{Protocol, evaluate};
+use manigraph_sim::scene::Scene;
+use std::path::PathBuf;
+
+#[derive(Args)]
+pub(crate) struct EvaluateArgs {
+    /// A shipped task (grasp, unscrew, peg) or a scene file (JSON).
+    #[arg(long)]
+    task: String,
+    /// Successful test executions.
+    #[arg(long, default_value_t = 20)]
+    successes: usize,
+    /// Test executions with an injected failure.
+    #[arg(long, default_value_t = 20)]
+    failures: usize,
+    /// Seed of every draw.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Where to write the scores (JSON).
+    #[arg(long)]
+    out: PathBuf,
+    /// Keep the learned models here (skill_graph.json/.dot, manipulation_graph.json/.dot).
+    #[arg(long)]
+    model_dir: Option<PathBuf>,
+}
+
+pub(crate) fn run_evaluate(args: &EvaluateArgs) -> Result<()> {
+    let scene = Scene::load(&args.task).context("--task")?;
+    let protocol = Protocol::for_task(&scene.name, args.successes, args.failures, args.seed);
+    let (evaluation, models) = evaluate(&scene, &protocol)?;
+    if let Some(dir) = &args.model_dir {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("{}: cannot create", dir.display()))?;
+        let files = [
+            ("skill_graph.json", models.skills.to_json()?),
+            ("skill_graph.dot", models.skills.to_dot()),
+            ("manipulation_graph.json", models.manipulation.to_json()?),
+            ("manipulation_graph.dot", models.manipulation.to_dot()),
+        ];
+        for (name, text) in files {
+            let path = dir.join(name);
+            write_atomic(&path, text.as_bytes())
+                .with_context(|| format!("{}: cannot write", path.display()))?;
+        }
+    }
+    let text = serde_json::to_string_pretty(&evaluation)?;
+    write_atomic(&args.out, text.as_bytes())
+        .with_context(|| format!("{}: cannot write", args.out.display()))?;
+    println!(
+        "{}: {} skills, {} modes; overall rate {:.3} over {} classes, false alarms {:.3}, novel {}; wrote {}",
+        evaluation.task,
+        evaluation.skills,
+        evaluation.modes,
+        evaluation.overall_rate,
+        evaluation.classes.len(),
+        evaluation.false_alarm_rate,
+        evaluation
+            .novel
+            .iter()
+            .map(|n| format!("{} {:.3}", n.held_out, n.rate))
+            .collect::<Vec<_>>()
+            .join(", "),
+        args.out.display()
+    );
+    Ok(())
+}

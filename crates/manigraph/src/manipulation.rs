@@ -1,0 +1,295 @@
+//! The manipulation graph (Su et al. 2018, Sec. III-E): states are (skill, contact mode)
+//! pairs, edges the observed successions, and each state is a success or a known failure
+//! of its skill; and the monitor that uses it after every executed skill.
+//!
+//! Training executions are sequences of [`Observation`]s — a skill, the tactile signature
+//! of the exploration after it and what really happened (success or a failure kind, from
+//! whoever labels the training executions). [`ManipulationGraphParams::learn`] discovers
+//! the modes from every signature ([`crate::modes`]), labels each (skill, mode) state by the
+//! majority of its observations, and counts successions. [`ManipulationGraph::monitor`]
+//! judges one new signature: the success of the skill, a known failure, or a failure never
+//! seen — a novel mode, or a mode never seen after this skill.
+
+use crate::explore::TactileSignature;
+use crate::modes::{ModeError, ModeParams, Modes};
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// The outcome label of a successful skill.
+pub const SUCCESS: &str = "success";
+
+/// One executed skill of a training execution.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Observation {
+    /// The skill (node id of the skill graph).
+    pub skill: usize,
+    /// The tactile signature of the exploration after it.
+    pub signature: TactileSignature,
+    /// What happened: [`SUCCESS`] or a failure kind.
+    pub outcome: String,
+}
+
+/// A state of the manipulation graph.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct State {
+    /// The skill.
+    pub skill: usize,
+    /// The contact mode observed after it.
+    pub mode: usize,
+    /// [`SUCCESS`] or the failure kind most of its training observations had.
+    pub kind: String,
+    /// Training observations in this state.
+    pub count: usize,
+}
+
+/// A succession of states in the training executions.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Transition {
+    /// State index.
+    pub from: usize,
+    /// State index.
+    pub to: usize,
+    /// Times observed.
+    pub count: usize,
+    /// `count` over all successions out of `from`.
+    pub probability: f64,
+}
+
+/// Settings of manipulation-graph learning.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ManipulationGraphParams {
+    /// Mode discovery.
+    pub modes: ModeParams,
+}
+
+/// The learned manipulation graph.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ManipulationGraph {
+    /// The contact modes.
+    pub modes: Modes,
+    /// (skill, mode) states.
+    pub states: Vec<State>,
+    /// Successions.
+    pub transitions: Vec<Transition>,
+}
+
+/// The monitor's verdict on one executed skill.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Assessment {
+    /// The skill reached a mode it reaches when it succeeds.
+    Success {
+        /// The mode.
+        mode: usize,
+    },
+    /// The skill ended in a mode known as one of its failures.
+    KnownFailure {
+        /// The mode.
+        mode: usize,
+        /// The failure kind of that state.
+        kind: String,
+    },
+    /// A contact state never seen after this skill: a new mode, or a known mode never
+    /// observed after this skill.
+    Novel {
+        /// The closest mode, if the signature fits one.
+        mode: Option<usize>,
+        /// The novelty score (distance to the closest mode over its spread).
+        score: f64,
+    },
+}
+
+impl Assessment {
+    /// `"success"`, the failure kind, or `"novel"`.
+    pub fn label(&self) -> &str {
+        match self {
+            Assessment::Success { .. } => SUCCESS,
+            Assessment::KnownFailure { kind, .. } => kind,
+            Assessment::Novel { .. } => "novel",
+        }
+    }
+}
+
+impl ManipulationGraphParams {
+    /// Learns the graph from training executions (each a sequence of observations).
+    pub fn learn(&self, executions: &[Vec<Observation>]) -> Result<ManipulationGraph, ModeError> {
+        let all: Vec<&Observation> = executions.iter().flatten().collect();
+        let signatures: Vec<TactileSignature> = all.iter().map(|o| o.signature.clone()).collect();
+        let modes = self.modes.discover(&signatures)?;
+        let labels = modes.labels().to_vec();
+        // Outcomes per (skill, mode).
+        let mut tallies: BTreeMap<(usize, usize), BTreeMap<&str, usize>> = BTreeMap::new();
+        for (o, &m) in all.iter().zip(&labels) {
+            *tallies
+                .entry((o.skill, m))
+                .or_default()
+                .entry(o.outcome.as_str())
+                .or_default() += 1;
+        }
+        let mut index: BTreeMap<(usize, usize), usize> = BTreeMap::new();
+        let states: Vec<State> = tallies
+            .iter()
+            .enumerate()
+            .map(|(i, (&(skill, mode), outcomes))| {
+                index.insert((skill, mode), i);
+                // Majority outcome; ties go to the alphabetically first, "success" before
+                // a failure only by count.
+                let (kind, _) = outcomes
+                    .iter()
+                    .max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(a.0)))
+                    .map_or((SUCCESS, &0), |(k, c)| (*k, c));
+                State {
+                    skill,
+                    mode,
+                    kind: kind.to_owned(),
+                    count: outcomes.values().sum(),
+                }
+            })
+            .collect();
+        let mut counts: BTreeMap<(usize, usize), usize> = BTreeMap::new();
+        let mut k = 0;
+        for execution in executions {
+            let ids: Vec<usize> = execution
+                .iter()
+                .map(|o| {
+                    let id = index[&(o.skill, labels[k])];
+                    k += 1;
+                    id
+                })
+                .collect();
+            for w in ids.windows(2) {
+                *counts.entry((w[0], w[1])).or_default() += 1;
+            }
+        }
+        let mut out_total = vec![0usize; states.len()];
+        for (&(from, _), &c) in &counts {
+            out_total[from] += c;
+        }
+        let transitions = counts
+            .iter()
+            .map(|(&(from, to), &count)| Transition {
+                from,
+                to,
+                count,
+                probability: count as f64 / out_total[from] as f64,
+            })
+            .collect();
+        Ok(ManipulationGraph {
+            modes,
+            states,
+            transitions,
+        })
+    }
+}
+
+/// Version of the `manipulation_graph.json` layout.
+pub const SCHEMA_VERSION: u32 = 1;
+
+#[derive(Serialize)]
+struct ModeJson {
+    id: usize,
+    count: usize,
+}
+
+#[derive(Serialize)]
+struct GraphJson<'a> {
+    schema_version: u32,
+    modes: Vec<ModeJson>,
+    novelty_threshold: f64,
+    states: &'a [State],
+    edges: &'a [Transition],
+}
+
+impl ManipulationGraph {
+    /// The verdict on `signature`, measured after executing `skill`. One call per executed
+    /// skill; nothing is re-fitted.
+    ///
+    /// ```
+    /// use manigraph::explore::TactileSignature;
+    /// use manigraph::manipulation::{Assessment, ManipulationGraphParams, Observation};
+    /// let obs = |skill, a: f64, outcome: &str, i: usize| Observation {
+    ///     skill,
+    ///     signature: TactileSignature {
+    ///         values: vec![a + 0.01 * (i / 2 % 3) as f64, 1.0 - 0.01 * (i / 2 % 2) as f64],
+    ///     },
+    ///     outcome: outcome.into(),
+    /// };
+    /// // Skill 0 succeeds with the signature near 0 and fails ("slip") near 5.
+    /// let training: Vec<Vec<Observation>> = (0..12)
+    ///     .map(|i| vec![if i % 2 == 0 { obs(0, 0.0, "success", i) } else { obs(0, 5.0, "slip", i) }])
+    ///     .collect();
+    /// let graph = ManipulationGraphParams::default().learn(&training).unwrap();
+    /// assert!(matches!(graph.monitor(0, &obs(0, 0.0, "", 1).signature), Assessment::Success { .. }));
+    /// assert_eq!(graph.monitor(0, &obs(0, 5.0, "", 2).signature).label(), "slip");
+    /// assert_eq!(graph.monitor(0, &obs(0, -9.0, "", 0).signature).label(), "novel");
+    /// // A known mode never seen after skill 1.
+    /// assert_eq!(graph.monitor(1, &obs(0, 0.0, "", 1).signature).label(), "novel");
+    /// ```
+    pub fn monitor(&self, skill: usize, signature: &TactileSignature) -> Assessment {
+        let verdict = self.modes.classify(signature);
+        if verdict.novel {
+            return Assessment::Novel {
+                mode: None,
+                score: verdict.score,
+            };
+        }
+        match self
+            .states
+            .iter()
+            .find(|s| s.skill == skill && s.mode == verdict.mode)
+        {
+            Some(s) if s.kind == SUCCESS => Assessment::Success { mode: s.mode },
+            Some(s) => Assessment::KnownFailure {
+                mode: s.mode,
+                kind: s.kind.clone(),
+            },
+            None => Assessment::Novel {
+                mode: Some(verdict.mode),
+                score: verdict.score,
+            },
+        }
+    }
+
+    /// The graph as `manipulation_graph.json`: `schema_version`, `modes` (`id`, `count` of
+    /// training signatures), `novelty_threshold`, `states` (`skill`, `mode`, `kind`,
+    /// `count`), `edges` (`from`, `to` state indices, `count`, `probability`).
+    pub fn to_json(&self) -> Result<String, serde_json::Error> {
+        let modes = (0..self.modes.n_modes())
+            .map(|id| ModeJson {
+                id,
+                count: self.modes.labels().iter().filter(|&&l| l == id).count(),
+            })
+            .collect();
+        serde_json::to_string_pretty(&GraphJson {
+            schema_version: SCHEMA_VERSION,
+            modes,
+            novelty_threshold: self.modes.threshold(),
+            states: &self.states,
+            edges: &self.transitions,
+        })
+    }
+
+    /// The graph in Graphviz DOT: one node per state (`skill k / mode m`, green for a
+    /// success, red for a failure with its kind), edges labelled `probability (count)`.
+    pub fn to_dot(&self) -> String {
+        let mut out = String::from("digraph manipulation {\n  rankdir=LR;\n");
+        for (i, s) in self.states.iter().enumerate() {
+            let colour = if s.kind == SUCCESS {
+                "palegreen"
+            } else {
+                "lightpink"
+            };
+            out.push_str(&format!(
+                "  s{i} [label=\"skill {} / mode {}\\n{}\", style=filled, fillcolor={colour}];\n",
+                s.skill, s.mode, s.kind
+            ));
+        }
+        for t in &self.transitions {
+            out.push_str(&format!(
+                "  s{} -> s{} [label=\"{:.2} ({})\"];\n",
+                t.from, t.to, t.probability, t.count
+            ));
+        }
+        out.push_str("}\n");
+        out
+    }
+}
