@@ -3,6 +3,7 @@
 //! Subcommands follow the pipeline; each prints JSON or a table and names the file, line or
 //! setting at fault when something is wrong.
 
+mod demo;
 mod evaluate;
 mod learn;
 mod plot;
@@ -37,6 +38,8 @@ enum Command {
     Plot(plot::PlotArgs),
     /// Run the whole pipeline on fresh simulated data and score the execution monitor.
     Evaluate(evaluate::EvaluateArgs),
+    /// All three tasks end to end, with a report (index.html) of figures and scores.
+    Demo(demo::DemoArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -48,6 +51,7 @@ fn main() -> std::process::ExitCode {
         Command::Simulate(args) => simulate::run_simulate(&args),
         Command::Plot(args) => plot::run_plot(&args),
         Command::Evaluate(args) => evaluate::run_evaluate(&args),
+        Command::Demo(args) => demo::run_demo(&args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -1,5 +1,6 @@
-//! A recording over time: one panel per modality, the true primitives shaded and the true
-//! contact events marked (the paper's Fig. 6 A–C, for one demonstration).
+//! A recording over time: one panel per modality, the true primitives shaded, the true
+//! contact events and the detected changepoints marked (the paper's Fig. 6 A–C, for one
+//! demonstration).
 
 use plotters::prelude::*;
 
@@ -14,6 +15,8 @@ pub struct Annotations {
     pub primitives: Vec<(String, f64, f64)>,
     /// Contact events: time (s), pair, onset (`true`) or release.
     pub events: Vec<(f64, String, bool)>,
+    /// Changepoints a segmenter detected (s), drawn as black lines.
+    pub detected: Vec<f64>,
 }
 
 const WIDTH: u32 = 1200;
@@ -304,6 +307,20 @@ pub fn plot(
                             });
                         labelled = true;
                     }
+                }
+            }
+            for (i, t) in annotations.detected.iter().enumerate() {
+                let series = chart.draw_series(std::iter::once(PathElement::new(
+                    vec![(*t, lo - pad), (*t, hi + pad)],
+                    BLACK.stroke_width(1),
+                )))?;
+                if i == 0 && k == 0 {
+                    series.label("detected changepoint").legend(|(x, y)| {
+                        PathElement::new(
+                            vec![(x + 8, y - 6), (x + 8, y + 6)],
+                            BLACK.stroke_width(1),
+                        )
+                    });
                 }
             }
             chart

@@ -1,0 +1,241 @@
+//! `manigraph demo`: the three tasks end to end on fresh simulated data, and a report.
+
+use anyhow::{Context, Result};
+use clap::Args;
+use manigraph::io::write_atomic;
+use manigraph::skills::DemoSegmentation;
+use manigraph_report::rates::{self, Bar};
+use manigraph_report::recording::{self, Annotations};
+use manigraph_sim::evaluate::{Evaluation, Models, Protocol, evaluate};
+use manigraph_sim::execution::simulate;
+use manigraph_sim::scene::Scene;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// The paper's skill counts (Sec. IV-C).
+const PAPER_SKILLS: [(&str, usize); 3] = [("grasp", 5), ("unscrew", 3), ("peg", 8)];
+
+#[derive(Args)]
+pub(crate) struct DemoArgs {
+    /// Folder of the report (index.html, figures, scores and models per task).
+    #[arg(long, default_value = "manigraph-report")]
+    out: PathBuf,
+    /// Seed of every draw.
+    #[arg(long, default_value_t = 2018)]
+    seed: u64,
+    /// Successful and failed test executions per task.
+    #[arg(long, default_value_t = 20)]
+    executions: usize,
+}
+
+fn write(path: &Path, text: &str) -> Result<()> {
+    write_atomic(path, text.as_bytes()).with_context(|| format!("{}: cannot write", path.display()))
+}
+
+fn escape(text: &str) -> String {
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+/// One demonstration of `scene` drawn with its truth and the detected changepoints.
+fn demonstration_figure(scene: &Scene, seed: u64) -> Result<String> {
+    let demo = simulate(scene, 1, 0, seed)?
+        .into_iter()
+        .next()
+        .context("no demonstration")?;
+    let segments = DemoSegmentation::default().segment(&demo.name, &demo.recording)?;
+    let annotations = Annotations {
+        primitives: demo
+            .truth
+            .primitives
+            .iter()
+            .map(|p| (p.name.clone(), p.start, p.end))
+            .collect(),
+        events: demo
+            .truth
+            .events
+            .iter()
+            .map(|e| (e.time, e.pair.clone(), e.kind == "onset"))
+            .collect(),
+        detected: segments.segments.iter().skip(1).map(|s| s.start).collect(),
+    };
+    Ok(recording::plot(
+        &demo.recording,
+        &annotations,
+        &format!(
+            "{}: one simulated demonstration, true primitives shaded, detected changepoints in black",
+            scene.name
+        ),
+    )?)
+}
+
+fn section(task: &str, evaluation: &Evaluation, models: &Models, seconds: f64) -> String {
+    let paper = PAPER_SKILLS
+        .iter()
+        .find(|(t, _)| *t == task)
+        .map_or(0, |p| p.1);
+    let mut html = String::new();
+    let _ = write!(
+        html,
+        "<h2>{task}</h2>\n<p>{} skills learned (the paper: {paper}), {} contact modes; \
+         overall detection rate {:.3} over {} classes (the paper: above 0.9); successes \
+         flagged as failures {:.3}; {} s.</p>\n",
+        evaluation.skills,
+        evaluation.modes,
+        evaluation.overall_rate,
+        evaluation.classes.len(),
+        evaluation.false_alarm_rate,
+        seconds.round()
+    );
+    let _ = write!(
+        html,
+        "<figure><img src=\"{task}/demonstration.svg\" alt=\"{task} demonstration\"><figcaption>Fig. 6 A–C: \
+         every modality of one demonstration, its true primitives and contacts, and the \
+         changepoints the segmenter found.</figcaption></figure>\n\
+         <figure><img src=\"{task}/rates.svg\" alt=\"{task} detection rates\"><figcaption>Fig. 10: \
+         share of test executions of each (skill, truth) class the monitor labelled correctly.</figcaption></figure>\n"
+    );
+    html.push_str("<table><tr><th>skill</th><th>truth</th><th>executions</th><th>correct</th><th>rate</th></tr>\n");
+    for c in &evaluation.classes {
+        let _ = writeln!(
+            html,
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.3}</td></tr>",
+            c.skill,
+            escape(&c.truth),
+            c.executions,
+            c.correct,
+            c.rate
+        );
+    }
+    html.push_str("</table>\n");
+    for n in &evaluation.novel {
+        let _ = writeln!(
+            html,
+            "<p>Held out of training, <code>{}</code>: {} of {} test executions came out as novel ({:.3}; the bar: 0.8).</p>",
+            escape(&n.held_out),
+            n.detected,
+            n.executions,
+            n.rate
+        );
+    }
+    html.push_str("<h3>Skill graph</h3>\n<table><tr><th>skill</th><th>goal position (m, task frame)</th><th>goal aperture (m)</th><th>segments</th><th>duration (s)</th></tr>\n");
+    for n in &models.skills.nodes {
+        let p = n.goal_pose.position;
+        let _ = writeln!(
+            html,
+            "<tr><td>{}</td><td>{:.3} {:.3} {:.3}</td><td>{}</td><td>{}</td><td>{:.2}</td></tr>",
+            n.id,
+            p[0],
+            p[1],
+            p[2],
+            n.goal_aperture.map_or("–".into(), |a| format!("{a:.3}")),
+            n.count,
+            n.duration
+        );
+    }
+    html.push_str("</table>\n<h3>Manipulation graph (Fig. 9)</h3>\n<table><tr><th>state</th><th>skill</th><th>mode</th><th>kind</th><th>training observations</th></tr>\n");
+    for (i, s) in models.manipulation.states.iter().enumerate() {
+        let _ = writeln!(
+            html,
+            "<tr><td>{i}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            s.skill,
+            s.mode,
+            escape(&s.kind),
+            s.count
+        );
+    }
+    let _ = writeln!(
+        html,
+        "</table>\n<p>Graphviz sources: <a href=\"{task}/skill_graph.dot\">skill graph</a>, \
+         <a href=\"{task}/manipulation_graph.dot\">manipulation graph</a>; scores: \
+         <a href=\"{task}/eval.json\">eval.json</a>.</p>"
+    );
+    html
+}
+
+pub(crate) fn run_demo(args: &DemoArgs) -> Result<()> {
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("{}: cannot create", args.out.display()))?;
+    let mut body = String::new();
+    let started = Instant::now();
+    for (k, (task, _)) in PAPER_SKILLS.iter().enumerate() {
+        let t0 = Instant::now();
+        eprintln!(
+            "[{}/{}] {task}: demonstrations → skills → replays with exploration → modes → monitored tests …",
+            k + 1,
+            PAPER_SKILLS.len()
+        );
+        let scene = Scene::load(task)?;
+        let protocol = Protocol::for_task(task, args.executions, args.executions, args.seed);
+        let (evaluation, models) = evaluate(&scene, &protocol).with_context(|| task.to_string())?;
+        let dir = args.out.join(task);
+        std::fs::create_dir_all(&dir)
+            .with_context(|| format!("{}: cannot create", dir.display()))?;
+        write(
+            &dir.join("eval.json"),
+            &serde_json::to_string_pretty(&evaluation)?,
+        )?;
+        write(&dir.join("skill_graph.json"), &models.skills.to_json()?)?;
+        write(&dir.join("skill_graph.dot"), &models.skills.to_dot())?;
+        write(
+            &dir.join("manipulation_graph.json"),
+            &models.manipulation.to_json()?,
+        )?;
+        write(
+            &dir.join("manipulation_graph.dot"),
+            &models.manipulation.to_dot(),
+        )?;
+        write(
+            &dir.join("demonstration.svg"),
+            &demonstration_figure(&scene, args.seed)?,
+        )?;
+        let bars: Vec<Bar> = evaluation
+            .classes
+            .iter()
+            .map(|c| Bar {
+                label: format!("{}: {}", c.skill, c.truth),
+                rate: c.rate,
+                executions: c.executions,
+                success: c.truth == manigraph::manipulation::SUCCESS,
+            })
+            .collect();
+        write(
+            &dir.join("rates.svg"),
+            &rates::plot(&bars, 0.9, &format!("{task}: detection rate per class"))?,
+        )?;
+        let seconds = t0.elapsed().as_secs_f64();
+        eprintln!(
+            "      {task}: {} skills, {} modes, overall rate {:.3}, false alarms {:.3} ({:.0} s)",
+            evaluation.skills,
+            evaluation.modes,
+            evaluation.overall_rate,
+            evaluation.false_alarm_rate,
+            seconds
+        );
+        body.push_str(&section(task, &evaluation, &models, seconds));
+    }
+    let html = format!(
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>manigraph report</title>\n\
+         <style>body{{font-family:sans-serif;max-width:1250px;margin:auto;padding:1em}}\
+         img{{max-width:100%}}table{{border-collapse:collapse;margin:0.5em 0}}\
+         td,th{{border:1px solid #ccc;padding:2px 8px;text-align:right}}</style></head><body>\n\
+         <h1>Manipulation graphs from simulated demonstrations</h1>\n\
+         <p>Each task end to end on fresh simulated data (seed {}): demonstrations segmented \
+         by Bayesian online changepoint detection over pose, force/torque and tactile \
+         signals; skills from spectral clustering of the segments' goals; each skill \
+         replayed as a force-position controller with exploratory movements after it; \
+         contact modes from the tactile responses; the manipulation graph; and the monitor \
+         scored on {} successful and {} faulty test executions per task (faults: pose \
+         errors of one skill's goal). Total {:.0} s.</p>\n{body}</body></html>\n",
+        args.seed,
+        args.executions,
+        args.executions,
+        started.elapsed().as_secs_f64()
+    );
+    let index = args.out.join("index.html");
+    write(&index, &html)?;
+    println!("wrote {}", index.display());
+    Ok(())
+}
