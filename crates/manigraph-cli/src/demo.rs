@@ -4,6 +4,7 @@ use anyhow::{Context, Result};
 use clap::Args;
 use manigraph::io::write_atomic;
 use manigraph::skills::DemoSegmentation;
+use manigraph_report::heatmap;
 use manigraph_report::rates::{self, Bar};
 use manigraph_report::recording::{self, Annotations};
 use manigraph_sim::evaluate::{Evaluation, Models, Protocol, evaluate};
@@ -94,6 +95,9 @@ fn section(task: &str, evaluation: &Evaluation, models: &Models, seconds: f64) -
         "<figure><img src=\"{task}/demonstration.svg\" alt=\"{task} demonstration\"><figcaption>Fig. 6 A–C: \
          every modality of one demonstration, its true primitives and contacts, and the \
          changepoints the segmenter found.</figcaption></figure>\n\
+         <figure><img src=\"{task}/similarity.svg\" alt=\"{task} signature similarity\"><figcaption>Fig. 7: \
+         similarity of the tactile signatures of every training exploration (successful and \
+         faulty), grouped by the contact mode they were clustered into (red lines).</figcaption></figure>\n\
          <figure><img src=\"{task}/rates.svg\" alt=\"{task} detection rates\"><figcaption>Fig. 10: \
          share of test executions of each (skill, truth) class the monitor labelled correctly.</figcaption></figure>\n"
     );
@@ -190,6 +194,23 @@ pub(crate) fn run_demo(args: &DemoArgs) -> Result<()> {
         write(
             &dir.join("demonstration.svg"),
             &demonstration_figure(&scene, args.seed)?,
+        )?;
+        // Fig. 7: the training signatures' similarities, grouped by mode.
+        let labels = models.manipulation.modes.labels();
+        let mut order: Vec<usize> = (0..labels.len()).collect();
+        order.sort_by_key(|&i| labels[i]);
+        let sorted: Vec<_> = order
+            .iter()
+            .map(|&i| models.signatures[i].clone())
+            .collect();
+        let groups: Vec<usize> = order.iter().map(|&i| labels[i]).collect();
+        write(
+            &dir.join("similarity.svg"),
+            &heatmap::plot(
+                &models.manipulation.modes.similarity(&sorted),
+                &groups,
+                &format!("{task}: similarity of the exploration signatures, by contact mode"),
+            )?,
         )?;
         let bars: Vec<Bar> = evaluation
             .classes

@@ -129,6 +129,8 @@ pub struct Models {
     pub skills: SkillGraph,
     /// The manipulation graph (every kind trained).
     pub manipulation: ManipulationGraph,
+    /// The training signatures, in the order of the manipulation graph's mode labels.
+    pub signatures: Vec<TactileSignature>,
 }
 
 /// What can go wrong.
@@ -366,6 +368,11 @@ pub fn evaluate(scene: &Scene, protocol: &Protocol) -> Result<(Evaluation, Model
         Models {
             skills: graph,
             manipulation,
+            signatures: training
+                .iter()
+                .flatten()
+                .map(|o| o.signature.clone())
+                .collect(),
         },
     ))
 }
