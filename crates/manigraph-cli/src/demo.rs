@@ -7,6 +7,7 @@ use manigraph::skills::DemoSegmentation;
 use manigraph_report::heatmap;
 use manigraph_report::rates::{self, Bar};
 use manigraph_report::recording::{self, Annotations};
+use manigraph_report::timeline;
 use manigraph_sim::evaluate::{Evaluation, Models, Protocol, evaluate};
 use manigraph_sim::execution::simulate;
 use manigraph_sim::scene::Scene;
@@ -95,6 +96,9 @@ fn section(task: &str, evaluation: &Evaluation, models: &Models, seconds: f64) -
         "<figure><img src=\"{task}/demonstration.svg\" alt=\"{task} demonstration\"><figcaption>Fig. 6 A–C: \
          every modality of one demonstration, its true primitives and contacts, and the \
          changepoints the segmenter found.</figcaption></figure>\n\
+         <figure><img src=\"{task}/segments.svg\" alt=\"{task} segments by skill\"><figcaption>Fig. 6 D–F: \
+         the segments of every demonstration, coloured by the skill their goal was clustered \
+         into (consecutive segments of one skill merged).</figcaption></figure>\n\
          <figure><img src=\"{task}/similarity.svg\" alt=\"{task} signature similarity\"><figcaption>Fig. 7: \
          similarity of the tactile signatures of every training exploration (successful and \
          faulty), grouped by the contact mode they were clustered into (red lines).</figcaption></figure>\n\
@@ -194,6 +198,26 @@ pub(crate) fn run_demo(args: &DemoArgs) -> Result<()> {
         write(
             &dir.join("demonstration.svg"),
             &demonstration_figure(&scene, args.seed)?,
+        )?;
+        // Fig. 6 D–F: each demonstration's segments coloured by skill.
+        let rows: Vec<timeline::Row> = models
+            .skills
+            .demos
+            .iter()
+            .map(|(_, segments)| {
+                let t0 = segments.first().map_or(0.0, |s| s.0.start);
+                segments
+                    .iter()
+                    .map(|(s, skill)| (s.start - t0, s.end - t0, *skill))
+                    .collect()
+            })
+            .collect();
+        write(
+            &dir.join("segments.svg"),
+            &timeline::plot(
+                &rows,
+                &format!("{task}: segments of each demonstration, by skill"),
+            )?,
         )?;
         // Fig. 7: the training signatures' similarities, grouped by mode.
         let labels = models.manipulation.modes.labels();

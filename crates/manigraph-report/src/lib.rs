@@ -7,6 +7,7 @@
 pub mod heatmap;
 pub mod rates;
 pub mod recording;
+pub mod timeline;
 
 use std::sync::Once;
 
