@@ -2,13 +2,14 @@
 
 use anyhow::{Context, Result};
 use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
 use manigraph::io::write_atomic;
 use manigraph::skills::DemoSegmentation;
 use manigraph_report::heatmap;
 use manigraph_report::rates::{self, Bar};
 use manigraph_report::recording::{self, Annotations};
 use manigraph_report::timeline;
-use manigraph_sim::evaluate::{Evaluation, Models, Protocol, evaluate};
+use manigraph_sim::evaluate::{Evaluation, Models, Protocol, evaluate_with_progress};
 use manigraph_sim::execution::simulate;
 use manigraph_sim::scene::Scene;
 use std::fmt::Write as _;
@@ -168,16 +169,19 @@ pub(crate) fn run_demo(args: &DemoArgs) -> Result<()> {
         .with_context(|| format!("{}: cannot create", args.out.display()))?;
     let mut body = String::new();
     let started = Instant::now();
-    for (k, (task, _)) in PAPER_SKILLS.iter().enumerate() {
+    let bar = ProgressBar::new(PAPER_SKILLS.len() as u64);
+    bar.set_style(
+        ProgressStyle::with_template("[{elapsed_precise}] {bar:30} {pos}/{len} tasks  {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    for (task, _) in PAPER_SKILLS {
         let t0 = Instant::now();
-        eprintln!(
-            "[{}/{}] {task}: demonstrations → skills → replays with exploration → modes → monitored tests …",
-            k + 1,
-            PAPER_SKILLS.len()
-        );
         let scene = Scene::load(task)?;
         let protocol = Protocol::for_task(task, args.executions, args.executions, args.seed);
-        let (evaluation, models) = evaluate(&scene, &protocol).with_context(|| task.to_string())?;
+        let (evaluation, models) = evaluate_with_progress(&scene, &protocol, &mut |stage| {
+            bar.set_message(format!("{task}: {stage}"));
+        })
+        .with_context(|| task.to_string())?;
         let dir = args.out.join(task);
         std::fs::create_dir_all(&dir)
             .with_context(|| format!("{}: cannot create", dir.display()))?;
@@ -251,14 +255,21 @@ pub(crate) fn run_demo(args: &DemoArgs) -> Result<()> {
             &rates::plot(&bars, 0.9, &format!("{task}: detection rate per class"))?,
         )?;
         let seconds = t0.elapsed().as_secs_f64();
-        eprintln!(
-            "      {task}: {} skills, {} modes, overall rate {:.3}, false alarms {:.3} ({:.0} s)",
+        bar.inc(1);
+        let summary = format!(
+            "{task}: {} skills, {} modes, overall rate {:.3}, false alarms {:.3} ({:.0} s)",
             evaluation.skills,
             evaluation.modes,
             evaluation.overall_rate,
             evaluation.false_alarm_rate,
             seconds
         );
+        // The bar draws only on a terminal; elsewhere the summaries go to stderr as lines.
+        if bar.is_hidden() {
+            eprintln!("{summary}");
+        } else {
+            bar.println(summary);
+        }
         body.push_str(&section(task, &evaluation, &models, seconds));
     }
     let html = format!(
@@ -279,6 +290,7 @@ pub(crate) fn run_demo(args: &DemoArgs) -> Result<()> {
         args.executions,
         started.elapsed().as_secs_f64()
     );
+    bar.finish_and_clear();
     let index = args.out.join("index.html");
     write(&index, &html)?;
     println!("wrote {}", index.display());

@@ -231,7 +231,20 @@ fn harmful_fault(
 
 /// Runs the whole pipeline on fresh simulated data and scores the monitor.
 pub fn evaluate(scene: &Scene, protocol: &Protocol) -> Result<(Evaluation, Models), EvaluateError> {
+    evaluate_with_progress(scene, protocol, &mut |_| {})
+}
+
+/// [`evaluate`], telling `progress` what it is doing before each stage and replay.
+pub fn evaluate_with_progress(
+    scene: &Scene,
+    protocol: &Protocol,
+    progress: &mut dyn FnMut(&str),
+) -> Result<(Evaluation, Models), EvaluateError> {
     let seed = protocol.seed;
+    progress(&format!(
+        "simulating and segmenting {} demonstrations",
+        protocol.demos
+    ));
     // Demonstrations → skills.
     let demos = simulate(scene, protocol.demos, 0, derive_seed(seed, &[1]))?;
     let segmented = demos
@@ -244,6 +257,11 @@ pub fn evaluate(scene: &Scene, protocol: &Protocol) -> Result<(Evaluation, Model
     // Training: successful traversals, then harmful pose errors per skill.
     let mut successes: Vec<Vec<Observation>> = Vec::new();
     for k in 0..protocol.training_traversals {
+        progress(&format!(
+            "training replay {} of {}",
+            k + 1,
+            protocol.training_traversals
+        ));
         let s = derive_seed(seed, &[3, k as u64]);
         let traversal = graph.sample_traversal(s, 30);
         let r = replay_once(scene, &graph, &traversal, s, None)?;
@@ -259,6 +277,11 @@ pub fn evaluate(scene: &Scene, protocol: &Protocol) -> Result<(Evaluation, Model
     let mut failures: Vec<Vec<Observation>> = Vec::new();
     let mut failing_steps: Vec<usize> = Vec::new();
     for step in 0..chain.len() {
+        progress(&format!(
+            "training faults at skill {} of {}",
+            step + 1,
+            chain.len()
+        ));
         let mut found = 0;
         for k in 0..protocol.training_failures {
             let s = derive_seed(seed, &[4, step as u64, k as u64]);
@@ -282,6 +305,11 @@ pub fn evaluate(scene: &Scene, protocol: &Protocol) -> Result<(Evaluation, Model
     // Test executions.
     let mut tested: Vec<(Observation, bool)> = Vec::new(); // (observation, from a fault run)
     for k in 0..protocol.test_successes {
+        progress(&format!(
+            "successful test {} of {}",
+            k + 1,
+            protocol.test_successes
+        ));
         let s = derive_seed(seed, &[5, k as u64]);
         let traversal = graph.sample_traversal(s, 30);
         let r = replay_once(scene, &graph, &traversal, s, None)?;
@@ -291,6 +319,11 @@ pub fn evaluate(scene: &Scene, protocol: &Protocol) -> Result<(Evaluation, Model
     }
     if !failing_steps.is_empty() {
         for k in 0..protocol.test_failures {
+            progress(&format!(
+                "faulty test {} of {}",
+                k + 1,
+                protocol.test_failures
+            ));
             let step = failing_steps[k % failing_steps.len()];
             let s = derive_seed(seed, &[6, k as u64]);
             if let Some(r) = harmful_fault(scene, &graph, &chain, step, s)? {
