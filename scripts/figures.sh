@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Regenerates the figures of the README and docs/simulator.md: one simulated
-# demonstration per task, every modality over time with the true primitives and contacts.
+# demonstration per task, every modality over time with the true primitives and contacts;
+# and from `manigraph demo`, each task's segments by skill and detection rates.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release -q -p manigraph-cli
@@ -13,4 +14,10 @@ for task in grasp unscrew peg; do
     --truth "$tmp/$task/demos/$task-demo-000.truth.json" \
     --out "docs/figures/$task-demo.svg"
 done
-echo "wrote docs/figures/{grasp,unscrew,peg}-demo.svg"
+# The report's segment timelines (Fig. 6 D-F) and detection rates (Fig. 10), seed 2018.
+"$bin" demo --out "$tmp/report" 2>/dev/null >/dev/null
+for task in grasp unscrew peg; do
+  cp "$tmp/report/$task/segments.svg" "docs/figures/$task-segments.svg"
+  cp "$tmp/report/$task/rates.svg" "docs/figures/$task-rates.svg"
+done
+echo "wrote docs/figures/{grasp,unscrew,peg}-{demo,segments,rates}.svg"
