@@ -3,7 +3,7 @@
 
 use plotters::prelude::*;
 
-use crate::{ReportError, register_font};
+use crate::{PALETTE, ReportError, draw_legend, register_font};
 
 /// One bar: its label, its rate in `[0, 1]`, and how many executions it is over.
 #[derive(Debug, Clone, PartialEq)]
@@ -67,8 +67,7 @@ pub fn plot(bars: &[Bar], reference: f64, title: &str) -> Result<String, ReportE
             .y_desc("detection rate (share of executions labelled correctly)")
             .label_style(("sans-serif", 11))
             .draw()?;
-        let green = RGBColor(44, 160, 44);
-        let red = RGBColor(214, 39, 40);
+        let (green, red) = (PALETTE[2], PALETTE[3]);
         chart
             .draw_series(
                 bars.iter()
@@ -104,13 +103,7 @@ pub fn plot(bars: &[Bar], reference: f64, title: &str) -> Result<String, ReportE
             )))?
             .label(format!("paper: {:.0} %", reference * 100.0))
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], BLACK.stroke_width(1)));
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font(("sans-serif", 11))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.3))
-            .draw()?;
+        draw_legend(&mut chart)?;
         root.present()?;
     }
     Ok(svg)

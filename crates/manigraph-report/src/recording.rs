@@ -6,7 +6,7 @@ use plotters::prelude::*;
 
 use manigraph::signals::{Recording, Stream, StreamKind};
 
-use crate::{ReportError, register_font};
+use crate::{PALETTE, ReportError, register_font};
 
 /// Ground truth to draw over a recording.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -22,17 +22,8 @@ pub struct Annotations {
 const WIDTH: u32 = 1200;
 const PANEL_HEIGHT: u32 = 190;
 
-/// Line colours, distinguishable on white.
-const PALETTE: [RGBColor; 8] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-    RGBColor(23, 190, 207),
-];
+/// Colours cycled through for a panel's lines (the first of [`PALETTE`]).
+const LINE_COLOURS: usize = 8;
 
 struct Panel {
     title: String,
@@ -264,9 +255,9 @@ pub fn plot(
                     )))?;
                 }
             }
-            let many = panel.lines.len() > PALETTE.len();
+            let many = panel.lines.len() > LINE_COLOURS;
             for (i, (name, points)) in panel.lines.iter().enumerate() {
-                let colour = PALETTE[i % PALETTE.len()];
+                let colour = PALETTE[i % LINE_COLOURS];
                 let points = envelope(points, t0, t1, WIDTH as usize);
                 let series = chart.draw_series(LineSeries::new(points, colour.stroke_width(1)))?;
                 if !many || i < 3 {
@@ -284,7 +275,7 @@ pub fn plot(
             pairs.sort();
             pairs.dedup();
             for (p, pair) in pairs.iter().enumerate() {
-                let colour = PALETTE[(p + 3) % PALETTE.len()].mix(0.8);
+                let colour = PALETTE[(p + 3) % LINE_COLOURS].mix(0.8);
                 let mut labelled = false;
                 for (t, _, onset) in annotations.events.iter().filter(|e| &e.1 == *pair) {
                     let style = if *onset {

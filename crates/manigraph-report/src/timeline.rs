@@ -3,23 +3,7 @@
 
 use plotters::prelude::*;
 
-use crate::{ReportError, register_font};
-
-/// Colours of skills 0, 1, …, distinguishable on white (cycled beyond twelve).
-const SKILL_COLOURS: [RGBColor; 12] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-    RGBColor(127, 127, 127),
-    RGBColor(188, 189, 34),
-    RGBColor(23, 190, 207),
-    RGBColor(0, 0, 128),
-    RGBColor(128, 64, 0),
-];
+use crate::{PALETTE, ReportError, draw_legend, register_font};
 
 /// One demonstration's segments: `(start, end, skill)` in seconds from its start.
 pub type Row = Vec<(f64, f64, usize)>;
@@ -75,12 +59,12 @@ pub fn plot(rows: &[Row], title: &str) -> Result<String, ReportError> {
             chart.draw_series(row.iter().map(|&(a, b, skill)| {
                 Rectangle::new(
                     [(a, y0 + 0.12), (b, y0 + 0.88)],
-                    SKILL_COLOURS[skill % SKILL_COLOURS.len()].filled(),
+                    PALETTE[skill % PALETTE.len()].filled(),
                 )
             }))?;
         }
         for skill in 0..skills {
-            let colour = SKILL_COLOURS[skill % SKILL_COLOURS.len()];
+            let colour = PALETTE[skill % PALETTE.len()];
             chart
                 .draw_series(std::iter::empty::<Rectangle<(f64, f64)>>())?
                 .label(format!("skill {skill}"))
@@ -88,13 +72,7 @@ pub fn plot(rows: &[Row], title: &str) -> Result<String, ReportError> {
                     Rectangle::new([(x, y - 5), (x + 12, y + 5)], colour.filled())
                 });
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font(("sans-serif", 11))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.3))
-            .draw()?;
+        draw_legend(&mut chart)?;
         root.present()?;
     }
     Ok(svg)

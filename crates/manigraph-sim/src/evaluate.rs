@@ -229,6 +229,28 @@ fn harmful_fault(
     Ok(None)
 }
 
+/// The observations of those of `count` sampled traversals, each replayed on a fresh draw
+/// (seeds derived from `seed`), that the simulator judges successful; `progress` hears the
+/// number (from 1) of each replay before it runs.
+fn successful_replays(
+    scene: &Scene,
+    graph: &SkillGraph,
+    count: usize,
+    seed: u64,
+    progress: &mut dyn FnMut(usize),
+) -> Result<Vec<Vec<Observation>>, EvaluateError> {
+    let mut out = Vec::new();
+    for k in 0..count {
+        progress(k + 1);
+        let s = derive_seed(seed, &[k as u64]);
+        let r = replay_once(scene, graph, &graph.sample_traversal(s, 30), s, None)?;
+        if r.success {
+            out.push(r.observations);
+        }
+    }
+    Ok(out)
+}
+
 /// Runs the whole pipeline on fresh simulated data and scores the monitor.
 pub fn evaluate(scene: &Scene, protocol: &Protocol) -> Result<(Evaluation, Models), EvaluateError> {
     evaluate_with_progress(scene, protocol, &mut |_| {})
@@ -255,20 +277,18 @@ pub fn evaluate_with_progress(
     // The most frequent traversal stands for the task; failures are injected into it.
     let chain = graph.sample_traversal(derive_seed(seed, &[2]), 30);
     // Training: successful traversals, then harmful pose errors per skill.
-    let mut successes: Vec<Vec<Observation>> = Vec::new();
-    for k in 0..protocol.training_traversals {
-        progress(&format!(
-            "training replay {} of {}",
-            k + 1,
-            protocol.training_traversals
-        ));
-        let s = derive_seed(seed, &[3, k as u64]);
-        let traversal = graph.sample_traversal(s, 30);
-        let r = replay_once(scene, &graph, &traversal, s, None)?;
-        if r.success {
-            successes.push(r.observations);
-        }
-    }
+    let successes = successful_replays(
+        scene,
+        &graph,
+        protocol.training_traversals,
+        derive_seed(seed, &[3]),
+        &mut |k| {
+            progress(&format!(
+                "training replay {k} of {}",
+                protocol.training_traversals
+            ))
+        },
+    )?;
     if successes.is_empty() {
         return Err(EvaluateError::Empty(
             "no training replay of the learned skill graph succeeded".into(),
@@ -303,20 +323,21 @@ pub fn evaluate_with_progress(
     let manipulation = params.learn(&training)?;
     let held_out = params.learn(&successes)?;
     // Test executions.
-    let mut tested: Vec<(Observation, bool)> = Vec::new(); // (observation, from a fault run)
-    for k in 0..protocol.test_successes {
-        progress(&format!(
-            "successful test {} of {}",
-            k + 1,
-            protocol.test_successes
-        ));
-        let s = derive_seed(seed, &[5, k as u64]);
-        let traversal = graph.sample_traversal(s, 30);
-        let r = replay_once(scene, &graph, &traversal, s, None)?;
-        if r.success {
-            tested.extend(r.observations.into_iter().map(|o| (o, false)));
-        }
-    }
+    let mut tested: Vec<Observation> = successful_replays(
+        scene,
+        &graph,
+        protocol.test_successes,
+        derive_seed(seed, &[5]),
+        &mut |k| {
+            progress(&format!(
+                "successful test {k} of {}",
+                protocol.test_successes
+            ))
+        },
+    )?
+    .into_iter()
+    .flatten()
+    .collect();
     if !failing_steps.is_empty() {
         for k in 0..protocol.test_failures {
             progress(&format!(
@@ -327,7 +348,7 @@ pub fn evaluate_with_progress(
             let step = failing_steps[k % failing_steps.len()];
             let s = derive_seed(seed, &[6, k as u64]);
             if let Some(r) = harmful_fault(scene, &graph, &chain, step, s)? {
-                tested.extend(r.observations.into_iter().map(|o| (o, true)));
+                tested.extend(r.observations);
             }
         }
     }
@@ -335,7 +356,7 @@ pub fn evaluate_with_progress(
     let mut confusion: BTreeMap<String, BTreeMap<String, usize>> = BTreeMap::new();
     let (mut ok_successes, mut all_successes) = (0usize, 0usize);
     let (mut novel_hits, mut novel_total) = (0usize, 0usize);
-    for (o, _) in &tested {
+    for o in &tested {
         let assessment = manipulation.monitor(o.skill, &o.signature);
         let label = assessment.label().to_owned();
         let entry = per_class.entry((o.skill, o.outcome.clone())).or_default();

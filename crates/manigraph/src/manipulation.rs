@@ -12,6 +12,7 @@
 
 use crate::explore::TactileSignature;
 use crate::modes::{ModeError, ModeParams, Modes};
+use crate::skills::Edge;
 use serde::Serialize;
 use std::collections::BTreeMap;
 
@@ -42,19 +43,6 @@ pub struct State {
     pub count: usize,
 }
 
-/// A succession of states in the training executions.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Transition {
-    /// State index.
-    pub from: usize,
-    /// State index.
-    pub to: usize,
-    /// Times observed.
-    pub count: usize,
-    /// `count` over all successions out of `from`.
-    pub probability: f64,
-}
-
 /// Settings of manipulation-graph learning.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct ManipulationGraphParams {
@@ -69,8 +57,8 @@ pub struct ManipulationGraph {
     pub modes: Modes,
     /// (skill, mode) states.
     pub states: Vec<State>,
-    /// Successions.
-    pub transitions: Vec<Transition>,
+    /// Successions of states (indices into `states`) in the training executions.
+    pub transitions: Vec<Edge>,
 }
 
 /// The monitor's verdict on one executed skill.
@@ -160,19 +148,7 @@ impl ManipulationGraphParams {
                 *counts.entry((w[0], w[1])).or_default() += 1;
             }
         }
-        let mut out_total = vec![0usize; states.len()];
-        for (&(from, _), &c) in &counts {
-            out_total[from] += c;
-        }
-        let transitions = counts
-            .iter()
-            .map(|(&(from, to), &count)| Transition {
-                from,
-                to,
-                count,
-                probability: count as f64 / out_total[from] as f64,
-            })
-            .collect();
+        let transitions = Edge::from_counts(&counts);
         Ok(ManipulationGraph {
             modes,
             states,
@@ -196,7 +172,7 @@ struct GraphJson<'a> {
     modes: Vec<ModeJson>,
     novelty_threshold: f64,
     states: &'a [State],
-    edges: &'a [Transition],
+    edges: &'a [Edge],
 }
 
 impl ManipulationGraph {

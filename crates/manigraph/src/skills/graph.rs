@@ -105,6 +105,26 @@ pub struct Edge {
     pub probability: f64,
 }
 
+impl Edge {
+    /// Edges from succession counts `(from, to) → count`, each with its probability among
+    /// the successions out of `from`.
+    pub fn from_counts(counts: &BTreeMap<(usize, usize), usize>) -> Vec<Edge> {
+        let mut out_total: BTreeMap<usize, usize> = BTreeMap::new();
+        for (&(from, _), &c) in counts {
+            *out_total.entry(from).or_default() += c;
+        }
+        counts
+            .iter()
+            .map(|(&(from, to), &count)| Edge {
+                from,
+                to,
+                count,
+                probability: count as f64 / out_total[&from] as f64,
+            })
+            .collect()
+    }
+}
+
 /// A learned skill graph.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SkillGraph {
@@ -251,19 +271,7 @@ impl SkillGraphParams {
                 *counts.entry((w[0].1, w[1].1)).or_default() += 1;
             }
         }
-        let mut out_total = vec![0usize; n];
-        for (&(from, _), &c) in &counts {
-            out_total[from] += c;
-        }
-        let edges = counts
-            .iter()
-            .map(|(&(from, to), &count)| Edge {
-                from,
-                to,
-                count,
-                probability: count as f64 / out_total[from] as f64,
-            })
-            .collect();
+        let edges = Edge::from_counts(&counts);
         let start = starts
             .into_iter()
             .map(|(s, c)| (s, c as f64 / merged.len() as f64))
