@@ -318,3 +318,33 @@ fn learn_reads_simulated_mcap_and_csv_recordings_and_ignores_the_truth() {
         );
     }
 }
+
+#[test]
+fn evaluate_and_learn_name_what_is_wrong_and_write_nothing() {
+    let out = scratch("bad-evaluate").join("eval.json");
+    let (ok, _, stderr) = manigraph(&[
+        "evaluate",
+        "--task",
+        "no-such-task",
+        "--out",
+        out.to_str().expect("utf-8"),
+    ]);
+    assert!(
+        !ok && stderr.contains("--task") && stderr.contains("no-such-task"),
+        "{stderr}"
+    );
+    assert!(!out.exists());
+    let model = scratch("bad-min-segment");
+    let (ok, _, stderr) = manigraph(&[
+        "learn",
+        fixtures()
+            .join("hiro_snap/success")
+            .to_str()
+            .expect("utf-8"),
+        "--out",
+        model.to_str().expect("utf-8"),
+        "--min-segment=-1",
+    ]);
+    assert!(!ok && stderr.contains("min_segment"), "{stderr}");
+    assert!(!model.join("skill_graph.json").exists());
+}

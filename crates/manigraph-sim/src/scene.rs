@@ -423,8 +423,8 @@ fn one() -> f64 {
 /// A scene file that could not be used.
 #[derive(Debug, thiserror::Error)]
 pub enum SceneError {
-    /// The file could not be read.
-    #[error("{path}: {source}")]
+    /// Neither a shipped task nor a readable file (the reason follows in the error's source).
+    #[error("{path}: not a shipped task (grasp, unscrew, peg) and no scene file can be read there")]
     Io {
         /// The file.
         path: String,
