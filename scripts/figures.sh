@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Regenerates the figures of the README and docs/simulator.md: one simulated
 # demonstration per task, every modality over time with the true primitives and contacts;
-# and from `manigraph demo`, each task's segments by skill and detection rates.
+# and from `manigraph demo`, each task's segments by skill and detection rates, and the
+# grasp's manipulation graph.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release -q -p manigraph-cli
@@ -20,4 +21,5 @@ for task in grasp unscrew peg; do
   cp "$tmp/report/$task/segments.svg" "docs/figures/$task-segments.svg"
   cp "$tmp/report/$task/rates.svg" "docs/figures/$task-rates.svg"
 done
-echo "wrote docs/figures/{grasp,unscrew,peg}-{demo,segments,rates}.svg"
+cp "$tmp/report/grasp/manipulation_graph.svg" docs/figures/grasp-manipulation-graph.svg
+echo "wrote docs/figures/{grasp,unscrew,peg}-{demo,segments,rates}.svg, grasp-manipulation-graph.svg"

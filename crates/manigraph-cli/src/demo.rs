@@ -5,10 +5,10 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use manigraph::io::write_atomic;
 use manigraph::skills::DemoSegmentation;
-use manigraph_report::heatmap;
 use manigraph_report::rates::{self, Bar};
 use manigraph_report::recording::{self, Annotations};
 use manigraph_report::timeline;
+use manigraph_report::{graph, heatmap};
 use manigraph_sim::evaluate::{Evaluation, Models, Protocol, evaluate_with_progress};
 use manigraph_sim::execution::simulate;
 use manigraph_sim::scene::Scene;
@@ -100,6 +100,11 @@ fn section(task: &str, evaluation: &Evaluation, models: &Models, seconds: f64) -
          <figure><img src=\"{task}/segments.svg\" alt=\"{task} segments by skill\"><figcaption>Fig. 6 D–F: \
          the segments of every demonstration, coloured by the skill their goal was clustered \
          into (consecutive segments of one skill merged).</figcaption></figure>\n\
+         <figure><img src=\"{task}/skill_graph.svg\" alt=\"{task} skill graph\"><figcaption>Fig. 6 D–F: \
+         the skill graph; edges carry the share of successions out of their skill.</figcaption></figure>\n\
+         <figure><img src=\"{task}/manipulation_graph.svg\" alt=\"{task} manipulation graph\"><figcaption>Fig. 9: \
+         the manipulation graph — a state per (skill, contact mode) seen in training, blue where \
+         it is the skill's success, orange where it is a failure; one mode can be both.</figcaption></figure>\n\
          <figure><img src=\"{task}/similarity.svg\" alt=\"{task} signature similarity\"><figcaption>Fig. 7: \
          similarity of the tactile signatures of every training exploration (successful and \
          faulty), grouped by the contact mode they were clustered into (red lines).</figcaption></figure>\n\
@@ -221,6 +226,69 @@ pub(crate) fn run_demo(args: &DemoArgs) -> Result<()> {
             &timeline::plot(
                 &rows,
                 &format!("{task}: segments of each demonstration, by skill"),
+            )?,
+        )?;
+        // Fig. 6 D–F, right: the skill graph; Fig. 9: the manipulation graph.
+        let skill_nodes: Vec<graph::Node> = models
+            .skills
+            .nodes
+            .iter()
+            .map(|n| graph::Node {
+                column: n.id,
+                row: 0,
+                label: n.id.to_string(),
+                class: 0,
+            })
+            .collect();
+        let skill_arrows: Vec<graph::Arrow> = models
+            .skills
+            .edges
+            .iter()
+            .map(|e| graph::Arrow {
+                from: e.from,
+                to: e.to,
+                label: format!("{:.2}", e.probability),
+            })
+            .collect();
+        write(
+            &dir.join("skill_graph.svg"),
+            &graph::plot(
+                &skill_nodes,
+                &skill_arrows,
+                &["skill (node id)"],
+                ("skill, in the order the skills happen", ""),
+                &format!("{task}: skill graph, edges with their transition probabilities"),
+            )?,
+        )?;
+        let state_nodes: Vec<graph::Node> = models
+            .manipulation
+            .states
+            .iter()
+            .map(|s| graph::Node {
+                column: s.skill,
+                row: s.mode,
+                label: s.mode.to_string(),
+                class: usize::from(s.kind != manigraph::manipulation::SUCCESS),
+            })
+            .collect();
+        let state_arrows: Vec<graph::Arrow> = models
+            .manipulation
+            .transitions
+            .iter()
+            .map(|e| graph::Arrow {
+                from: e.from,
+                to: e.to,
+                label: format!("{:.2}", e.probability),
+            })
+            .collect();
+        write(
+            &dir.join("manipulation_graph.svg"),
+            &graph::plot(
+                &state_nodes,
+                &state_arrows,
+                &["success of the skill", "failure of the skill"],
+                ("skill", "contact mode"),
+                &format!("{task}: manipulation graph, states (skill, mode)"),
             )?,
         )?;
         // Fig. 7: the training signatures' similarities, grouped by mode.

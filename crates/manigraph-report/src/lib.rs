@@ -4,6 +4,7 @@
 //! [`recording::plot`] draws every modality of a recording over time with the true
 //! primitives and contact events, when known.
 
+pub mod graph;
 pub mod heatmap;
 pub mod rates;
 pub mod recording;
