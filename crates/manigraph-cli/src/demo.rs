@@ -1,10 +1,11 @@
 //! `manigraph demo`: the three tasks end to end on fresh simulated data, and a report.
 
+use crate::evaluate::write_models;
 use anyhow::{Context, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use manigraph::io::write_atomic;
-use manigraph::skills::DemoSegmentation;
+use manigraph::skills::{DemoSegmentation, Edge};
 use manigraph_report::rates::{self, Bar};
 use manigraph_report::recording::{self, Annotations};
 use manigraph_report::timeline;
@@ -34,6 +35,18 @@ pub(crate) struct DemoArgs {
 
 fn write(path: &Path, text: &str) -> Result<()> {
     write_atomic(path, text.as_bytes()).with_context(|| format!("{}: cannot write", path.display()))
+}
+
+/// Edges as arrows labelled with their probability.
+fn arrows(edges: &[Edge]) -> Vec<graph::Arrow> {
+    edges
+        .iter()
+        .map(|e| graph::Arrow {
+            from: e.from,
+            to: e.to,
+            label: format!("{:.2}", e.probability),
+        })
+        .collect()
 }
 
 fn escape(text: &str) -> String {
@@ -188,21 +201,10 @@ pub(crate) fn run_demo(args: &DemoArgs) -> Result<()> {
         })
         .with_context(|| task.to_string())?;
         let dir = args.out.join(task);
-        std::fs::create_dir_all(&dir)
-            .with_context(|| format!("{}: cannot create", dir.display()))?;
+        write_models(&dir, &models)?;
         write(
             &dir.join("eval.json"),
             &serde_json::to_string_pretty(&evaluation)?,
-        )?;
-        write(&dir.join("skill_graph.json"), &models.skills.to_json()?)?;
-        write(&dir.join("skill_graph.dot"), &models.skills.to_dot())?;
-        write(
-            &dir.join("manipulation_graph.json"),
-            &models.manipulation.to_json()?,
-        )?;
-        write(
-            &dir.join("manipulation_graph.dot"),
-            &models.manipulation.to_dot(),
         )?;
         write(
             &dir.join("demonstration.svg"),
@@ -240,21 +242,11 @@ pub(crate) fn run_demo(args: &DemoArgs) -> Result<()> {
                 class: 0,
             })
             .collect();
-        let skill_arrows: Vec<graph::Arrow> = models
-            .skills
-            .edges
-            .iter()
-            .map(|e| graph::Arrow {
-                from: e.from,
-                to: e.to,
-                label: format!("{:.2}", e.probability),
-            })
-            .collect();
         write(
             &dir.join("skill_graph.svg"),
             &graph::plot(
                 &skill_nodes,
-                &skill_arrows,
+                &arrows(&models.skills.edges),
                 &["skill (node id)"],
                 ("skill, in the order the skills happen", ""),
                 &format!("{task}: skill graph, edges with their transition probabilities"),
@@ -271,21 +263,11 @@ pub(crate) fn run_demo(args: &DemoArgs) -> Result<()> {
                 class: usize::from(s.kind != manigraph::manipulation::SUCCESS),
             })
             .collect();
-        let state_arrows: Vec<graph::Arrow> = models
-            .manipulation
-            .transitions
-            .iter()
-            .map(|e| graph::Arrow {
-                from: e.from,
-                to: e.to,
-                label: format!("{:.2}", e.probability),
-            })
-            .collect();
         write(
             &dir.join("manipulation_graph.svg"),
             &graph::plot(
                 &state_nodes,
-                &state_arrows,
+                &arrows(&models.manipulation.transitions),
                 &["success of the skill", "failure of the skill"],
                 ("skill", "contact mode"),
                 &format!("{task}: manipulation graph, states (skill, mode)"),

@@ -3,9 +3,9 @@
 use anyhow::{Context, Result};
 use clap::Args;
 use manigraph::io::write_atomic;
-use manigraph_sim::evaluate::{Protocol, evaluate};
+use manigraph_sim::evaluate::{Models, Protocol, evaluate};
 use manigraph_sim::scene::Scene;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 #[derive(Args)]
 pub(crate) struct EvaluateArgs {
@@ -29,24 +29,30 @@ pub(crate) struct EvaluateArgs {
     model_dir: Option<PathBuf>,
 }
 
+/// Writes `skill_graph.json`, `skill_graph.dot`, `manipulation_graph.json` and
+/// `manipulation_graph.dot` into `dir` (created if missing), each atomically.
+pub(crate) fn write_models(dir: &Path, models: &Models) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create", dir.display()))?;
+    let files = [
+        ("skill_graph.json", models.skills.to_json()?),
+        ("skill_graph.dot", models.skills.to_dot()),
+        ("manipulation_graph.json", models.manipulation.to_json()?),
+        ("manipulation_graph.dot", models.manipulation.to_dot()),
+    ];
+    for (name, text) in files {
+        let path = dir.join(name);
+        write_atomic(&path, text.as_bytes())
+            .with_context(|| format!("{}: cannot write", path.display()))?;
+    }
+    Ok(())
+}
+
 pub(crate) fn run_evaluate(args: &EvaluateArgs) -> Result<()> {
     let scene = Scene::load(&args.task).context("--task")?;
     let protocol = Protocol::for_task(&scene.name, args.successes, args.failures, args.seed);
     let (evaluation, models) = evaluate(&scene, &protocol)?;
     if let Some(dir) = &args.model_dir {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("{}: cannot create", dir.display()))?;
-        let files = [
-            ("skill_graph.json", models.skills.to_json()?),
-            ("skill_graph.dot", models.skills.to_dot()),
-            ("manipulation_graph.json", models.manipulation.to_json()?),
-            ("manipulation_graph.dot", models.manipulation.to_dot()),
-        ];
-        for (name, text) in files {
-            let path = dir.join(name);
-            write_atomic(&path, text.as_bytes())
-                .with_context(|| format!("{}: cannot write", path.display()))?;
-        }
+        write_models(dir, &models)?;
     }
     let text = serde_json::to_string_pretty(&evaluation)?;
     write_atomic(&args.out, text.as_bytes())

@@ -68,34 +68,27 @@ pub fn plot(bars: &[Bar], reference: f64, title: &str) -> Result<String, ReportE
             .label_style(("sans-serif", 11))
             .draw()?;
         let (green, red) = (PALETTE[2], PALETTE[3]);
-        chart
-            .draw_series(
-                bars.iter()
-                    .enumerate()
-                    .filter(|(_, b)| b.success)
-                    .map(|(i, b)| {
-                        Rectangle::new(
-                            [(i as f64 - 0.35, 0.0), (i as f64 + 0.35, b.rate)],
-                            green.filled(),
-                        )
-                    }),
-            )?
-            .label("success classes")
-            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], green.filled()));
-        chart
-            .draw_series(
-                bars.iter()
-                    .enumerate()
-                    .filter(|(_, b)| !b.success)
-                    .map(|(i, b)| {
-                        Rectangle::new(
-                            [(i as f64 - 0.35, 0.0), (i as f64 + 0.35, b.rate)],
-                            red.filled(),
-                        )
-                    }),
-            )?
-            .label("failure classes")
-            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], red.filled()));
+        for (success, colour, label) in [
+            (true, green, "success classes"),
+            (false, red, "failure classes"),
+        ] {
+            chart
+                .draw_series(
+                    bars.iter()
+                        .enumerate()
+                        .filter(|(_, b)| b.success == success)
+                        .map(|(i, b)| {
+                            Rectangle::new(
+                                [(i as f64 - 0.35, 0.0), (i as f64 + 0.35, b.rate)],
+                                colour.filled(),
+                            )
+                        }),
+                )?
+                .label(label)
+                .legend(move |(x, y)| {
+                    Rectangle::new([(x, y - 5), (x + 12, y + 5)], colour.filled())
+                });
+        }
         chart
             .draw_series(std::iter::once(PathElement::new(
                 vec![(-0.5, reference), (n - 0.5, reference)],
