@@ -13,7 +13,7 @@ use manigraph::robot::{
 
 use crate::biotac::{BioTac, BioTacModel};
 use crate::scene::Noise;
-use crate::world::{DT, FingertipLoad, ObjectState, PAIRS, World};
+use crate::world::{ContactState, DT, FingertipLoad, ObjectState, PAIRS, World};
 
 /// Shortest break between two contacts of a pair that the ground truth keeps (s).
 pub const CONTACT_GAP: f64 = 0.03;
@@ -44,6 +44,8 @@ pub struct SimRobot {
     open: [Option<f64>; 5],
     /// Closed contact intervals so far.
     intervals: Vec<ContactInterval>,
+    /// The contact state at each control step where it changed, with the time.
+    states: Vec<(f64, ContactState)>,
 }
 
 impl SimRobot {
@@ -67,12 +69,20 @@ impl SimRobot {
             loads,
             open: [None; 5],
             intervals: Vec::new(),
+            states: Vec::new(),
         }
     }
 
     /// The simulated world (ground truth: never read by the teacher's decisions).
     pub fn world(&self) -> &World {
         &self.world
+    }
+
+    /// The contact state ([`World::contact_state`]) at the control step at or before time
+    /// `t`, or `None` before the first step.
+    pub fn contact_state_at(&self, t: f64) -> Option<ContactState> {
+        let after = self.states.partition_point(|(time, _)| *time <= t);
+        after.checked_sub(1).map(|i| self.states[i].1)
     }
 
     /// Contact intervals, the open ones closed at the current time. Breaks shorter than
@@ -189,6 +199,10 @@ impl Robot for SimRobot {
             self.log_contacts();
         }
         let t = self.world.time;
+        let state = self.world.contact_state();
+        if self.states.last().is_none_or(|(_, last)| *last != state) {
+            self.states.push((t, state));
+        }
         let fingertips = vec![
             self.tips[0].frame(t, &self.loads[0]),
             self.tips[1].frame(t, &self.loads[1]),

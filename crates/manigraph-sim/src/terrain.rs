@@ -182,6 +182,12 @@ impl Terrain {
         result
     }
 
+    /// The feature (index into the features it was built from) whose surface is under
+    /// configuration-space point `c`, or `None` over the base.
+    pub fn feature_at(&self, c: Vector2<f64>) -> Option<usize> {
+        self.top(c).1
+    }
+
     /// Height of the terrain under configuration-space point `c`.
     pub fn height_at(&self, c: Vector2<f64>) -> f64 {
         self.top(c).0

@@ -151,6 +151,112 @@ pub const PAIRS: [&str; 5] = [
     "object/table",
 ];
 
+/// Height of the cylinder's bottom above the table from which it counts as lifted (m).
+const LIFTED: f64 = 0.005;
+
+/// The physical contact state of the world at one instant: what an experimenter labels when
+/// judging whether a skill reached its goal. Which of [`PAIRS`] touch, and what the object
+/// adds to that.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct ContactState {
+    /// On/off state of each of [`PAIRS`].
+    pub pairs: [bool; 5],
+    /// The object's part.
+    pub object: ObjectContact,
+}
+
+/// The object's part of a [`ContactState`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum ObjectContact {
+    /// The cylinder: how the fingers hold it, whether its bottom is more than 5 mm above
+    /// the table.
+    Cylinder {
+        /// The grip.
+        grip: Grip,
+        /// Off the table.
+        lifted: bool,
+    },
+    /// The board: the feature the peg's tip is over (`None`: the top surface), whether the
+    /// tip rests on a floor or chamfer there and whether it presses against a wall.
+    Board {
+        /// Index of the feature in the scene's list.
+        feature: Option<usize>,
+        /// Resting on the surface under it.
+        supported: bool,
+        /// Against a wall.
+        wall: bool,
+    },
+    /// The screw: whether the blade sits in the slot, and whether the screw it sits in has
+    /// broken loose (a blade beside the slot touches the head the same either way).
+    Screw {
+        /// Blade in the slot.
+        seated: bool,
+        /// Seated, in a screw broken loose.
+        loose: bool,
+    },
+}
+
+/// How the fingers hold the cylinder.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Grip {
+    /// Not held.
+    None,
+    /// Held, with friction for less than its weight: it stays only while the table
+    /// carries it (an off-centre or weak grasp).
+    Weak,
+    /// Held, with friction enough to carry its weight.
+    Secure,
+}
+
+impl std::fmt::Display for ContactState {
+    /// The pairs in touch joined by `+` (`none` for none), then the object's part:
+    /// `finger0/object+finger1/object; held, on table`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let on: Vec<&str> = PAIRS
+            .iter()
+            .zip(self.pairs)
+            .filter_map(|(p, on)| on.then_some(*p))
+            .collect();
+        let pairs = if on.is_empty() {
+            "none".to_owned()
+        } else {
+            on.join("+")
+        };
+        let yes_no = |b: bool, yes: &'static str, no: &'static str| if b { yes } else { no };
+        match self.object {
+            ObjectContact::Cylinder { grip, lifted } => {
+                let grip = match grip {
+                    Grip::None => "not held",
+                    Grip::Weak => "held weakly",
+                    Grip::Secure => "held",
+                };
+                write!(
+                    f,
+                    "{pairs}; {grip}, {}",
+                    yes_no(lifted, "lifted", "on table")
+                )
+            }
+            ObjectContact::Board {
+                feature,
+                supported,
+                wall,
+            } => {
+                let over = feature.map_or("surface".to_owned(), |i| format!("feature {i}"));
+                write!(
+                    f,
+                    "{pairs}; over {over}, {}{}",
+                    yes_no(supported, "resting", "above it"),
+                    yes_no(wall, ", against a wall", "")
+                )
+            }
+            ObjectContact::Screw { seated, loose } => match (seated, loose) {
+                (false, _) => write!(f, "{pairs}; not seated"),
+                (true, loose) => write!(f, "{pairs}; seated, {}", yes_no(loose, "loose", "tight")),
+            },
+        }
+    }
+}
+
 /// The simulated world.
 #[derive(Debug, Clone)]
 pub struct World {
@@ -392,6 +498,39 @@ impl World {
         match self.tool {
             Tool::Fingers => self.hand.finger_length,
             Tool::Peg { length, .. } | Tool::Screwdriver { length, .. } => length,
+        }
+    }
+
+    /// The contact state now (after the last [`World::step`]).
+    pub fn contact_state(&self) -> ContactState {
+        let object = match &self.object {
+            ObjectState::Cylinder(c) => ObjectContact::Cylinder {
+                grip: match c.held {
+                    None => Grip::None,
+                    Some(_) if self.grasp_load(c).1 >= c.mass * GRAVITY => Grip::Secure,
+                    Some(_) => Grip::Weak,
+                },
+                lifted: c.position.z > self.table + LIFTED,
+            },
+            ObjectState::Board(board) => {
+                let tip = self.position - self.tool_length() * Vector3::z();
+                let c = rot_z(-board.yaw) * (tip - board.position);
+                let at = Vector2::new(c.x, c.y);
+                let [wall, support] = board.terrain.contacts(at, c.z);
+                ObjectContact::Board {
+                    feature: board.terrain.feature_at(at),
+                    supported: support.is_some(),
+                    wall: wall.is_some(),
+                }
+            }
+            ObjectState::Screw(s) => ObjectContact::Screw {
+                seated: s.seated.is_some(),
+                loose: s.seated.is_some() && s.loose,
+            },
+        };
+        ContactState {
+            pairs: self.contacts,
+            object,
         }
     }
 

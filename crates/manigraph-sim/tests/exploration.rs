@@ -57,3 +57,40 @@ fn held_and_missed_grasps_are_different_modes_and_a_slipping_grip_is_novel() {
         "{slipping:?}"
     );
 }
+
+/// The simulator's contact state — the ground truth each replayed skill is judged by — tells
+/// a secure grip from a weak one and from a miss, after the teacher closes the hand.
+#[test]
+fn the_contact_state_after_closing_tells_secure_weak_and_missed_grips_apart() {
+    use manigraph_sim::world::{Grip, ObjectContact};
+    let scene = Scene::load("grasp").expect("builtin");
+    let grip_after_close = |seed: u64, failure: Option<&str>| {
+        let (robot, frames) = run_steps(&scene, seed, failure, 3).expect("scene has the kind");
+        let t = frames.last().expect("frames").time;
+        let state = robot
+            .contact_state_at(t)
+            .expect("a state after the first step");
+        match state.object {
+            ObjectContact::Cylinder { grip, lifted } => {
+                assert!(!lifted, "{state}");
+                (grip, state.pairs[1] && state.pairs[2], state.to_string())
+            }
+            other => panic!("not a cylinder: {other:?}"),
+        }
+    };
+    for seed in [3, 4] {
+        let (grip, both, text) = grip_after_close(seed, None);
+        assert_eq!(grip, Grip::Secure, "{text}");
+        assert!(both, "{text}");
+        assert!(text.contains("held, on table"), "{text}");
+        let (weak, both, text) = grip_after_close(seed, Some("slipping_grasp"));
+        assert_eq!(weak, Grip::Weak, "{text}");
+        assert!(both, "{text}");
+        let (missed, both, text) = grip_after_close(seed, Some("missed_grasp"));
+        assert_eq!(missed, Grip::None, "{text}");
+        assert!(!both, "{text}");
+    }
+    // Before the first control step there is no state.
+    let (robot, _) = run_steps(&scene, 3, None, 0).expect("scene");
+    assert!(robot.contact_state_at(-1.0).is_none());
+}
