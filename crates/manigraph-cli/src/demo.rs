@@ -124,29 +124,56 @@ fn section(task: &str, evaluation: &Evaluation, models: &Models, seconds: f64) -
          <figure><img src=\"{task}/rates.svg\" alt=\"{task} detection rates\"><figcaption>Fig. 10: \
          share of test executions of each (skill, truth) class the monitor labelled correctly.</figcaption></figure>\n"
     );
-    html.push_str("<table><tr><th>skill</th><th>truth</th><th>executions</th><th>correct</th><th>rate</th></tr>\n");
+    let key = failure_key(evaluation);
+    html.push_str("<table><tr><th>skill</th><th>truth</th><th>in Fig. 10</th><th>executions</th><th>correct</th><th>rate</th><th>called a failure</th></tr>\n");
     for c in &evaluation.classes {
         let _ = writeln!(
             html,
-            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.3}</td></tr>",
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.3}</td><td>{}</td></tr>",
             c.skill,
             escape(&c.truth),
+            short_truth(&key, &c.truth),
             c.executions,
             c.correct,
-            c.rate
+            c.rate,
+            c.flagged
         );
     }
     html.push_str("</table>\n");
+    html.push_str("<p>Each failure class held out of training in turn: how many of its test executions the monitor then called novel (the bar: 0.8).</p>\n<table><tr><th>held-out failure</th><th>executions</th><th>novel</th><th>rate</th></tr>\n");
     for n in &evaluation.novel {
         let _ = writeln!(
             html,
-            "<p>Held out of training, <code>{}</code>: {} of {} test executions came out as novel ({:.3}; the bar: 0.8).</p>",
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{:.3}</td></tr>",
             escape(&n.held_out),
-            n.detected,
             n.executions,
+            n.detected,
             n.rate
         );
     }
+    html.push_str("</table>\n<p>The scene's failure kinds, injected into replays of the chain (harmful: the task failed), and the skill and contact state each first went wrong in.</p>\n<table><tr><th>kind</th><th>chain steps</th><th>harmful training / test</th><th>no skill to blame</th><th>first failure</th></tr>\n");
+    for f in &evaluation.faults {
+        let outcomes: Vec<String> = f
+            .outcomes
+            .iter()
+            .map(|(o, k)| format!("{} × {k}", escape(o)))
+            .collect();
+        let _ = writeln!(
+            html,
+            "<tr><td>{}</td><td>{:?}</td><td>{} / {}</td><td>{}</td><td style=\"text-align:left\">{}</td></tr>",
+            escape(&f.kind),
+            f.steps,
+            f.training,
+            f.test,
+            f.unobserved,
+            if outcomes.is_empty() {
+                "– (harmless in replays)".to_owned()
+            } else {
+                outcomes.join("<br>")
+            }
+        );
+    }
+    html.push_str("</table>\n");
     html.push_str("<h3>Skill graph</h3>\n<table><tr><th>skill</th><th>goal position (m, task frame)</th><th>goal aperture (m)</th><th>segments</th><th>duration (s)</th></tr>\n");
     for n in &models.skills.nodes {
         let p = n.goal_pose.position;
@@ -180,6 +207,26 @@ fn section(task: &str, evaluation: &Evaluation, models: &Models, seconds: f64) -
          <a href=\"{task}/eval.json\">eval.json</a>.</p>"
     );
     html
+}
+
+/// A letter for each failure class of `evaluation` (its truth is a contact state, too
+/// long for an axis label), in the order of first appearance.
+fn failure_key(evaluation: &Evaluation) -> Vec<&str> {
+    let mut key: Vec<&str> = Vec::new();
+    for c in &evaluation.classes {
+        if c.truth != manigraph::manipulation::SUCCESS && !key.contains(&c.truth.as_str()) {
+            key.push(&c.truth);
+        }
+    }
+    key
+}
+
+/// `success`, or `failure A`, `failure B`, … by `key`.
+fn short_truth(key: &[&str], truth: &str) -> String {
+    match key.iter().position(|k| *k == truth) {
+        Some(i) => format!("failure {}", char::from(b'A' + (i % 26) as u8)),
+        None => truth.to_owned(),
+    }
 }
 
 pub(crate) fn run_demo(args: &DemoArgs) -> Result<()> {
@@ -290,11 +337,12 @@ pub(crate) fn run_demo(args: &DemoArgs) -> Result<()> {
                 &format!("{task}: similarity of the exploration signatures, by contact mode"),
             )?,
         )?;
+        let key = failure_key(&evaluation);
         let bars: Vec<Bar> = evaluation
             .classes
             .iter()
             .map(|c| Bar {
-                label: format!("{}: {}", c.skill, c.truth),
+                label: format!("{}: {}", c.skill, short_truth(&key, &c.truth)),
                 rate: c.rate,
                 executions: c.executions,
                 success: c.truth == manigraph::manipulation::SUCCESS,
@@ -333,8 +381,11 @@ pub(crate) fn run_demo(args: &DemoArgs) -> Result<()> {
          signals; skills from spectral clustering of the segments' goals; each skill \
          replayed as a force-position controller with exploratory movements after it; \
          contact modes from the tactile responses; the manipulation graph; and the monitor \
-         scored on {} successful and {} faulty test executions per task (faults: pose \
-         errors of one skill's goal). Total {:.0} s.</p>\n{body}</body></html>\n",
+         scored on {} successful and {} faulty test executions per task (faults: the \
+         scene's failure kinds — pose errors of one skill's goal at a time, offsets and \
+         skips of named steps, weak grips; each executed skill's truth is the simulator's \
+         contact state at its end: a skill of a faulty execution failed when it ended in a \
+         contact state never seen after it in successful replays). Total {:.0} s.</p>\n{body}</body></html>\n",
         args.seed,
         args.executions,
         args.executions,

@@ -58,7 +58,7 @@ pub(crate) fn run_evaluate(args: &EvaluateArgs) -> Result<()> {
     write_atomic(&args.out, text.as_bytes())
         .with_context(|| format!("{}: cannot write", args.out.display()))?;
     println!(
-        "{}: {} skills, {} modes; overall rate {:.3} over {} classes, false alarms {:.3}, novel {}; wrote {}",
+        "{}: {} skills, {} modes; overall rate {:.3} over {} classes, false alarms {:.3}, held-out failure classes found novel {}; wrote {}",
         evaluation.task,
         evaluation.skills,
         evaluation.modes,
@@ -68,9 +68,9 @@ pub(crate) fn run_evaluate(args: &EvaluateArgs) -> Result<()> {
         evaluation
             .novel
             .iter()
-            .map(|n| format!("{} {:.3}", n.held_out, n.rate))
+            .map(|n| format!("{}/{}", n.detected, n.executions))
             .collect::<Vec<_>>()
-            .join(", "),
+            .join(" "),
         args.out.display()
     );
     Ok(())

@@ -1,7 +1,8 @@
 //! Learns a task's skill graph from simulated demonstrations, replays sampled traversals on
 //! fresh draws of the scene and reports how many the simulator judges successful:
 //! `cargo run --release -p manigraph-sim --example replay_probe -- TASK DEMOS REPLAYS [SEED]`;
-//! `FAULT=STEP,DX,DY` displaces the goal of that traversal step (m).
+//! `FAULT=STEP,DX,DY` displaces the goal of that traversal step (m, task frame); `STATES=1` prints the
+//! simulator's contact state at the end of each skill.
 use manigraph::replay::Replay;
 use manigraph::skills::{DemoSegmentation, SkillGraphParams};
 use manigraph_sim::execution::{derive_seed, judge, run_steps, simulate};
@@ -44,13 +45,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let f: Vec<f64> = v.split(',').filter_map(|x| x.parse().ok()).collect();
             (f.len() == 3).then(|| (f[0] as usize, nalgebra::Vector3::new(f[1], f[2], 0.0)))
         });
-        let runs = Replay::default().run_with_offset(&mut robot, &graph, &traversal, fault)?;
+        let offsets: Vec<_> = fault.into_iter().collect();
+        let runs = Replay::default().run_with_offsets(&mut robot, &graph, &traversal, &offsets)?;
         let (success, measure) = judge(&scene, &robot);
         ok += usize::from(success);
         println!(
             "replay {r}: traversal {traversal:?}, {} skills run, success {success} ({measure:.3})",
             runs.len()
         );
+        if std::env::var("STATES").is_ok() {
+            for run in &runs {
+                let end = run.frames.last().map_or(0.0, |f| f.time);
+                let state = robot.contact_state_at(end);
+                let state = state.map_or("-".to_owned(), |s| s.to_string());
+                println!("  skill {} ends {end:.2} s: {state}", run.skill);
+            }
+        }
     }
     println!("{ok} of {replays} replays succeeded");
     Ok(())

@@ -1,33 +1,46 @@
 //! The paper's evaluation (Sec. IV-D) on fresh simulated data: demonstrations → segments →
 //! skill graph → replays with exploration (successful and with injected faults) →
 //! contact modes → manipulation graph → monitored test executions, scored per
-//! ground-truth class, with each failure kind also held out of training to test novelty.
+//! ground-truth class, with each failure class also held out of training to test novelty.
 //!
-//! Faults are injected into replays as pose errors: the goal of one skill displaced by
-//! 1.5–3 cm in a random horizontal direction. A fault that leaves the task successful
-//! (the simulator judges the whole traversal, run to its end) was harmless and is drawn
-//! again; a skill where no drawn fault makes the task fail has no failure class. The
-//! monitored signature of a faulty execution is the one after the faulty skill; the skills
-//! before it are successes.
+//! Faults are the scene's failure kinds, injected into replays of the task's most frequent
+//! traversal (the chain): a kind with an `object_error` is a pose error that arises at one
+//! step of the chain at a time and stays for the rest of it — the goals from that step on
+//! displaced by one distance drawn from that range, in a random horizontal direction, as if
+//! the object were not where the robot believes from then on (the kind's yaw spread is not
+//! used, goals keep their orientation); its `step_offsets` displace the goals, and its
+//! `skip_steps` drop the skills, of the learned skills standing for those teacher steps (the
+//! skills whose demonstrated segments end in them, or else the one under way when they
+//! end); its grip and friction scales change the physics. A fault that leaves the task successful was harmless and is
+//! drawn again (at most [`FAULT_ATTEMPTS`] times); a kind or skill where no drawn fault
+//! makes the task fail has no failure class.
+//!
+//! The ground truth of each executed skill is the simulator's contact state at its end
+//! ([`ContactState`]), as an experimenter would label it: a skill of a faulty execution
+//! failed when its contact state is not one the same skill ended in during the successful
+//! training replays. The first skill that failed is labelled with the contact state it
+//! ended in — the failure class, whatever fault led there — and the execution stops being
+//! monitored there; the skills before it are successes. A
+//! faulty execution whose task failed although every skill ended in a contact state seen in
+//! successes has no skill to blame: it is counted ([`FaultSummary::unobserved`]), not
+//! scored.
 
 use manigraph::explore::{TactileSignature, TipRest};
 use manigraph::manipulation::{
     Assessment, ManipulationGraph, ManipulationGraphParams, Observation, SUCCESS,
 };
 use manigraph::modes::ModeError;
-use manigraph::replay::{Replay, SkillRun};
+use manigraph::replay::Replay;
 use manigraph::skills::{DemoSegmentation, SkillError, SkillGraph, SkillGraphParams};
 use nalgebra::Vector3;
 use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
 use serde::Serialize;
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 
-use crate::execution::{SimulateError, derive_seed, judge, run_steps, simulate};
-use crate::scene::Scene;
-
-/// The failure kind of an injected pose error.
-pub const POSE_ERROR: &str = "pose_error";
+use crate::execution::{Execution, SimulateError, derive_seed, judge, run_steps, simulate};
+use crate::scene::{Range, Scene};
+use crate::world::ContactState;
 
 /// Frames at the start of a replay, before any contact, that give the fingertips' rest.
 const REST_FRAMES: usize = 20;
@@ -86,6 +99,9 @@ pub struct ClassScore {
     pub correct: usize,
     /// `correct / executions`.
     pub rate: f64,
+    /// Those the monitor called a failure of any kind, known or novel (for a success
+    /// class: its false alarms; for a failure class: the failures the robot would stop at).
+    pub flagged: usize,
 }
 
 /// Novelty detection of one held-out failure kind.
@@ -99,6 +115,45 @@ pub struct NoveltyScore {
     pub detected: usize,
     /// `detected / executions`.
     pub rate: f64,
+}
+
+/// How one failure kind was injected and how often it could be scored.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FaultSummary {
+    /// The kind.
+    pub kind: String,
+    /// The chain steps where it did harm: the steps a pose error was harmful at (one at a
+    /// time), or the steps a kind's offsets and skips touch (empty for a kind that changes
+    /// only the physics, or was harmless: then `training` is 0).
+    pub steps: Vec<usize>,
+    /// Harmful training executions with it (the task failed).
+    pub training: usize,
+    /// Harmful test executions with it.
+    pub test: usize,
+    /// Harmful executions (training and test) where every skill ended in a contact state
+    /// seen in successes: no skill to blame, not scored.
+    pub unobserved: usize,
+    /// The failures it caused: `"skill K: contact state"` → count (training and test).
+    pub outcomes: BTreeMap<String, usize>,
+}
+
+impl FaultSummary {
+    /// Counts one harmful execution's labelled observations (`None`: unobserved) and
+    /// keeps them in `into`.
+    fn record(&mut self, observed: Option<Vec<Observation>>, into: &mut Vec<Vec<Observation>>) {
+        match observed {
+            Some(o) => {
+                if let Some(last) = o.last() {
+                    *self
+                        .outcomes
+                        .entry(format!("skill {}: {}", last.skill, last.outcome))
+                        .or_default() += 1;
+                }
+                into.push(o);
+            }
+            None => self.unobserved += 1,
+        }
+    }
 }
 
 /// The result of [`evaluate`], written as `EVAL.json`.
@@ -116,6 +171,8 @@ pub struct Evaluation {
     pub novel: Vec<NoveltyScore>,
     /// Mean rate over the classes.
     pub overall_rate: f64,
+    /// How each failure kind of the scene was injected and what came of it.
+    pub faults: Vec<FaultSummary>,
     /// Skills learned.
     pub skills: usize,
     /// Contact modes found (all kinds trained).
@@ -153,75 +210,271 @@ pub enum EvaluateError {
     Empty(String),
 }
 
-/// One replayed execution, observed.
+/// One replayed execution: per executed skill its signature and the contact state at its
+/// end, and whether the task succeeded.
 struct Replayed {
-    observations: Vec<Observation>,
+    skills: Vec<(usize, Option<TactileSignature>, Option<ContactState>)>,
     success: bool,
 }
 
-/// Replays `traversal` on a fresh draw from `seed`, a pose error `offset` at traversal step
-/// `fault.0` if given; observations are labelled success, the faulty step `POSE_ERROR`, and
-/// stop after the faulty step.
+/// A fault to inject: goal offsets at traversal steps and steps dropped.
+#[derive(Debug, Clone, Default)]
+struct Fault {
+    offsets: Vec<(usize, Vector3<f64>)>,
+    skipped: BTreeSet<usize>,
+}
+
+/// Replays `traversal` on a fresh draw from `seed` (with the physics of failure `kind` if
+/// given) with `fault` injected.
 fn replay_once(
     scene: &Scene,
     graph: &SkillGraph,
     traversal: &[usize],
     seed: u64,
-    fault: Option<(usize, Vector3<f64>)>,
+    kind: Option<&str>,
+    fault: &Fault,
 ) -> Result<Replayed, EvaluateError> {
-    let (mut robot, _) = run_steps(scene, seed, None, 0)
+    let (mut robot, _) = run_steps(scene, seed, kind, 0)
         .ok_or_else(|| EvaluateError::Empty("scene cannot be drawn".into()))?;
-    let runs: Vec<SkillRun> = Replay::default()
-        .run_with_offset(&mut robot, graph, traversal, fault)
+    // Dropped steps go; the offsets follow their steps to their new places.
+    let kept: Vec<usize> = (0..traversal.len())
+        .filter(|i| !fault.skipped.contains(i))
+        .collect();
+    let executed: Vec<usize> = kept.iter().map(|&i| traversal[i]).collect();
+    let offsets: Vec<(usize, Vector3<f64>)> = fault
+        .offsets
+        .iter()
+        .filter_map(|&(at, d)| kept.iter().position(|&i| i == at).map(|new| (new, d)))
+        .collect();
+    let runs = Replay::default()
+        .run_with_offsets(&mut robot, graph, &executed, &offsets)
         .map_err(|e| EvaluateError::Replay(e.to_string()))?;
     let success = judge(scene, &robot).0;
     let rest = runs
         .first()
         .map(|r| TipRest::from_frames(&r.frames[..REST_FRAMES.min(r.frames.len())]))
         .unwrap_or_default();
-    let last = fault.map_or(runs.len(), |(at, _)| (at + 1).min(runs.len()));
-    let observations = runs[..last]
+    let skills = runs
         .iter()
-        .enumerate()
-        .filter_map(|(i, r)| {
-            let signature = TactileSignature::from_frames(&r.exploration, &rest)?;
-            let outcome = match fault {
-                Some((at, _)) if at == i => POSE_ERROR,
-                _ => SUCCESS,
-            };
-            Some(Observation {
-                skill: r.skill,
-                signature,
-                outcome: outcome.to_owned(),
-            })
+        .map(|r| {
+            let state = r.frames.last().and_then(|f| robot.contact_state_at(f.time));
+            let signature = TactileSignature::from_frames(&r.exploration, &rest);
+            (r.skill, signature, state)
         })
         .collect();
-    Ok(Replayed {
-        observations,
-        success,
-    })
+    Ok(Replayed { skills, success })
 }
 
-fn pose_error(rng: &mut StdRng) -> Vector3<f64> {
-    let angle = rng.random_range(0.0..std::f64::consts::TAU);
-    let r = rng.random_range(0.015..=0.03);
-    Vector3::new(r * angle.cos(), r * angle.sin(), 0.0)
+/// The contact states each skill ended in during successful replays.
+type SuccessStates = BTreeMap<usize, BTreeSet<ContactState>>;
+
+/// Observations of a replay whose every skill succeeded.
+fn all_successes(replayed: &Replayed) -> Vec<Observation> {
+    replayed
+        .skills
+        .iter()
+        .filter_map(|(skill, signature, _)| {
+            Some(Observation {
+                skill: *skill,
+                signature: signature.clone()?,
+                outcome: SUCCESS.to_owned(),
+            })
+        })
+        .collect()
 }
 
-/// A harmful pose error at `step` of `traversal`: `(seed, offset, replay)`, or `None`
-/// after [`FAULT_ATTEMPTS`] harmless draws.
+/// Observations of a faulty replay up to its first failed skill, which is labelled with
+/// the contact state it ended in; `None` when no skill ended in a contact state outside
+/// `nominal` (or the failed one has no signature).
+fn up_to_failure(replayed: &Replayed, nominal: &SuccessStates) -> Option<Vec<Observation>> {
+    let mut out = Vec::new();
+    for (skill, signature, state) in &replayed.skills {
+        let failure = match (state, nominal.get(skill)) {
+            (Some(state), Some(states)) if !states.contains(state) => Some(state.to_string()),
+            _ => None,
+        };
+        out.push(Observation {
+            skill: *skill,
+            signature: signature.clone()?,
+            outcome: failure.clone().unwrap_or_else(|| SUCCESS.to_owned()),
+        });
+        if failure.is_some() {
+            return Some(out);
+        }
+    }
+    None
+}
+
+/// How a failure kind of the scene is injected into the chain.
+#[derive(Debug, Clone)]
+struct FaultKind {
+    kind: String,
+    /// A pose error that arises at one step at a time and stays for the rest of the chain
+    /// (`steps` long), its distance drawn from this range.
+    per_step: Option<Range>,
+    /// Length of the chain.
+    steps: usize,
+    /// Offsets (task frame; drawn within ± when random) at chain steps.
+    offsets: Vec<(usize, Vector3<f64>, bool)>,
+    /// Chain steps dropped.
+    skipped: BTreeSet<usize>,
+}
+
+impl FaultKind {
+    /// The fault injected at `step` (for a per-step kind), drawn from `rng`.
+    fn draw(&self, step: Option<usize>, rng: &mut StdRng) -> Fault {
+        let mut offsets: Vec<(usize, Vector3<f64>)> = self
+            .offsets
+            .iter()
+            .map(|&(at, v, random)| {
+                let v = if random {
+                    v.map(|half| {
+                        if half > 0.0 {
+                            rng.random_range(-half..=half)
+                        } else {
+                            0.0
+                        }
+                    })
+                } else {
+                    v
+                };
+                (at, v)
+            })
+            .collect();
+        if let (Some(range), Some(step)) = (self.per_step, step) {
+            let angle = rng.random_range(0.0..std::f64::consts::TAU);
+            let r = rng.random_range(range.min..=range.max.max(range.min));
+            let error = Vector3::new(r * angle.cos(), r * angle.sin(), 0.0);
+            offsets.extend((step..self.steps).map(|at| (at, error)));
+        }
+        Fault {
+            offsets,
+            skipped: self.skipped.clone(),
+        }
+    }
+
+    /// The steps where faults of this kind are tried: every step for a pose error, else
+    /// the one fault as a whole (`None`).
+    fn sites(&self, chain: &[usize]) -> Vec<Option<usize>> {
+        if self.per_step.is_some() {
+            (0..chain.len()).map(Some).collect()
+        } else {
+            vec![None]
+        }
+    }
+}
+
+/// The learned skills standing for each teacher step, from the demonstrations' ground
+/// truth (learning never sees it): the skills whose segments end in the step, by majority
+/// per skill; a step no skill ends in (it ends inside a longer skill) has the skill whose
+/// segment is under way when it ends.
+fn skills_of_steps(graph: &SkillGraph, demos: &[Execution]) -> BTreeMap<String, BTreeSet<usize>> {
+    fn majority<K: Ord + Clone, V: Ord + Clone>(
+        votes: BTreeMap<K, BTreeMap<V, usize>>,
+    ) -> Vec<(K, V)> {
+        votes
+            .into_iter()
+            .filter_map(|(k, v)| {
+                let (best, _) = v
+                    .into_iter()
+                    .max_by(|a, b| a.1.cmp(&b.1).then(b.0.cmp(&a.0)))?;
+                Some((k, best))
+            })
+            .collect()
+    }
+    let mut ends_in: BTreeMap<usize, BTreeMap<String, usize>> = BTreeMap::new();
+    let mut under_way: BTreeMap<String, BTreeMap<usize, usize>> = BTreeMap::new();
+    for (name, segments) in &graph.demos {
+        let Some(demo) = demos.iter().find(|d| &d.name == name) else {
+            continue;
+        };
+        let step_at = |t: f64| {
+            demo.truth
+                .primitives
+                .iter()
+                .find(|p| p.start <= t && t < p.end)
+                .map(|p| p.name.clone())
+        };
+        let skill_at = |t: f64| {
+            segments
+                .iter()
+                .find(|(s, _)| s.start <= t && t < s.end)
+                .map(|(_, k)| *k)
+        };
+        for (segment, skill) in segments {
+            if let Some(step) = step_at(segment.end - 1e-6) {
+                *ends_in.entry(*skill).or_default().entry(step).or_default() += 1;
+            }
+        }
+        for p in &demo.truth.primitives {
+            if let Some(skill) = skill_at(p.end - 1e-6) {
+                *under_way
+                    .entry(p.name.clone())
+                    .or_default()
+                    .entry(skill)
+                    .or_default() += 1;
+            }
+        }
+    }
+    let mut out: BTreeMap<String, BTreeSet<usize>> = BTreeMap::new();
+    for (skill, step) in majority(ends_in) {
+        out.entry(step).or_default().insert(skill);
+    }
+    for (step, skill) in majority(under_way) {
+        out.entry(step).or_default().insert(skill);
+    }
+    out
+}
+
+/// The scene's failure kinds as faults of `chain`.
+fn fault_kinds(
+    scene: &Scene,
+    chain: &[usize],
+    skills: &BTreeMap<String, BTreeSet<usize>>,
+) -> Vec<FaultKind> {
+    let at = |name: &str| -> Vec<usize> {
+        chain
+            .iter()
+            .enumerate()
+            .filter(|(_, skill)| skills.get(name).is_some_and(|s| s.contains(skill)))
+            .map(|(i, _)| i)
+            .collect()
+    };
+    scene
+        .failures
+        .iter()
+        .map(|f| FaultKind {
+            kind: f.kind.clone(),
+            per_step: f.object_error,
+            steps: chain.len(),
+            offsets: f
+                .step_offsets
+                .iter()
+                .flat_map(|o| {
+                    let v = Vector3::from(o.offset);
+                    at(&o.step).into_iter().map(move |i| (i, v, o.random))
+                })
+                .collect(),
+            skipped: f.skip_steps.iter().flat_map(|s| at(s)).collect(),
+        })
+        .collect()
+}
+
+/// A harmful fault of `kind` at `site`: the replay, or `None` after [`FAULT_ATTEMPTS`]
+/// harmless draws.
 fn harmful_fault(
     scene: &Scene,
     graph: &SkillGraph,
-    traversal: &[usize],
-    step: usize,
+    chain: &[usize],
+    kind: &FaultKind,
+    site: Option<usize>,
     seed: u64,
 ) -> Result<Option<Replayed>, EvaluateError> {
     let mut rng = StdRng::seed_from_u64(seed);
     for attempt in 0..FAULT_ATTEMPTS {
-        let offset = pose_error(&mut rng);
+        let fault = kind.draw(site, &mut rng);
         let draw = derive_seed(seed, &[attempt as u64]);
-        let r = replay_once(scene, graph, traversal, draw, Some((step, offset)))?;
+        let r = replay_once(scene, graph, chain, draw, Some(&kind.kind), &fault)?;
         if !r.success {
             return Ok(Some(r));
         }
@@ -229,23 +482,24 @@ fn harmful_fault(
     Ok(None)
 }
 
-/// The observations of those of `count` sampled traversals, each replayed on a fresh draw
-/// (seeds derived from `seed`), that the simulator judges successful; `progress` hears the
-/// number (from 1) of each replay before it runs.
+/// Those of `count` sampled traversals, each replayed on a fresh draw (seeds derived from
+/// `seed`), that the simulator judges successful; `progress` hears the number (from 1) of
+/// each replay before it runs.
 fn successful_replays(
     scene: &Scene,
     graph: &SkillGraph,
     count: usize,
     seed: u64,
     progress: &mut dyn FnMut(usize),
-) -> Result<Vec<Vec<Observation>>, EvaluateError> {
+) -> Result<Vec<Replayed>, EvaluateError> {
     let mut out = Vec::new();
     for k in 0..count {
         progress(k + 1);
         let s = derive_seed(seed, &[k as u64]);
-        let r = replay_once(scene, graph, &graph.sample_traversal(s, 30), s, None)?;
+        let traversal = graph.sample_traversal(s, 30);
+        let r = replay_once(scene, graph, &traversal, s, None, &Fault::default())?;
         if r.success {
-            out.push(r.observations);
+            out.push(r);
         }
     }
     Ok(out)
@@ -276,7 +530,10 @@ pub fn evaluate_with_progress(
     let graph = SkillGraphParams::default().learn(&segmented)?;
     // The most frequent traversal stands for the task; failures are injected into it.
     let chain = graph.sample_traversal(derive_seed(seed, &[2]), 30);
-    // Training: successful traversals, then harmful pose errors per skill.
+    let kinds = fault_kinds(scene, &chain, &skills_of_steps(&graph, &demos));
+
+    // Training: successful traversals, the contact states they end their skills in, then
+    // harmful faults of every kind.
     let successes = successful_replays(
         scene,
         &graph,
@@ -294,35 +551,82 @@ pub fn evaluate_with_progress(
             "no training replay of the learned skill graph succeeded".into(),
         ));
     }
-    let mut failures: Vec<Vec<Observation>> = Vec::new();
-    let mut failing_steps: Vec<usize> = Vec::new();
-    for step in 0..chain.len() {
-        progress(&format!(
-            "training faults at skill {} of {}",
-            step + 1,
-            chain.len()
-        ));
-        let mut found = 0;
-        for k in 0..protocol.training_failures {
-            let s = derive_seed(seed, &[4, step as u64, k as u64]);
-            match harmful_fault(scene, &graph, &chain, step, s)? {
-                Some(r) => {
-                    failures.push(r.observations);
-                    found += 1;
-                }
-                None if found == 0 && k == 0 => break,
-                None => {}
-            }
+    let mut nominal: SuccessStates = BTreeMap::new();
+    for (skill, _, state) in successes.iter().flat_map(|r| &r.skills) {
+        if let Some(state) = state {
+            nominal.entry(*skill).or_default().insert(*state);
         }
-        if found > 0 {
-            failing_steps.push(step);
+    }
+    let successes: Vec<Vec<Observation>> = successes.iter().map(all_successes).collect();
+    let mut summaries: Vec<FaultSummary> = kinds
+        .iter()
+        .map(|k| FaultSummary {
+            kind: k.kind.clone(),
+            steps: Vec::new(),
+            training: 0,
+            test: 0,
+            unobserved: 0,
+            outcomes: BTreeMap::new(),
+        })
+        .collect();
+    // The labelled training executions of every kind, and the sites where each did harm.
+    let mut failures: Vec<Vec<Observation>> = Vec::new();
+    let mut harmful_sites: Vec<(usize, Option<usize>)> = Vec::new();
+    for (ki, kind) in kinds.iter().enumerate() {
+        for (si, site) in kind.sites(&chain).into_iter().enumerate() {
+            progress(&format!(
+                "training faults: {}{}",
+                kind.kind,
+                site.map_or(String::new(), |s| format!(
+                    " at skill {} of {}",
+                    s + 1,
+                    chain.len()
+                ))
+            ));
+            let mut found = 0;
+            for k in 0..protocol.training_failures {
+                let s = derive_seed(seed, &[4, ki as u64, si as u64, k as u64]);
+                match harmful_fault(scene, &graph, &chain, kind, site, s)? {
+                    Some(r) => {
+                        found += 1;
+                        summaries[ki].record(up_to_failure(&r, &nominal), &mut failures);
+                    }
+                    None if found == 0 && k == 0 => break,
+                    None => {}
+                }
+            }
+            summaries[ki].training += found;
+            if found > 0 {
+                harmful_sites.push((ki, site));
+                summaries[ki].steps.extend(site.map_or_else(
+                    || {
+                        let mut touched: BTreeSet<usize> = kind.skipped.clone();
+                        touched.extend(kind.offsets.iter().map(|o| o.0));
+                        touched.into_iter().collect::<Vec<_>>()
+                    },
+                    |s| vec![s],
+                ));
+            }
         }
     }
     let params = ManipulationGraphParams::default();
-    let training: Vec<Vec<Observation>> = successes.iter().chain(&failures).cloned().collect();
+    // Training without the observations of one failure class, or with all of them.
+    let training_of = |left_out: Option<&str>| -> Vec<Vec<Observation>> {
+        successes
+            .iter()
+            .chain(&failures)
+            .map(|e| {
+                e.iter()
+                    .filter(|o| Some(o.outcome.as_str()) != left_out)
+                    .cloned()
+                    .collect()
+            })
+            .collect()
+    };
+    let training = training_of(None);
     let manipulation = params.learn(&training)?;
-    let held_out = params.learn(&successes)?;
-    // Test executions.
+    // Test executions: successes, then faults spread over the kinds that did harm in
+    // training (round robin over the kinds, then over their sites).
     let mut tested: Vec<Observation> = successful_replays(
         scene,
         &graph,
@@ -335,33 +639,64 @@ pub fn evaluate_with_progress(
             ))
         },
     )?
-    .into_iter()
-    .flatten()
+    .iter()
+    .flat_map(all_successes)
     .collect();
-    if !failing_steps.is_empty() {
-        for k in 0..protocol.test_failures {
-            progress(&format!(
-                "faulty test {} of {}",
-                k + 1,
-                protocol.test_failures
-            ));
-            let step = failing_steps[k % failing_steps.len()];
-            let s = derive_seed(seed, &[6, k as u64]);
-            if let Some(r) = harmful_fault(scene, &graph, &chain, step, s)? {
-                tested.extend(r.observations);
-            }
+    let harmful_kinds: Vec<usize> = harmful_sites
+        .iter()
+        .map(|&(ki, _)| ki)
+        .collect::<BTreeSet<_>>()
+        .into_iter()
+        .collect();
+    let mut turns = vec![0usize; kinds.len()];
+    for k in 0..protocol.test_failures {
+        let Some(&ki) = harmful_kinds.get(k % harmful_kinds.len().max(1)) else {
+            break;
+        };
+        let sites: Vec<Option<usize>> = harmful_sites
+            .iter()
+            .filter(|(i, _)| *i == ki)
+            .map(|&(_, site)| site)
+            .collect();
+        let site = sites[turns[ki] % sites.len()];
+        turns[ki] += 1;
+        progress(&format!(
+            "faulty test {} of {} ({})",
+            k + 1,
+            protocol.test_failures,
+            kinds[ki].kind
+        ));
+        let s = derive_seed(seed, &[6, k as u64]);
+        if let Some(r) = harmful_fault(scene, &graph, &chain, &kinds[ki], site, s)? {
+            summaries[ki].test += 1;
+            let mut observed = Vec::new();
+            summaries[ki].record(up_to_failure(&r, &nominal), &mut observed);
+            tested.extend(observed.into_iter().flatten());
         }
     }
-    let mut per_class: BTreeMap<(usize, String), (usize, usize)> = BTreeMap::new();
+    // Each failure class held out of training in turn.
+    progress("novelty: training without each failure class");
+    let labels: BTreeSet<&str> = failures
+        .iter()
+        .flatten()
+        .map(|o| o.outcome.as_str())
+        .filter(|&l| l != SUCCESS)
+        .collect();
+    let mut held_out: BTreeMap<&str, ManipulationGraph> = BTreeMap::new();
+    for label in labels {
+        held_out.insert(label, params.learn(&training_of(Some(label)))?);
+    }
+    let mut per_class: BTreeMap<(usize, String), (usize, usize, usize)> = BTreeMap::new();
     let mut confusion: BTreeMap<String, BTreeMap<String, usize>> = BTreeMap::new();
     let (mut ok_successes, mut all_successes) = (0usize, 0usize);
-    let (mut novel_hits, mut novel_total) = (0usize, 0usize);
+    let mut novel_counts: BTreeMap<String, (usize, usize)> = BTreeMap::new();
     for o in &tested {
         let assessment = manipulation.monitor(o.skill, &o.signature);
         let label = assessment.label().to_owned();
         let entry = per_class.entry((o.skill, o.outcome.clone())).or_default();
         entry.0 += 1;
         entry.1 += usize::from(label == o.outcome);
+        entry.2 += usize::from(label != SUCCESS);
         *confusion
             .entry(o.outcome.clone())
             .or_default()
@@ -370,39 +705,42 @@ pub fn evaluate_with_progress(
         if o.outcome == SUCCESS {
             all_successes += 1;
             ok_successes += usize::from(label == SUCCESS);
-        } else {
-            novel_total += 1;
-            novel_hits += usize::from(matches!(
-                held_out.monitor(o.skill, &o.signature),
+        } else if let Some(without) = held_out.get(o.outcome.as_str()) {
+            let counts = novel_counts.entry(o.outcome.clone()).or_default();
+            counts.0 += 1;
+            counts.1 += usize::from(matches!(
+                without.monitor(o.skill, &o.signature),
                 Assessment::Novel { .. }
             ));
         }
     }
     let classes: Vec<ClassScore> = per_class
         .into_iter()
-        .map(|((skill, truth), (executions, correct))| ClassScore {
-            skill,
-            truth,
-            executions,
-            correct,
-            rate: correct as f64 / executions as f64,
-        })
+        .map(
+            |((skill, truth), (executions, correct, flagged))| ClassScore {
+                skill,
+                truth,
+                executions,
+                correct,
+                rate: correct as f64 / executions as f64,
+                flagged,
+            },
+        )
         .collect();
     let overall_rate = if classes.is_empty() {
         0.0
     } else {
         classes.iter().map(|c| c.rate).sum::<f64>() / classes.len() as f64
     };
-    let novel = if novel_total > 0 {
-        vec![NoveltyScore {
-            held_out: POSE_ERROR.to_owned(),
-            executions: novel_total,
-            detected: novel_hits,
-            rate: novel_hits as f64 / novel_total as f64,
-        }]
-    } else {
-        Vec::new()
-    };
+    let novel = novel_counts
+        .into_iter()
+        .map(|(held_out, (executions, detected))| NoveltyScore {
+            held_out,
+            executions,
+            detected,
+            rate: detected as f64 / executions as f64,
+        })
+        .collect();
     let evaluation = Evaluation {
         task: scene.name.clone(),
         classes,
@@ -414,6 +752,7 @@ pub fn evaluate_with_progress(
         },
         novel,
         overall_rate,
+        faults: summaries,
         skills: graph.nodes.len(),
         modes: manipulation.modes.n_modes(),
     };

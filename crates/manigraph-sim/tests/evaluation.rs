@@ -1,7 +1,7 @@
 //! The whole pipeline on a small simulated grasp: every class scored, the numbers
 //! consistent with each other, and the same seed giving the same evaluation.
 
-use manigraph_sim::evaluate::{POSE_ERROR, Protocol, evaluate};
+use manigraph_sim::evaluate::{Protocol, evaluate};
 use manigraph_sim::scene::Scene;
 
 #[test]
@@ -28,10 +28,31 @@ fn a_small_grasp_evaluation_scores_every_class_and_repeats() {
             .count()
             >= 4
     );
-    // A pose error at the skill that closes the hand misses the cylinder: a failure class.
-    assert!(evaluation.classes.iter().any(|c| c.truth == POSE_ERROR));
+    // Faults make some skill end in a contact state never seen in successes: a failure
+    // class named by that state.
+    let failures: Vec<&str> = evaluation
+        .classes
+        .iter()
+        .filter(|c| c.truth != "success")
+        .map(|c| c.truth.as_str())
+        .collect();
+    assert!(!failures.is_empty(), "{evaluation:?}");
+    assert!(failures.iter().all(|t| t.contains("; ")), "{failures:?}");
+    // Every kind of the scene is reported; a pose error of the closing skill does harm.
+    let kinds: Vec<&str> = evaluation.faults.iter().map(|f| f.kind.as_str()).collect();
+    let scene_kinds: Vec<&str> = scene.failures.iter().map(|f| f.kind.as_str()).collect();
+    assert_eq!(kinds, scene_kinds);
+    let pose = &evaluation.faults[0];
+    assert!(pose.training > 0 && !pose.steps.is_empty(), "{pose:?}");
+    // Each failure class a kind caused is one of the outcomes it reports.
+    for f in &evaluation.faults {
+        for o in f.outcomes.keys() {
+            assert!(o.starts_with("skill "), "{o}");
+        }
+    }
     for c in &evaluation.classes {
         assert!(c.correct <= c.executions && c.executions > 0);
+        assert!(c.flagged <= c.executions);
         assert!((c.rate - c.correct as f64 / c.executions as f64).abs() < 1e-12);
     }
     let total: usize = evaluation.confusion.values().flat_map(|m| m.values()).sum();
@@ -44,7 +65,18 @@ fn a_small_grasp_evaluation_scores_every_class_and_repeats() {
             .sum::<usize>()
     );
     assert!((0.0..=1.0).contains(&evaluation.false_alarm_rate));
-    assert_eq!(evaluation.novel.len(), 1);
+    // The false alarms are the success classes' flagged executions.
+    let (flagged, successes) = evaluation
+        .classes
+        .iter()
+        .filter(|c| c.truth == "success")
+        .fold((0, 0), |(f, n), c| (f + c.flagged, n + c.executions));
+    assert!((evaluation.false_alarm_rate - flagged as f64 / successes as f64).abs() < 1e-12);
+    // Novelty is scored for failure classes seen in training and in the tests.
+    for n in &evaluation.novel {
+        assert!(failures.contains(&n.held_out.as_str()), "{n:?}");
+        assert!(n.detected <= n.executions && n.executions > 0);
+    }
     // Determinism.
     let (again, _) = evaluate(&scene, &protocol).expect("evaluates");
     assert_eq!(again, evaluation);

@@ -88,17 +88,18 @@ impl Replay {
         graph: &SkillGraph,
         traversal: &[usize],
     ) -> Result<Vec<SkillRun>, ReplayError<R::Error>> {
-        self.run_with_offset(robot, graph, traversal, None)
+        self.run_with_offsets(robot, graph, traversal, &[])
     }
 
-    /// Like [`Replay::run`], with the goal of step `offset.0` of the traversal displaced by
-    /// `offset.1` (world frame, m): a pose error injected into one skill.
-    pub fn run_with_offset<R: Robot>(
+    /// Like [`Replay::run`], with the goal of each traversal step named in `offsets`
+    /// displaced by its vector (m, in the frame of the graph's goals; summed if a step is
+    /// named twice): pose errors injected into skills.
+    pub fn run_with_offsets<R: Robot>(
         &self,
         robot: &mut R,
         graph: &SkillGraph,
         traversal: &[usize],
-        offset: Option<(usize, Vector3<f64>)>,
+        offsets: &[(usize, Vector3<f64>)],
     ) -> Result<Vec<SkillRun>, ReplayError<R::Error>> {
         if let Some(&bad) = traversal.iter().find(|&&s| s >= graph.nodes.len()) {
             return Err(ReplayError::UnknownSkill(bad, graph.nodes.len()));
@@ -121,14 +122,16 @@ impl Replay {
         let mut runs = Vec::with_capacity(traversal.len());
         for (step, &skill) in traversal.iter().enumerate() {
             let node = &graph.nodes[skill];
-            let mut goal = task_frame
+            let offset: Vector3<f64> = offsets
+                .iter()
+                .filter(|(at, _)| *at == step)
+                .map(|(_, d)| d)
+                .sum();
+            let goal = task_frame
                 * Isometry3::from_parts(
-                    Translation3::from(Vector3::from(node.goal_pose.position)),
+                    Translation3::from(Vector3::from(node.goal_pose.position) + offset),
                     node.goal_pose.orientation,
                 );
-            if let Some((_, d)) = offset.filter(|(at, _)| *at == step) {
-                goal.translation.vector += d;
-            }
             let force = node.goal_wrench.as_ref().map_or(Vector3::zeros(), |w| {
                 // The wrench is the world's force on the tool, in the tool frame at the goal:
                 // feeding its opposite forward presses (or carries) as the demonstrations did.

@@ -1,0 +1,22 @@
+#!/usr/bin/env python3
+"""Prints the scores of `manigraph evaluate` outputs (EVAL.json files) as a table:
+per class the rate, then false alarms, novelty per held-out class and the injected faults.
+
+    python3 scripts/eval_summary.py EVAL.json [EVAL.json ...]
+"""
+import json
+import sys
+
+for path in sys.argv[1:]:
+    e = json.load(open(path))
+    print(f"{e['task']}: {e['skills']} skills, {e['modes']} modes, overall {e['overall_rate']:.3f}, "
+          f"false alarms {e['false_alarm_rate']:.3f}")
+    for c in e["classes"]:
+        mark = "" if c["executions"] < 5 or c["rate"] >= 0.9 else "  < 0.9"
+        flagged = "" if c["truth"] == "success" else f" (called a failure: {c['flagged']})"
+        print(f"  skill {c['skill']}: {c['truth']}: {c['correct']}/{c['executions']}{flagged}{mark}")
+    for n in e["novel"]:
+        print(f"  held out '{n['held_out']}': novel {n['detected']}/{n['executions']}")
+    for f in e["faults"]:
+        print(f"  fault {f['kind']}: steps {f['steps']}, harmful training {f['training']}, "
+              f"test {f['test']}, unobserved {f['unobserved']}, outcomes {f['outcomes']}")
