@@ -151,19 +151,26 @@ impl TipRest {
     }
 }
 
-/// Values per fingertip in a signature: 19 electrode deltas, mean and range of the DC
-/// pressure above rest, mean log power in the three vibration bands.
-pub const VALUES_PER_TIP: usize = ELECTRODES + 2 + 3;
+/// Values per fingertip in a signature: size and mean of the electrode deltas, mean and
+/// range of the DC pressure above rest, mean log power in the three vibration bands.
+pub const VALUES_PER_TIP: usize = 2 + 2 + 3;
 
 /// Counts per unit of a signature's electrode and pressure values: 100 counts, about 0.7 N
 /// on a BioTac's DC pressure, weigh like one decade of vibration power.
 pub const COUNTS_PER_UNIT: f64 = 100.0;
 
-/// The tactile response to an exploration, per fingertip: the mean electrode deltas from
-/// rest, the mean and the range (max − min) of the DC pressure above rest — all in units of
-/// [`COUNTS_PER_UNIT`] counts — and the mean log₁₀ vibration band power in 10–100, 100–400
-/// and 400–1040 Hz ([`VibrationFeatures`]): [`VALUES_PER_TIP`] values for each fingertip,
-/// concatenated, on one scale so that distances between signatures mean something.
+/// The tactile response to an exploration, per fingertip: of the 19 electrodes' mean deltas
+/// from rest their size (Euclidean norm) and their mean, the mean and the range (max − min)
+/// of the DC pressure above rest — all in units of [`COUNTS_PER_UNIT`] counts — and the mean
+/// log₁₀ vibration band power in 10–100, 100–400 and 400–1040 Hz ([`VibrationFeatures`]):
+/// [`VALUES_PER_TIP`] values for each fingertip, concatenated, on one scale so that
+/// distances between signatures mean something.
+///
+/// The electrodes enter as size and mean, not one by one: which electrodes a contact
+/// presses depends on where on the fingertip it lands, which differs between executions of
+/// one contact state; how much they are pressed does not. (Measured: with the 19 deltas one
+/// by one, grasp test executions were recognised at 0.70 overall over the classes, with
+/// size and mean at 0.88 — `scripts/eval_summary.py`, seed 2018.)
 #[derive(Debug, Clone, PartialEq)]
 pub struct TactileSignature {
     /// The values, fingertip by fingertip.
@@ -192,8 +199,9 @@ impl TactileSignature {
     /// let frames: Vec<_> = (0..20).map(|i| frame(0.01 * i as f64, 2400 + 10 * i as u16)).collect();
     /// let s = TactileSignature::from_frames(&frames, &rest).unwrap();
     /// assert_eq!(s.values.len(), VALUES_PER_TIP);
-    /// assert!((s.values[ELECTRODES] - 0.95).abs() < 1e-12); // mean PDC above rest, /100
-    /// assert!((s.values[ELECTRODES + 1] - 1.9).abs() < 1e-12); // its range
+    /// assert!(s.values[0].abs() < 1e-12); // electrodes unchanged: size 0
+    /// assert!((s.values[2] - 0.95).abs() < 1e-12); // mean PDC above rest, /100
+    /// assert!((s.values[3] - 1.9).abs() < 1e-12); // its range
     /// ```
     pub fn from_frames(frames: &[SensorFrame], rest: &[TipRest]) -> Option<Self> {
         let first = frames.first()?;
@@ -218,7 +226,8 @@ impl TactileSignature {
                 lo = lo.min(p);
                 hi = hi.max(p);
             }
-            values.extend(deltas);
+            values.push(deltas.iter().map(|d| d * d).sum::<f64>().sqrt());
+            values.push(deltas.iter().sum::<f64>() / ELECTRODES as f64);
             values.push(sum / n);
             values.push(hi - lo);
             values.extend(vibration_means(frames, tip, &vibration));
