@@ -168,9 +168,10 @@ pub const COUNTS_PER_UNIT: f64 = 100.0;
 ///
 /// The electrodes enter as size and mean, not one by one: which electrodes a contact
 /// presses depends on where on the fingertip it lands, which differs between executions of
-/// one contact state; how much they are pressed does not. (Measured: with the 19 deltas one
-/// by one, grasp test executions were recognised at 0.70 overall over the classes, with
-/// size and mean at 0.88 — `scripts/eval_summary.py`, seed 2018.)
+/// one contact state; how much they are pressed does not. (Measured with `manigraph
+/// evaluate --task grasp --seed 2018`, pose errors then confined to one skill and modes on
+/// unscaled values: the grasp's classes recognised at 0.70 overall with the 19 deltas one
+/// by one, at 0.88 with their size and mean.)
 #[derive(Debug, Clone, PartialEq)]
 pub struct TactileSignature {
     /// The values, fingertip by fingertip.

@@ -8,9 +8,9 @@
 //! small instead of being blown up to the weight of the ones that tell states apart, and
 //! a value that swings widely in every state (the pressure's range while the tool is pushed
 //! ±5 mm) no longer drowns the small ones that differ between states. (Measured with
-//! `scripts/eval_summary.py` on `manigraph evaluate` at seed 2018: unscaled, unscrew's
-//! classes were recognised at 0.82 overall and a held-out failure found novel 0 of 20
-//! times; scaled, 0.94 and 20 of 20.) The similarity of two is `exp(−|a − b|² / (2σ²))` (the
+//! `manigraph evaluate --task unscrew --seed 2018`, pose errors then confined to one skill:
+//! unscaled, the classes recognised at 0.82 overall and the held-out failure found novel
+//! 0 of 20 times; scaled, 0.94 and 20 of 20.) The similarity of two is `exp(−|a − b|² / (2σ²))` (the
 //! paper's Fig. 7 heat map); modes are spectral
 //! clusters ([`crate::cluster`]), their number from the eigengap. A new signature is scored
 //! by its distance to each mode's centre relative to that mode's typical spread; it is
