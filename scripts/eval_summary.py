@@ -15,6 +15,10 @@ for path in sys.argv[1:]:
         mark = "" if c["executions"] < 5 or c["rate"] >= 0.9 else "  < 0.9"
         flagged = "" if c["truth"] == "success" else f" (called a failure: {c['flagged']})"
         print(f"  skill {c['skill']}: {c['truth']}: {c['correct']}/{c['executions']}{flagged}{mark}")
+    failed = [c for c in e["classes"] if c["truth"] != "success"]
+    if failed:
+        print(f"  failed skills called a failure (known or novel): "
+              f"{sum(c['flagged'] for c in failed)}/{sum(c['executions'] for c in failed)}")
     for n in e["novel"]:
         print(f"  held out '{n['held_out']}': novel {n['detected']}/{n['executions']}")
     for f in e["faults"]:
