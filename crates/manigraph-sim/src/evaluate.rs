@@ -10,20 +10,19 @@
 //! the object were not where the robot believes from then on (the kind's yaw spread is not
 //! used, goals keep their orientation); its `step_offsets` displace the goals, and its
 //! `skip_steps` drop the skills, of the learned skills standing for those teacher steps (the
-//! skills whose demonstrated segments end in them, or else the one under way when they
-//! end); its grip and friction scales change the physics. A fault that leaves the task successful was harmless and is
-//! drawn again (at most [`FAULT_ATTEMPTS`] times); a kind or skill where no drawn fault
-//! makes the task fail has no failure class.
+//! skills whose demonstrated segments end in them, and the one under way when they end);
+//! its grip and friction scales change the physics. A fault that leaves the task
+//! successful was harmless and is drawn again (at most [`FAULT_ATTEMPTS`] times); a kind
+//! or step where no drawn fault makes the task fail has no failure class.
 //!
 //! The ground truth of each executed skill is the simulator's contact state at its end
 //! ([`ContactState`]), as an experimenter would label it: a skill of a faulty execution
 //! failed when its contact state is not one the same skill ended in during the successful
 //! training replays. The first skill that failed is labelled with the contact state it
 //! ended in — the failure class, whatever fault led there — and the execution stops being
-//! monitored there; the skills before it are successes. A
-//! faulty execution whose task failed although every skill ended in a contact state seen in
-//! successes has no skill to blame: it is counted ([`FaultSummary::unobserved`]), not
-//! scored.
+//! monitored there; the skills before it are successes. A faulty execution whose task
+//! failed although every skill ended in a contact state seen in successes has no skill to
+//! blame: it is counted ([`FaultSummary::unobserved`]), not scored.
 
 use manigraph::explore::{TactileSignature, TipRest};
 use manigraph::manipulation::{
@@ -104,14 +103,14 @@ pub struct ClassScore {
     pub flagged: usize,
 }
 
-/// Novelty detection of one held-out failure kind.
+/// Novelty detection of one failure (a contact state) held out of training, at every skill.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct NoveltyScore {
-    /// The kind left out of training.
+    /// The failure left out of training: its contact state.
     pub held_out: String,
-    /// Test executions with it.
+    /// Test executions that ended in it.
     pub executions: usize,
-    /// Those the monitor called novel.
+    /// Those the monitor trained without it called novel.
     pub detected: usize,
     /// `detected / executions`.
     pub rate: f64,
@@ -167,7 +166,7 @@ pub struct Evaluation {
     pub confusion: BTreeMap<String, BTreeMap<String, usize>>,
     /// Share of successful skills the monitor called anything but a success.
     pub false_alarm_rate: f64,
-    /// Per held-out failure kind.
+    /// Per failure held out of training.
     pub novel: Vec<NoveltyScore>,
     /// Mean rate over the classes.
     pub overall_rate: f64,
@@ -355,9 +354,9 @@ impl FaultKind {
 
     /// The steps where faults of this kind are tried: every step for a pose error, else
     /// the one fault as a whole (`None`).
-    fn sites(&self, chain: &[usize]) -> Vec<Option<usize>> {
+    fn sites(&self) -> Vec<Option<usize>> {
         if self.per_step.is_some() {
-            (0..chain.len()).map(Some).collect()
+            (0..self.steps).map(Some).collect()
         } else {
             vec![None]
         }
@@ -365,9 +364,10 @@ impl FaultKind {
 }
 
 /// The learned skills standing for each teacher step, from the demonstrations' ground
-/// truth (learning never sees it): the skills whose segments end in the step, by majority
-/// per skill; a step no skill ends in (it ends inside a longer skill) has the skill whose
-/// segment is under way when it ends.
+/// truth (learning never sees it): the skills whose segments end in the step (by majority
+/// per skill), and the skill whose segment is under way when the step ends (by majority
+/// per step) — the one that finishes what the step does, or the longer skill it ends
+/// inside.
 fn skills_of_steps(graph: &SkillGraph, demos: &[Execution]) -> BTreeMap<String, BTreeSet<usize>> {
     fn majority<K: Ord + Clone, V: Ord + Clone>(
         votes: BTreeMap<K, BTreeMap<V, usize>>,
@@ -573,7 +573,7 @@ pub fn evaluate_with_progress(
     let mut failures: Vec<Vec<Observation>> = Vec::new();
     let mut harmful_sites: Vec<(usize, Option<usize>)> = Vec::new();
     for (ki, kind) in kinds.iter().enumerate() {
-        for (si, site) in kind.sites(&chain).into_iter().enumerate() {
+        for (si, site) in kind.sites().into_iter().enumerate() {
             progress(&format!(
                 "training faults: {}{}",
                 kind.kind,
