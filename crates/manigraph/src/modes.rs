@@ -10,9 +10,9 @@
 //! ±5 mm) no longer drowns the small ones that differ between states. (Measured with
 //! `manigraph evaluate --task unscrew --seed 2018`, pose errors then confined to one skill:
 //! unscaled, the classes recognised at 0.82 overall and the held-out failure found novel
-//! 0 of 20 times; scaled, 0.94 and 20 of 20.) The similarity of two is `exp(−|a − b|² / (2σ²))` (the
-//! paper's Fig. 7 heat map); modes are spectral
-//! clusters ([`crate::cluster`]), their number from the eigengap. A new signature is scored
+//! 0 of 20 times; scaled, 0.94 and 20 of 20.) The similarity of two is
+//! `exp(−|a − b|² / (2σ²))` (the paper's Fig. 7 heat map); modes are spectral clusters
+//! ([`crate::cluster`]), their number from the eigengap. A new signature is scored
 //! by its distance to each mode's centre relative to that mode's typical spread; it is
 //! *novel* when even its best score exceeds a threshold calibrated on the training
 //! signatures, each scored against centres computed without it, so that a chosen share of
