@@ -17,24 +17,24 @@ use manigraph::signals::{Recording, StreamKind};
 use manigraph_sim::execution::simulate;
 use manigraph_sim::scene::Scene;
 
+/// Every kind of stream a simulated recording has.
+const ALL_KINDS: [StreamKind; 7] = [
+    StreamKind::Pose,
+    StreamKind::ObjectPose,
+    StreamKind::Wrench,
+    StreamKind::Other,
+    StreamKind::Electrodes,
+    StreamKind::Pressure,
+    StreamKind::Vibration,
+];
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
     let scene = Scene::load(args.get(1).map_or("grasp", String::as_str))?;
     let n: usize = args.get(2).map_or(Ok(6), |s| s.parse())?;
     let demos = simulate(&scene, n, 0, 555)?;
     let subsets: Vec<(&str, Vec<StreamKind>)> = vec![
-        (
-            "all",
-            vec![
-                StreamKind::Pose,
-                StreamKind::ObjectPose,
-                StreamKind::Wrench,
-                StreamKind::Other,
-                StreamKind::Electrodes,
-                StreamKind::Pressure,
-                StreamKind::Vibration,
-            ],
-        ),
+        ("all", ALL_KINDS.to_vec()),
         (
             "no-electrodes",
             vec![
@@ -60,16 +60,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let subsets = match std::env::var("SUBSET") {
         // A custom subset: kinds by name, e.g. `SUBSET=Pose,Pressure`.
         Ok(names) => {
-            let all = [
-                StreamKind::Pose,
-                StreamKind::ObjectPose,
-                StreamKind::Wrench,
-                StreamKind::Other,
-                StreamKind::Electrodes,
-                StreamKind::Pressure,
-                StreamKind::Vibration,
-            ];
-            let kinds = all
+            let kinds = ALL_KINDS
                 .into_iter()
                 .filter(|k| names.split(',').any(|n| n == format!("{k:?}")))
                 .collect();
