@@ -5,7 +5,11 @@ samples (100 Hz, pooled over demonstrations), the number of skills and segments.
 
     manigraph simulate --task peg --demos 20 --seed 7 --out /tmp/peg
     manigraph learn /tmp/peg --out /tmp/peg/model
-    python3 scripts/score_sim_skills.py /tmp/peg/model /tmp/peg
+    python3 scripts/score_sim_skills.py /tmp/peg/model /tmp/peg [--table]
+
+--reached puts each boundary where the primitive's actions were done instead of where the
+next one's begin (the teacher's pause between them goes to the next primitive).
+--table adds the seconds of each true primitive spent in each learned skill.
 
 Reads DATA/demos/NAME.truth.json for the truth (the learner never does).
 """
@@ -43,6 +47,13 @@ def main():
     for demo in graph["demos"]:
         truth = json.loads((data / "demos" / f"{demo['id']}.truth.json").read_text())
         prims = [(p["start"], p["end"], p["name"]) for p in truth["primitives"]]
+        if "--reached" in sys.argv[3:]:
+            # A primitive ends when its actions are done; the teacher's pause that follows
+            # belongs to the next one.
+            reached = [p["reached"] for p in truth["primitives"]]
+            prims = [(0.0 if i == 0 else reached[i - 1],
+                      end if i == len(prims) - 1 else reached[i], name)
+                     for i, (_, end, name) in enumerate(prims)]
         segs = [(s["start"], s["end"], s["skill"]) for s in demo["segments"]]
         segments += len(segs)
         end = prims[-1][1]
@@ -56,6 +67,13 @@ def main():
     print(f"{n} demonstrations, {len(graph['nodes'])} skills "
           f"({len(set(true))} true primitives), {segments / n:.1f} segments per demonstration, "
           f"ARI over {len(true)} time samples: {adjusted_rand_index(learned, true):.3f}")
+    if "--table" in sys.argv[3:]:
+        # Seconds of each true primitive (rows) spent in each learned skill (columns).
+        skills = sorted(set(learned))
+        pairs = Counter(zip(true, learned))
+        print("primitive".ljust(12) + "".join(f"{s:>8}" for s in skills))
+        for name in dict.fromkeys(true):
+            print(name.ljust(12) + "".join(f"{pairs[(name, s)] / 100:8.1f}" for s in skills))
 
 
 if __name__ == "__main__":

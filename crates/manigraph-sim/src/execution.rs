@@ -322,10 +322,14 @@ fn run(scene: &Scene, seed: u64, injected: Option<&Injected>) -> (Recording, Tru
     (recording_from_frames(&frames), truth, succeeded)
 }
 
+/// Height above the table (m) below which a cylinder counts as standing on it.
+const PLACED_TOLERANCE: f64 = 0.001;
+
 /// Success of an execution from the simulated outcome, and the measured quantity.
 ///
-/// Grasp: the cylinder's highest lift (m), placed means released standing; unscrew: the
-/// screw's turn (rad); peg: the peg's depth below the board's top (m).
+/// Grasp: the cylinder's highest lift (m), placed means standing on the table again, held
+/// or let go, never dropped; unscrew: the screw's turn (rad); peg: the peg's depth below the
+/// board's top (m).
 pub fn judge(scene: &Scene, robot: &SimRobot) -> (bool, f64) {
     let world = robot.world();
     let board_top = match &world.object {
@@ -334,7 +338,9 @@ pub fn judge(scene: &Scene, robot: &SimRobot) -> (bool, f64) {
     };
     match (scene.success, &world.object) {
         (Success::LiftedAndPlaced { min_lift }, ObjectState::Cylinder(c)) => {
-            let placed = c.held.is_none() && !c.dropped;
+            // Back on the table, let go of or still held (the paper's demonstrations end
+            // with the cylinder placed and still in the grasp).
+            let placed = !c.dropped && c.position.z <= scene.table_height + PLACED_TOLERANCE;
             (c.max_lift >= min_lift && placed, c.max_lift)
         }
         (Success::ScrewTurned { min_angle }, ObjectState::Screw(s)) => {

@@ -21,6 +21,11 @@ const COMPLIANT: f64 = 300.0;
 const SETTLE: f64 = 0.3;
 
 /// One executed primitive: its name and interval (s), half-open.
+///
+/// The interval runs from the teacher's first command of the step to the first command of
+/// the next one, so it ends with the teacher's pause before the next step; `reached` is
+/// when the step's own actions were done, the sensory event it ends in (the moment the
+/// pause begins).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct PrimitiveInterval {
     /// The step's name.
@@ -29,6 +34,8 @@ pub struct PrimitiveInterval {
     pub start: f64,
     /// End (s).
     pub end: f64,
+    /// When the step's actions were done (s), in `[start, end]`.
+    pub reached: f64,
 }
 
 /// How an execution deviates from a clean demonstration.
@@ -206,8 +213,12 @@ impl Teacher {
                 name: step.name.clone(),
                 start,
                 end: start,
+                reached: start,
             });
             self.run_step(step, robot, frames)?;
+            if let Some(current) = intervals.last_mut() {
+                current.reached = self.last.as_ref().map_or(start, |f| f.time);
+            }
             if self.out_of_time() {
                 break;
             }
