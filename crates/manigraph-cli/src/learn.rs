@@ -33,6 +33,11 @@ pub(crate) struct LearnArgs {
     /// Segments shorter than this many seconds are merged into the next.
     #[arg(long, default_value_t = 0.2)]
     min_segment: f64,
+    /// A segment whose goal lies less than this many metres from the previous segment's
+    /// goal (it only changed the force there) is merged into it; 0 keeps every segment.
+    /// Default 0.0005 (`SkillGraphParams::stationary_travel`).
+    #[arg(long)]
+    stationary_travel: Option<f64>,
     #[command(flatten)]
     model: ModelOptions,
 }
@@ -109,6 +114,12 @@ pub(crate) fn run_learn(args: &LearnArgs) -> Result<()> {
     let mut params = SkillGraphParams::default();
     params.clustering.seed = args.seed;
     params.clustering.bandwidth = args.bandwidth;
+    if let Some(travel) = args.stationary_travel {
+        if !(travel.is_finite() && travel >= 0.0) {
+            bail!("--stationary-travel must be a distance ≥ 0 m, got {travel}");
+        }
+        params.stationary_travel = (travel > 0.0).then_some(travel);
+    }
     if let Some(k) = args.skills {
         params.clustering.clusters = manigraph::cluster::Clusters::Fixed(k);
     }

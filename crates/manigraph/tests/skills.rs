@@ -175,3 +175,60 @@ fn a_goal_seen_in_one_demonstration_only_joins_the_nearest_skill() {
     };
     assert_eq!(lenient.learn(&demos).expect("learns").nodes.len(), 4);
 }
+
+/// Demonstrations of reach → touch (2 N) → press (6 N) where the press does not move the
+/// tool: its goal is 0.1 mm from the touch's.
+fn touch_then_press(n: usize, seed: u64) -> Vec<DemoSegments> {
+    let mut rng = StdRng::seed_from_u64(seed);
+    let noise = Normal::new(0.0, 5e-5).expect("valid");
+    let goals = [
+        ([0.4, 0.0, 0.3], 0.0),
+        ([0.4, 0.0, 0.2], 2.0),
+        ([0.4, 0.0, 0.1999], 6.0),
+    ];
+    (0..n)
+        .map(|d| DemoSegments {
+            id: format!("demo{d}"),
+            segments: goals
+                .iter()
+                .enumerate()
+                .map(|(k, (p, force))| Segment {
+                    start: k as f64,
+                    end: k as f64 + 1.0,
+                    goal: GoalPose {
+                        position: [
+                            p[0] + noise.sample(&mut rng),
+                            p[1] + noise.sample(&mut rng),
+                            p[2] + noise.sample(&mut rng),
+                        ],
+                        orientation: UnitQuaternion::identity(),
+                    },
+                    goal_wrench: Some([0.0, 0.0, force + noise.sample(&mut rng), 0.0, 0.0, 0.0]),
+                    goal_pressure: Vec::new(),
+                    goal_aperture: None,
+                })
+                .collect(),
+            frame: GoalFrame::World,
+        })
+        .collect()
+}
+
+#[test]
+fn a_segment_that_stands_still_joins_the_one_before_with_its_force() {
+    let demos = touch_then_press(8, 3);
+    let graph = SkillGraphParams::default().learn(&demos).expect("learns");
+    assert_eq!(graph.nodes.len(), 2);
+    for (_, segments) in &graph.demos {
+        assert_eq!(segments.len(), 2);
+        // Touch and press are one segment: the touch's start, the press's end and force.
+        assert_eq!((segments[1].0.start, segments[1].0.end), (1.0, 3.0));
+        let force = segments[1].0.goal_wrench.expect("wrench")[2];
+        assert!((force - 6.0).abs() < 0.01, "{force}");
+    }
+    // Kept apart, the press is a skill of its own (its force differs by 4 N).
+    let params = SkillGraphParams {
+        stationary_travel: None,
+        ..SkillGraphParams::default()
+    };
+    assert_eq!(params.learn(&demos).expect("learns").nodes.len(), 3);
+}

@@ -35,6 +35,14 @@ pub struct SkillGraphParams {
     /// segments of a cluster seen in fewer — a stray over-segmentation's goal somewhere
     /// along a motion — join the skill of the nearest goal outside such clusters.
     pub min_support: f64,
+    /// Travel (m) below which a segment counts as standing still (default 0.5 mm, five
+    /// times the simulator's position noise; orientation weighs by `metres_per_radian`, the
+    /// hand's aperture in metres). A segment whose goal lies this close to the previous
+    /// segment's goal only changed the force there — a press after touching, a hold after a
+    /// turn — and for a force-position controller it is the same target with the later
+    /// force, so it is merged into the previous segment before clustering. `None` keeps
+    /// every segment.
+    pub stationary_travel: Option<f64>,
 }
 
 impl Default for SkillGraphParams {
@@ -46,6 +54,7 @@ impl Default for SkillGraphParams {
             metres_per_count: Some(2e-5),
             clustering: SpectralParams::default(),
             min_support: 0.25,
+            stationary_travel: Some(5e-4),
         }
     }
 }
@@ -162,6 +171,17 @@ impl SkillGraphParams {
         if let Some(d) = demos.iter().find(|d| d.frame != frame) {
             return Err(SkillError::MixedFrames(d.id.clone()));
         }
+        let merged_still: Vec<DemoSegments>;
+        let demos = match self.stationary_travel {
+            Some(travel) => {
+                merged_still = demos
+                    .iter()
+                    .map(|d| merge_stationary(d, travel, self.metres_per_radian))
+                    .collect();
+                &merged_still[..]
+            }
+            None => demos,
+        };
         let all: Vec<&Segment> = demos.iter().flat_map(|d| &d.segments).collect();
         if all.is_empty() {
             return Err(SkillError::Empty);
@@ -225,13 +245,7 @@ impl SkillGraphParams {
                 let label = labels[k];
                 k += 1;
                 match out.last_mut() {
-                    Some((last, l)) if *l == label => {
-                        last.end = s.end;
-                        last.goal = s.goal;
-                        last.goal_wrench = s.goal_wrench;
-                        last.goal_pressure.clone_from(&s.goal_pressure);
-                        last.goal_aperture = s.goal_aperture;
-                    }
+                    Some((last, l)) if *l == label => last.extend_to(s),
                     _ => out.push((s.clone(), label)),
                 }
             }
@@ -284,6 +298,39 @@ impl SkillGraphParams {
             demos: merged,
         })
     }
+}
+
+/// `demo` with each segment that stands still — its goal within `travel` of the previous
+/// segment's goal in position, orientation (× `metres_per_radian`) and hand aperture —
+/// merged into the previous segment.
+fn merge_stationary(demo: &DemoSegments, travel: f64, metres_per_radian: f64) -> DemoSegments {
+    let mut segments: Vec<Segment> = Vec::with_capacity(demo.segments.len());
+    for s in &demo.segments {
+        match segments.last_mut() {
+            Some(last) if goal_travel(last, s, metres_per_radian) < travel => last.extend_to(s),
+            _ => segments.push(s.clone()),
+        }
+    }
+    DemoSegments {
+        id: demo.id.clone(),
+        segments,
+        frame: demo.frame,
+    }
+}
+
+/// How far the goal moved from segment `a` to segment `b` (m): the largest of the position
+/// distance, the rotation angle × `metres_per_radian` and the aperture change.
+fn goal_travel(a: &Segment, b: &Segment, metres_per_radian: f64) -> f64 {
+    let position = (0..3)
+        .map(|k| (b.goal.position[k] - a.goal.position[k]).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    let rotation = a.goal.orientation.angle_to(&b.goal.orientation) * metres_per_radian;
+    let aperture = match (a.goal_aperture, b.goal_aperture) {
+        (Some(x), Some(y)) => (x - y).abs(),
+        _ => 0.0,
+    };
+    position.max(rotation).max(aperture)
 }
 
 /// Labels `0..k` after moving the points of clusters seen in fewer than

@@ -40,6 +40,18 @@ pub struct Segment {
     pub goal_aperture: Option<f64>,
 }
 
+impl Segment {
+    /// Takes in the segment `next` that follows: the start stays, the end and the goal are
+    /// `next`'s.
+    pub(crate) fn extend_to(&mut self, next: &Segment) {
+        self.end = next.end;
+        self.goal = next.goal;
+        self.goal_wrench = next.goal_wrench;
+        self.goal_pressure.clone_from(&next.goal_pressure);
+        self.goal_aperture = next.goal_aperture;
+    }
+}
+
 /// The frame goal poses are expressed in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
