@@ -12,7 +12,14 @@
 //! unscaled, the classes recognised at 0.82 overall and the held-out failure found novel
 //! 0 of 20 times; scaled, 0.94 and 20 of 20.) The similarity of two is
 //! `exp(−|a − b|² / (2σ²))` (the paper's Fig. 7 heat map); modes are spectral clusters
-//! ([`crate::cluster`]), their number from the eigengap. A new signature is scored
+//! ([`crate::cluster`]), their number from the eigengap, of the signatures that have
+//! neighbours at the kernel width; the outliers — failures whose contact differs from one
+//! execution to the next — form modes among themselves ([`ModeParams::outlier_degree`]).
+//! (Measured with `bash scripts/evaluate_seeds.sh 2018 9071 31337`: without that, the peg's
+//! signatures left a dozen outliers that took the eigengap's ten modes, 490 of 511 shared
+//! one, and 8, 9 and 12 of its 20 failed skills were called failures; with it 19, 17 and
+//! 18, the peg's classes at 0.795, 0.813, 0.786 overall instead of 0.585, 0.705, 0.584.)
+//! A new signature is scored
 //! by its distance to each mode's centre relative to that mode's typical spread; it is
 //! *novel* when even its best score exceeds a threshold calibrated on the training
 //! signatures, each scored against centres computed without it, so that a chosen share of
@@ -32,7 +39,19 @@ pub struct ModeParams {
     /// Least spread a signature value is scaled by (default 0.1: 10 counts of electrode or
     /// pressure, a tenth of a decade of vibration power — about the sensor's noise).
     pub value_floor: f64,
+    /// Least kernel degree of a signature taking part in the spectral clustering (default
+    /// 0.5: the similarities to all others sum to at least half that of one identical
+    /// neighbour). A signature with less is an outlier at the kernel width — a failure whose
+    /// contact varies from one execution to the next, a pose error of another size — and each
+    /// would add an eigenvalue near 0 to the Laplacian: a dozen of them exhaust the
+    /// eigengap's modes, and the contact states of everything else share one. Outliers
+    /// form modes among themselves instead: those within [`OUTLIER_LINK`] kernel widths of
+    /// each other (single linkage) are one mode.
+    pub outlier_degree: f64,
 }
+
+/// Kernel widths within which outlying signatures join one mode (single linkage).
+pub const OUTLIER_LINK: f64 = 3.0;
 
 impl Default for ModeParams {
     fn default() -> Self {
@@ -43,6 +62,7 @@ impl Default for ModeParams {
             },
             false_alarm: 0.05,
             value_floor: 0.1,
+            outlier_degree: 0.5,
         }
     }
 }
@@ -135,6 +155,12 @@ impl ModeParams {
                 expected: dim,
             });
         }
+        if !(self.outlier_degree.is_finite() && self.outlier_degree >= 0.0) {
+            return Err(ModeError::Setting(format!(
+                "outlier_degree must be ≥ 0, got {}",
+                self.outlier_degree
+            )));
+        }
         if !(self.value_floor.is_finite() && self.value_floor > 0.0) {
             return Err(ModeError::Setting(format!(
                 "value_floor must be > 0, got {}",
@@ -153,29 +179,30 @@ impl ModeParams {
             let width = neighbour_scale(&flat, dim, m);
             clustering.bandwidth = (width > 0.0).then_some(width);
         }
-        if let Clusters::Eigengap { max } = clustering.clusters {
-            clustering.clusters = Clusters::Eigengap { max: max.min(n) };
-        }
         let bandwidth = clustering.bandwidth.unwrap_or(1.0);
-        let fit = clustering.fit(&flat, dim)?;
-        let labels = fit.labels().to_vec();
-        let k = fit.n_clusters();
+        let (labels, k, k_core) = self.cluster_with_outliers(&clustering, &z, bandwidth)?;
         let members: Vec<Vec<usize>> = (0..k)
             .map(|c| (0..n).filter(|&i| labels[i] == c).collect())
             .collect();
         let centres: Vec<Vec<f64>> = members.iter().map(|m| centre(&z, m, None)).collect();
         // A mode's spread: the median distance of its members to its centre, at least a
-        // tenth of the kernel width (a mode of identical signatures still has a scale).
+        // tenth of the kernel width (a mode of identical signatures still has a scale); a
+        // mode of outliers, found alone at the kernel width, has that width as its scale.
         let spreads: Vec<f64> = members
             .iter()
             .zip(&centres)
-            .map(|(m, c)| {
+            .enumerate()
+            .map(|(mi, (m, c))| {
                 let mut d: Vec<f64> = m.iter().map(|&i| distance(&z[i], c)).collect();
                 d.sort_by(f64::total_cmp);
                 d.get(d.len() / 2)
                     .copied()
                     .unwrap_or(0.0)
-                    .max(0.1 * bandwidth)
+                    .max(if mi < k_core {
+                        0.1 * bandwidth
+                    } else {
+                        bandwidth
+                    })
             })
             .collect();
         // Calibration: each training signature against its own mode's centre without it
@@ -218,6 +245,71 @@ impl ModeParams {
                     .fold(1.0, f64::max)
             },
         })
+    }
+}
+
+impl ModeParams {
+    /// Labels `0..k` of the standardised signatures `z`, `k`, and the number of spectral
+    /// clusters among them: first the spectral clusters of the signatures whose kernel
+    /// degree reaches [`ModeParams::outlier_degree`], then the outliers' single-linkage
+    /// groups at [`OUTLIER_LINK`] kernel widths. Everything is clustered when fewer than
+    /// two signatures reach it.
+    fn cluster_with_outliers(
+        &self,
+        clustering: &SpectralParams,
+        z: &[Vec<f64>],
+        bandwidth: f64,
+    ) -> Result<(Vec<usize>, usize, usize), ModeError> {
+        let n = z.len();
+        let two_s2 = 2.0 * bandwidth * bandwidth;
+        let degree: Vec<f64> = (0..n)
+            .map(|i| {
+                (0..n)
+                    .filter(|&j| j != i)
+                    .map(|j| (-distance(&z[i], &z[j]).powi(2) / two_s2).exp())
+                    .sum()
+            })
+            .collect();
+        let mut core: Vec<usize> = (0..n)
+            .filter(|&i| degree[i] >= self.outlier_degree)
+            .collect();
+        if core.len() < 2 {
+            core = (0..n).collect();
+        }
+        let dim = z.first().map_or(0, Vec::len);
+        let flat: Vec<f64> = core.iter().flat_map(|&i| z[i].iter().copied()).collect();
+        let mut clustering = clustering.clone();
+        if let Clusters::Eigengap { max } = clustering.clusters {
+            clustering.clusters = Clusters::Eigengap {
+                max: max.min(core.len()),
+            };
+        }
+        let fit = clustering.fit(&flat, dim)?;
+        let mut labels = vec![usize::MAX; n];
+        for (&i, &l) in core.iter().zip(fit.labels()) {
+            labels[i] = l;
+        }
+        let k_core = fit.n_clusters();
+        let mut k = k_core;
+        // Outliers: single linkage, each group a mode.
+        let link = OUTLIER_LINK * bandwidth;
+        for i in 0..n {
+            if labels[i] != usize::MAX {
+                continue;
+            }
+            labels[i] = k;
+            let mut stack = vec![i];
+            while let Some(a) = stack.pop() {
+                for b in 0..n {
+                    if labels[b] == usize::MAX && distance(&z[a], &z[b]) < link {
+                        labels[b] = k;
+                        stack.push(b);
+                    }
+                }
+            }
+            k += 1;
+        }
+        Ok((labels, k, k_core))
     }
 }
 
@@ -349,6 +441,7 @@ fn centre(z: &[Vec<f64>], members: &[usize], without: Option<usize>) -> Vec<f64>
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::collections::BTreeSet;
 
     /// Two contact states told apart by one quiet value, while another swings widely in
     /// both (a pressure range while the tool is pushed about).
@@ -414,5 +507,67 @@ mod tests {
         .discover(&signatures)
         .expect_err("bad share");
         assert!(err.to_string().contains("false_alarm"), "{err}");
+        let err = ModeParams {
+            outlier_degree: -0.5,
+            ..ModeParams::default()
+        }
+        .discover(&signatures)
+        .expect_err("bad degree");
+        assert!(err.to_string().contains("outlier_degree"), "{err}");
+    }
+
+    /// Two contact states of 20 executions each and 12 failures, each unlike any other.
+    fn states_and_outliers() -> Vec<TactileSignature> {
+        let mut x: u64 = 777;
+        let mut noise = move || {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((x >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.04
+        };
+        let mut out = Vec::new();
+        for (a, b) in [(0.0, 0.0), (3.0, 0.0)] {
+            for _ in 0..20 {
+                out.push(TactileSignature {
+                    values: vec![a + noise(), b + noise()],
+                });
+            }
+        }
+        for i in 0..12 {
+            let angle = i as f64 * std::f64::consts::TAU / 12.0;
+            out.push(TactileSignature {
+                values: vec![1.5 + 8.0 * angle.cos(), 8.0 * angle.sin()],
+            });
+        }
+        out
+    }
+
+    #[test]
+    fn outliers_do_not_use_up_the_modes_of_the_states() {
+        let signatures = states_and_outliers();
+        let modes = ModeParams::default().discover(&signatures).expect("modes");
+        let labels = modes.labels();
+        assert!(labels[..20].iter().all(|&l| l == labels[0]));
+        assert!(labels[20..40].iter().all(|&l| l == labels[20]));
+        assert_ne!(labels[0], labels[20]);
+        // Each outlier is a mode of its own, apart from the states.
+        let outliers: BTreeSet<usize> = labels[40..].iter().copied().collect();
+        assert_eq!(outliers.len(), 12);
+        assert!(!outliers.contains(&labels[0]) && !outliers.contains(&labels[20]));
+        // All clustered together, the 14 groups get at most the eigengap's 10 modes: some
+        // unlike signatures share one.
+        let all_in = ModeParams {
+            outlier_degree: 0.0,
+            ..ModeParams::default()
+        }
+        .discover(&signatures)
+        .expect("modes");
+        assert!(all_in.n_modes() <= 10);
+        let groups: BTreeSet<usize> = [0, 20]
+            .iter()
+            .chain(&(40..52).collect::<Vec<_>>())
+            .map(|&i| all_in.labels()[i])
+            .collect();
+        assert!(groups.len() < 14);
     }
 }
