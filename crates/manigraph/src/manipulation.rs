@@ -7,11 +7,16 @@
 //! whoever labels the training executions). [`ManipulationGraphParams::learn`] discovers
 //! the modes from every signature ([`crate::modes`]), labels each (skill, mode) state by the
 //! majority of its observations, and counts successions. [`ManipulationGraph::monitor`]
-//! judges one new signature: the success of the skill, a known failure, or a failure never
-//! seen — a novel mode, or a mode never seen after this skill.
+//! judges one new signature after a skill by the training signature nearest to it among
+//! those measured after the same skill: its state — the success of the skill or a known
+//! failure — or, when even that nearest one lies farther than a calibrated distance, a
+//! failure never seen. A mode is a set of contact responses, not a ball around a centre:
+//! one contact state answers the exploration in ways that vary from one execution to the
+//! next (how hard a slide ends against a wall), so a mode's members, not its mean, tell
+//! where it reaches. (Measured with `bash scripts/evaluate_seeds.sh`, see the README.)
 
 use crate::explore::TactileSignature;
-use crate::modes::{ModeError, ModeParams, Modes};
+use crate::modes::{ModeError, ModeParams, Modes, calibrated_threshold};
 use crate::skills::Edge;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -59,6 +64,13 @@ pub struct ManipulationGraph {
     pub states: Vec<State>,
     /// Successions of states (indices into `states`) in the training executions.
     pub transitions: Vec<Edge>,
+    /// The training signatures (indices as in `modes.labels()`) measured after each skill.
+    pub observed_after: BTreeMap<usize, Vec<usize>>,
+    /// Distance (standardised units) to the nearest training signature of the same skill
+    /// beyond which a signature is novel: exceeded by `false_alarm` of the training
+    /// signatures, each measured without itself, and never less than a tenth of the
+    /// modes' kernel width.
+    pub novelty_distance: f64,
 }
 
 /// The monitor's verdict on one executed skill.
@@ -76,12 +88,13 @@ pub enum Assessment {
         /// The failure kind of that state.
         kind: String,
     },
-    /// A contact state never seen after this skill: a new mode, or a known mode never
-    /// observed after this skill.
+    /// A contact state never seen after this skill: farther from every training signature
+    /// measured after it than the novelty distance.
     Novel {
-        /// The closest mode, if the signature fits one.
+        /// The mode of the nearest training signature after this skill, if there is one.
         mode: Option<usize>,
-        /// The novelty score (distance to the closest mode over its spread).
+        /// The distance to that signature over the novelty distance (> 1; infinite when
+        /// the skill was never observed).
         score: f64,
     },
 }
@@ -149,16 +162,33 @@ impl ManipulationGraphParams {
             }
         }
         let transitions = Edge::from_counts(&counts);
+        let mut observed_after: BTreeMap<usize, Vec<usize>> = BTreeMap::new();
+        for (i, o) in all.iter().enumerate() {
+            observed_after.entry(o.skill).or_default().push(i);
+        }
+        let scores: Vec<f64> = all
+            .iter()
+            .enumerate()
+            .map(|(i, o)| {
+                modes
+                    .nearest_other(i, &observed_after[&o.skill])
+                    .unwrap_or(f64::INFINITY)
+            })
+            .collect();
+        let novelty_distance =
+            calibrated_threshold(scores, self.modes.false_alarm).max(0.1 * modes.bandwidth());
         Ok(ManipulationGraph {
             modes,
             states,
             transitions,
+            observed_after,
+            novelty_distance,
         })
     }
 }
 
 /// Version of the `manipulation_graph.json` layout.
-pub const SCHEMA_VERSION: u32 = 1;
+pub const SCHEMA_VERSION: u32 = 2;
 
 #[derive(Serialize)]
 struct ModeJson {
@@ -170,7 +200,7 @@ struct ModeJson {
 struct GraphJson<'a> {
     schema_version: u32,
     modes: Vec<ModeJson>,
-    novelty_threshold: f64,
+    novelty_distance: f64,
     states: &'a [State],
     edges: &'a [Edge],
 }
@@ -201,32 +231,44 @@ impl ManipulationGraph {
     /// assert_eq!(graph.monitor(1, &obs(0, 0.0, "", 1).signature).label(), "novel");
     /// ```
     pub fn monitor(&self, skill: usize, signature: &TactileSignature) -> Assessment {
-        let verdict = self.modes.classify(signature);
-        if verdict.novel {
+        let nearest = self
+            .observed_after
+            .get(&skill)
+            .and_then(|candidates| self.modes.nearest_training(signature, candidates));
+        let Some((j, distance)) = nearest else {
             return Assessment::Novel {
                 mode: None,
-                score: verdict.score,
+                score: f64::INFINITY,
+            };
+        };
+        let mode = self.modes.labels()[j];
+        let score = distance / self.novelty_distance;
+        if score > 1.0 || score.is_nan() {
+            return Assessment::Novel {
+                mode: Some(mode),
+                score,
             };
         }
         match self
             .states
             .iter()
-            .find(|s| s.skill == skill && s.mode == verdict.mode)
+            .find(|s| s.skill == skill && s.mode == mode)
         {
-            Some(s) if s.kind == SUCCESS => Assessment::Success { mode: s.mode },
+            Some(s) if s.kind == SUCCESS => Assessment::Success { mode },
             Some(s) => Assessment::KnownFailure {
-                mode: s.mode,
+                mode,
                 kind: s.kind.clone(),
             },
+            // Every training signature after `skill` is in one of its states.
             None => Assessment::Novel {
-                mode: Some(verdict.mode),
-                score: verdict.score,
+                mode: Some(mode),
+                score,
             },
         }
     }
 
     /// The graph as `manipulation_graph.json`: `schema_version`, `modes` (`id`, `count` of
-    /// training signatures), `novelty_threshold`, `states` (`skill`, `mode`, `kind`,
+    /// training signatures), `novelty_distance`, `states` (`skill`, `mode`, `kind`,
     /// `count`), `edges` (`from`, `to` state indices, `count`, `probability`).
     pub fn to_json(&self) -> Result<String, serde_json::Error> {
         let modes = (0..self.modes.n_modes())
@@ -238,7 +280,7 @@ impl ManipulationGraph {
         serde_json::to_string_pretty(&GraphJson {
             schema_version: SCHEMA_VERSION,
             modes,
-            novelty_threshold: self.modes.threshold(),
+            novelty_distance: self.novelty_distance,
             states: &self.states,
             edges: &self.transitions,
         })

@@ -101,6 +101,8 @@ pub struct Modes {
     centres: Vec<Vec<f64>>,
     spreads: Vec<f64>,
     threshold: f64,
+    /// The training signatures, standardised.
+    members: Vec<Vec<f64>>,
 }
 
 /// The verdict on one signature.
@@ -207,7 +209,7 @@ impl ModeParams {
             .collect();
         // Calibration: each training signature against its own mode's centre without it
         // (other modes as they are), best score over modes.
-        let mut scores: Vec<f64> = (0..n)
+        let scores: Vec<f64> = (0..n)
             .map(|i| {
                 (0..k)
                     .map(|c| {
@@ -225,9 +227,7 @@ impl ModeParams {
                     .fold(f64::INFINITY, f64::min)
             })
             .collect();
-        scores.sort_by(f64::total_cmp);
-        let rank = (((1.0 - self.false_alarm) * (n + 1) as f64).ceil() as usize).clamp(1, n);
-        let threshold = scores[rank - 1];
+        let threshold = calibrated_threshold(scores, self.false_alarm);
         Ok(Modes {
             mean,
             scale,
@@ -235,16 +235,31 @@ impl ModeParams {
             labels,
             centres,
             spreads,
-            threshold: if threshold.is_finite() {
-                threshold
-            } else {
-                scores
-                    .iter()
-                    .copied()
-                    .filter(|s| s.is_finite())
-                    .fold(1.0, f64::max)
-            },
+            threshold,
+            members: z,
         })
+    }
+}
+
+/// The score that `false_alarm` of `scores` (each a training signature's own, measured
+/// without it) exceed: the ⌈(1 − false_alarm)(n + 1)⌉-th smallest; where that one is
+/// infinite (signatures with nothing to compare with), the largest finite score, or 1.
+pub(crate) fn calibrated_threshold(mut scores: Vec<f64>, false_alarm: f64) -> f64 {
+    let n = scores.len();
+    if n == 0 {
+        return 1.0;
+    }
+    scores.sort_by(f64::total_cmp);
+    let rank = (((1.0 - false_alarm) * (n + 1) as f64).ceil() as usize).clamp(1, n);
+    let threshold = scores[rank - 1];
+    if threshold.is_finite() {
+        threshold
+    } else {
+        scores
+            .iter()
+            .copied()
+            .filter(|s| s.is_finite())
+            .fold(1.0, f64::max)
     }
 }
 
@@ -327,6 +342,44 @@ impl Modes {
     /// The novelty threshold on the score.
     pub fn threshold(&self) -> f64 {
         self.threshold
+    }
+
+    /// The kernel width in standardised units.
+    pub fn bandwidth(&self) -> f64 {
+        self.bandwidth
+    }
+
+    /// The training signature nearest to `signature` among `candidates` (indices into the
+    /// training signatures, as in [`Modes::labels`]) and its distance, in standardised
+    /// units. `None` when there is no candidate or `signature` has another length.
+    pub fn nearest_training(
+        &self,
+        signature: &TactileSignature,
+        candidates: &[usize],
+    ) -> Option<(usize, f64)> {
+        if signature.values.len() != self.mean.len() {
+            return None;
+        }
+        let z = standardise(&signature.values, &self.mean, &self.scale);
+        self.nearest_to(&z, candidates.iter().copied())
+    }
+
+    /// The distance from training signature `i` to the nearest other one among
+    /// `candidates` (standardised units); `None` when there is no other.
+    pub fn nearest_other(&self, i: usize, candidates: &[usize]) -> Option<f64> {
+        let z = self.members.get(i)?;
+        self.nearest_to(z, candidates.iter().copied().filter(|&j| j != i))
+            .map(|(_, d)| d)
+    }
+
+    fn nearest_to(
+        &self,
+        z: &[f64],
+        candidates: impl Iterator<Item = usize>,
+    ) -> Option<(usize, f64)> {
+        candidates
+            .filter_map(|j| self.members.get(j).map(|m| (j, distance(z, m))))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
     }
 
     /// The verdict on `signature`: its closest mode and whether it is novel. One call per

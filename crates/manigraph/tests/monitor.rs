@@ -1,0 +1,53 @@
+//! The monitor judges a signature by the training signatures nearest to it after the same
+//! skill, not by a ball around each mode's centre.
+
+use manigraph::explore::TactileSignature;
+use manigraph::manipulation::{Assessment, ManipulationGraphParams, Observation};
+
+fn obs(skill: usize, values: [f64; 2], outcome: &str) -> Observation {
+    Observation {
+        skill,
+        signature: TactileSignature {
+            values: values.to_vec(),
+        },
+        outcome: outcome.into(),
+    }
+}
+
+/// Skill 0 succeeds along a line of responses (how hard a slide ends against a wall
+/// varies), and fails ("slip") in a tight group away from it.
+fn training() -> Vec<Vec<Observation>> {
+    let mut executions: Vec<Vec<Observation>> = (0..41)
+        .map(|i| vec![obs(0, [0.5 * i as f64, 0.0], "success")])
+        .collect();
+    executions.extend((0..10).map(|i| vec![obs(0, [0.01 * i as f64, 10.0], "slip")]));
+    executions
+}
+
+#[test]
+fn a_response_along_a_mode_is_known_and_one_beside_its_centre_is_novel() {
+    let graph = ManipulationGraphParams::default()
+        .learn(&training())
+        .expect("learns");
+    let at = |x: f64, y: f64| TactileSignature { values: vec![x, y] };
+    // Between two training responses, at either end of the line or in its middle.
+    for x in [0.25, 10.25, 19.75] {
+        assert!(
+            matches!(graph.monitor(0, &at(x, 0.0)), Assessment::Success { .. }),
+            "{x}"
+        );
+    }
+    assert_eq!(graph.monitor(0, &at(0.02, 10.0)).label(), "slip");
+    // Half-way between the line's centre and the slip: as near the success mode's centre
+    // as its own ends are, but like no training response.
+    let beside = graph.monitor(0, &at(10.0, 5.0));
+    assert!(
+        matches!(beside, Assessment::Novel { score, .. } if score > 1.0),
+        "{beside:?}"
+    );
+    // Nothing was ever observed after skill 3.
+    assert!(matches!(
+        graph.monitor(3, &at(0.0, 0.0)),
+        Assessment::Novel { mode: None, score } if score.is_infinite()
+    ));
+}
