@@ -19,11 +19,12 @@
 //! signatures left a dozen outliers that took the eigengap's ten modes, 490 of 511 shared
 //! one, and 8, 9 and 12 of its 20 failed skills were called failures; with it 19, 17 and
 //! 18, the peg's classes at 0.795, 0.813, 0.786 overall instead of 0.585, 0.705, 0.584.)
-//! A new signature is scored
-//! by its distance to each mode's centre relative to that mode's typical spread; it is
-//! *novel* when even its best score exceeds a threshold calibrated on the training
-//! signatures, each scored against centres computed without it, so that a chosen share of
-//! them (`false_alarm`, default 5 %) would have been called novel.
+//! [`Modes::classify`] scores a new signature by its distance to each mode's centre relative
+//! to that mode's typical spread; it is *novel* when even its best score exceeds a threshold
+//! calibrated on the training signatures, each scored against centres computed without it,
+//! so that a chosen share of them (`false_alarm`, default 5 %) would have been called novel.
+//! (The manipulation graph's monitor judges by the nearest training signatures instead,
+//! [`Modes::nearest_training`]: a mode's members reach where its centre and spread do not.)
 
 use crate::cluster::{ClusterError, Clusters, SpectralParams, neighbour_scale};
 use crate::explore::TactileSignature;
@@ -239,31 +240,7 @@ impl ModeParams {
             members: z,
         })
     }
-}
 
-/// The score that `false_alarm` of `scores` (each a training signature's own, measured
-/// without it) exceed: the ⌈(1 − false_alarm)(n + 1)⌉-th smallest; where that one is
-/// infinite (signatures with nothing to compare with), the largest finite score, or 1.
-pub(crate) fn calibrated_threshold(mut scores: Vec<f64>, false_alarm: f64) -> f64 {
-    let n = scores.len();
-    if n == 0 {
-        return 1.0;
-    }
-    scores.sort_by(f64::total_cmp);
-    let rank = (((1.0 - false_alarm) * (n + 1) as f64).ceil() as usize).clamp(1, n);
-    let threshold = scores[rank - 1];
-    if threshold.is_finite() {
-        threshold
-    } else {
-        scores
-            .iter()
-            .copied()
-            .filter(|s| s.is_finite())
-            .fold(1.0, f64::max)
-    }
-}
-
-impl ModeParams {
     /// Labels `0..k` of the standardised signatures `z`, `k`, and the number of spectral
     /// clusters among them: first the spectral clusters of the signatures whose kernel
     /// degree reaches [`ModeParams::outlier_degree`], then the outliers' single-linkage
@@ -276,12 +253,11 @@ impl ModeParams {
         bandwidth: f64,
     ) -> Result<(Vec<usize>, usize, usize), ModeError> {
         let n = z.len();
-        let two_s2 = 2.0 * bandwidth * bandwidth;
         let degree: Vec<f64> = (0..n)
             .map(|i| {
                 (0..n)
                     .filter(|&j| j != i)
-                    .map(|j| (-distance(&z[i], &z[j]).powi(2) / two_s2).exp())
+                    .map(|j| kernel(&z[i], &z[j], bandwidth))
                     .sum()
             })
             .collect();
@@ -325,6 +301,28 @@ impl ModeParams {
             k += 1;
         }
         Ok((labels, k, k_core))
+    }
+}
+
+/// The score that `false_alarm` of `scores` (each a training signature's own, measured
+/// without it) exceed: the ⌈(1 − false_alarm)(n + 1)⌉-th smallest; where that one is
+/// infinite (signatures with nothing to compare with), the largest finite score, or 1.
+pub(crate) fn calibrated_threshold(mut scores: Vec<f64>, false_alarm: f64) -> f64 {
+    let n = scores.len();
+    if n == 0 {
+        return 1.0;
+    }
+    scores.sort_by(f64::total_cmp);
+    let rank = (((1.0 - false_alarm) * (n + 1) as f64).ceil() as usize).clamp(1, n);
+    let threshold = scores[rank - 1];
+    if threshold.is_finite() {
+        threshold
+    } else {
+        scores
+            .iter()
+            .copied()
+            .filter(|s| s.is_finite())
+            .fold(1.0, f64::max)
     }
 }
 
@@ -419,12 +417,11 @@ impl Modes {
             .iter()
             .map(|s| standardise(&s.values, &self.mean, &self.scale))
             .collect();
-        let two_s2 = 2.0 * self.bandwidth * self.bandwidth;
         z.iter()
             .flat_map(|a| {
                 z.iter().map(move |b| {
                     if a.len() == b.len() {
-                        (-distance(a, b).powi(2) / two_s2).exp()
+                        kernel(a, b, self.bandwidth)
                     } else {
                         0.0
                     }
@@ -464,6 +461,12 @@ fn standardise(values: &[f64], mean: &[f64], scale: &[f64]) -> Vec<f64> {
         .zip(scale)
         .map(|((v, m), s)| (v - m) / s)
         .collect()
+}
+
+/// The squared-exponential similarity `exp(−|a − b|² / (2σ²))` of two standardised
+/// signatures at kernel width `bandwidth` (σ).
+fn kernel(a: &[f64], b: &[f64], bandwidth: f64) -> f64 {
+    (-distance(a, b).powi(2) / (2.0 * bandwidth * bandwidth)).exp()
 }
 
 fn distance(a: &[f64], b: &[f64]) -> f64 {

@@ -231,4 +231,13 @@ fn a_segment_that_stands_still_joins_the_one_before_with_its_force() {
         ..SkillGraphParams::default()
     };
     assert_eq!(params.learn(&demos).expect("learns").nodes.len(), 3);
+    for bad in [-1e-3, f64::NAN] {
+        let err = SkillGraphParams {
+            stationary_travel: Some(bad),
+            ..SkillGraphParams::default()
+        }
+        .learn(&demos)
+        .expect_err("bad travel");
+        assert!(err.to_string().contains("stationary_travel"), "{err}");
+    }
 }

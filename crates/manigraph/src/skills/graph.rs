@@ -171,6 +171,14 @@ impl SkillGraphParams {
         if let Some(d) = demos.iter().find(|d| d.frame != frame) {
             return Err(SkillError::MixedFrames(d.id.clone()));
         }
+        if let Some(travel) = self
+            .stationary_travel
+            .filter(|t| !(t.is_finite() && *t >= 0.0))
+        {
+            return Err(SkillError::Setting(format!(
+                "stationary_travel must be a distance ≥ 0 m, got {travel}"
+            )));
+        }
         let merged_still: Vec<DemoSegments>;
         let demos = match self.stationary_travel {
             Some(travel) => {

@@ -268,4 +268,7 @@ pub enum SkillError {
     /// Clustering failed.
     #[error("clustering the goal poses: {0}")]
     Cluster(#[from] crate::cluster::ClusterError),
+    /// A setting is out of range.
+    #[error("invalid setting: {0}")]
+    Setting(String),
 }
