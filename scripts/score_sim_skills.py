@@ -5,7 +5,7 @@ samples (100 Hz, pooled over demonstrations), the number of skills and segments.
 
     manigraph simulate --task peg --demos 20 --seed 7 --out /tmp/peg
     manigraph learn /tmp/peg --out /tmp/peg/model
-    python3 scripts/score_sim_skills.py /tmp/peg/model /tmp/peg [--table]
+    python3 scripts/score_sim_skills.py /tmp/peg/model /tmp/peg [--table] [--reached]
 
 --reached puts each boundary where the primitive's actions were done instead of where the
 next one's begin (the teacher's pause between them goes to the next primitive).
