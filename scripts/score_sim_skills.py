@@ -5,11 +5,14 @@ samples (100 Hz, pooled over demonstrations), the number of skills and segments.
 
     manigraph simulate --task peg --demos 20 --seed 7 --out /tmp/peg
     manigraph learn /tmp/peg --out /tmp/peg/model
-    python3 scripts/score_sim_skills.py /tmp/peg/model /tmp/peg [--table] [--reached]
+    python3 scripts/score_sim_skills.py /tmp/peg/model /tmp/peg [--table] [--reached] [--lags]
 
 --reached puts each boundary where the primitive's actions were done instead of where the
 next one's begin (the teacher's pause between them goes to the next primitive).
 --table adds the seconds of each true primitive spent in each learned skill.
+--lags adds, for each true primitive after the first, where the nearest learned skill
+boundary lies relative to its start (s; negative: before it), median and range over the
+demonstrations.
 
 Reads DATA/demos/NAME.truth.json for the truth (the learner never does).
 """
@@ -44,6 +47,7 @@ def main():
     graph = json.loads((model / "skill_graph.json").read_text())
     learned, true = [], []
     segments = 0
+    lags = {}
     for demo in graph["demos"]:
         truth = json.loads((data / "demos" / f"{demo['id']}.truth.json").read_text())
         prims = [(p["start"], p["end"], p["name"]) for p in truth["primitives"]]
@@ -56,6 +60,10 @@ def main():
                      for i, (_, end, name) in enumerate(prims)]
         segs = [(s["start"], s["end"], s["skill"]) for s in demo["segments"]]
         segments += len(segs)
+        bounds = [start for start, _, _ in segs[1:]]
+        for start, _, name in prims[1:]:
+            if bounds:
+                lags.setdefault(name, []).append(min((b - start for b in bounds), key=abs))
         end = prims[-1][1]
         for k in range(int(end * 100)):
             t = k / 100
@@ -74,6 +82,12 @@ def main():
         print("primitive".ljust(12) + "".join(f"{s:>8}" for s in skills))
         for name in dict.fromkeys(true):
             print(name.ljust(12) + "".join(f"{pairs[(name, s)] / 100:8.1f}" for s in skills))
+    if "--lags" in sys.argv[3:]:
+        print("primitive   nearest boundary - start (s): median [min, max]")
+        for name, values in lags.items():
+            values = sorted(values)
+            print(f"{name.ljust(12)}{values[len(values) // 2]:+.2f} "
+                  f"[{values[0]:+.2f}, {values[-1]:+.2f}] over {len(values)}")
 
 
 if __name__ == "__main__":
