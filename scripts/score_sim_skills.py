@@ -17,6 +17,7 @@ demonstrations.
 Reads DATA/demos/NAME.truth.json for the truth (the learner never does).
 """
 import json
+import statistics
 import sys
 from collections import Counter
 from math import comb
@@ -86,7 +87,7 @@ def main():
         print("primitive   nearest boundary - start (s): median [min, max]")
         for name, values in lags.items():
             values = sorted(values)
-            print(f"{name.ljust(12)}{values[len(values) // 2]:+.2f} "
+            print(f"{name.ljust(12)}{statistics.median(values):+.2f} "
                   f"[{values[0]:+.2f}, {values[-1]:+.2f}] over {len(values)}")
 
 
