@@ -20,7 +20,9 @@ for path in sys.argv[1:]:
         print(f"  failed skills called a failure (known or novel): "
               f"{sum(c['flagged'] for c in failed)}/{sum(c['executions'] for c in failed)}")
     for n in e["novel"]:
-        print(f"  held out '{n['held_out']}': novel {n['detected']}/{n['executions']}")
+        others = ", ".join(f"{k} {v}" for k, v in n.get("labels", {}).items() if k != "novel")
+        print(f"  held out '{n['held_out']}': novel {n['detected']}/{n['executions']}"
+              + (f" (otherwise called: {others})" if others else ""))
     for f in e["faults"]:
         print(f"  fault {f['kind']}: steps {f['steps']}, harmful training {f['training']}, "
               f"test {f['test']}, unobserved {f['unobserved']}, outcomes {f['outcomes']}")

@@ -5,6 +5,7 @@ use anyhow::{Context, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use manigraph::io::write_atomic;
+use manigraph::manipulation::NOVEL;
 use manigraph::skills::{DemoSegmentation, Edge};
 use manigraph_report::rates::{self, Bar};
 use manigraph_report::recording::{self, Annotations};
@@ -140,15 +141,26 @@ fn section(task: &str, evaluation: &Evaluation, models: &Models, seconds: f64) -
         );
     }
     html.push_str("</table>\n");
-    html.push_str("<p>Each failure class held out of training in turn: how many of its test executions the monitor then called novel (the bar: 0.8).</p>\n<table><tr><th>held-out failure</th><th>executions</th><th>novel</th><th>rate</th></tr>\n");
+    html.push_str("<p>Each failure class held out of training in turn: how many of its test executions the monitor then called novel (the bar: 0.8).</p>\n<table><tr><th>held-out failure</th><th>executions</th><th>novel</th><th>rate</th><th>otherwise called</th></tr>\n");
     for n in &evaluation.novel {
+        let others: Vec<String> = n
+            .labels
+            .iter()
+            .filter(|(label, _)| label.as_str() != NOVEL)
+            .map(|(label, k)| format!("{} × {k}", escape(label)))
+            .collect();
         let _ = writeln!(
             html,
-            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{:.3}</td></tr>",
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{:.3}</td><td style=\"text-align:left\">{}</td></tr>",
             escape(&n.held_out),
             n.executions,
             n.detected,
-            n.rate
+            n.rate,
+            if others.is_empty() {
+                "–".to_owned()
+            } else {
+                others.join(", ")
+            }
         );
     }
     html.push_str("</table>\n<p>The scene's failure kinds, injected into replays of the chain (harmful: the task failed), and the skill and contact state each first went wrong in.</p>\n<table><tr><th>kind</th><th>chain steps</th><th>harmful training / test</th><th>no skill to blame</th><th>first failure</th></tr>\n");

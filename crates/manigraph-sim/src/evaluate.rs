@@ -26,7 +26,7 @@
 
 use manigraph::explore::{TactileSignature, TipRest};
 use manigraph::manipulation::{
-    Assessment, ManipulationGraph, ManipulationGraphParams, Observation, SUCCESS,
+    ManipulationGraph, ManipulationGraphParams, NOVEL, Observation, SUCCESS,
 };
 use manigraph::modes::ModeError;
 use manigraph::replay::Replay;
@@ -114,6 +114,9 @@ pub struct NoveltyScore {
     pub detected: usize,
     /// `detected / executions`.
     pub rate: f64,
+    /// What the monitor trained without it called its executions: `"novel"`,
+    /// `"success"` or a known failure kind → count.
+    pub labels: BTreeMap<String, usize>,
 }
 
 /// How one failure kind was injected and how often it could be scored.
@@ -689,7 +692,7 @@ pub fn evaluate_with_progress(
     let mut per_class: BTreeMap<(usize, String), (usize, usize, usize)> = BTreeMap::new();
     let mut confusion: BTreeMap<String, BTreeMap<String, usize>> = BTreeMap::new();
     let (mut ok_successes, mut all_successes) = (0usize, 0usize);
-    let mut novel_counts: BTreeMap<String, (usize, usize)> = BTreeMap::new();
+    let mut novel_counts: BTreeMap<String, BTreeMap<String, usize>> = BTreeMap::new();
     for o in &tested {
         let assessment = manipulation.monitor(o.skill, &o.signature);
         let label = assessment.label().to_owned();
@@ -706,12 +709,12 @@ pub fn evaluate_with_progress(
             all_successes += 1;
             ok_successes += usize::from(label == SUCCESS);
         } else if let Some(without) = held_out.get(o.outcome.as_str()) {
-            let counts = novel_counts.entry(o.outcome.clone()).or_default();
-            counts.0 += 1;
-            counts.1 += usize::from(matches!(
-                without.monitor(o.skill, &o.signature),
-                Assessment::Novel { .. }
-            ));
+            let label = without.monitor(o.skill, &o.signature).label().to_owned();
+            *novel_counts
+                .entry(o.outcome.clone())
+                .or_default()
+                .entry(label)
+                .or_default() += 1;
         }
     }
     let classes: Vec<ClassScore> = per_class
@@ -734,11 +737,16 @@ pub fn evaluate_with_progress(
     };
     let novel = novel_counts
         .into_iter()
-        .map(|(held_out, (executions, detected))| NoveltyScore {
-            held_out,
-            executions,
-            detected,
-            rate: detected as f64 / executions as f64,
+        .map(|(held_out, labels)| {
+            let executions = labels.values().sum::<usize>();
+            let detected = labels.get(NOVEL).copied().unwrap_or(0);
+            NoveltyScore {
+                held_out,
+                executions,
+                detected,
+                rate: detected as f64 / executions as f64,
+                labels,
+            }
         })
         .collect();
     let evaluation = Evaluation {

@@ -76,6 +76,10 @@ fn a_small_grasp_evaluation_scores_every_class_and_repeats() {
     for n in &evaluation.novel {
         assert!(failures.contains(&n.held_out.as_str()), "{n:?}");
         assert!(n.detected <= n.executions && n.executions > 0);
+        // Every held-out execution got one label; the novel ones are the detected.
+        assert_eq!(n.labels.values().sum::<usize>(), n.executions, "{n:?}");
+        assert_eq!(n.labels.get("novel").copied().unwrap_or(0), n.detected);
+        assert!(!n.labels.contains_key(n.held_out.as_str()), "{n:?}");
     }
     // Determinism.
     let (again, _) = evaluate(&scene, &protocol).expect("evaluates");

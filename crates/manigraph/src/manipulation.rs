@@ -24,6 +24,9 @@ use std::collections::BTreeMap;
 /// The outcome label of a successful skill.
 pub const SUCCESS: &str = "success";
 
+/// The monitor's label for a signature unlike every training signature after its skill.
+pub const NOVEL: &str = "novel";
+
 /// One executed skill of a training execution.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Observation {
@@ -105,7 +108,7 @@ impl Assessment {
         match self {
             Assessment::Success { .. } => SUCCESS,
             Assessment::KnownFailure { kind, .. } => kind,
-            Assessment::Novel { .. } => "novel",
+            Assessment::Novel { .. } => NOVEL,
         }
     }
 }
