@@ -34,8 +34,9 @@ pub(crate) struct LearnArgs {
     #[arg(long, default_value_t = 0.2)]
     min_segment: f64,
     /// A segment whose goal lies less than this many metres from the previous segment's
-    /// goal (it only changed the force there) is merged into it; 0 keeps every segment.
-    /// Default 0.0005 (`SkillGraphParams::stationary_travel`).
+    /// goal (it only changed the force there), or that goes on with its hand motion, is
+    /// merged into it; 0 keeps every segment. Default 0.0005
+    /// (`SkillGraphParams::stationary_travel`).
     #[arg(long)]
     stationary_travel: Option<f64>,
     #[command(flatten)]

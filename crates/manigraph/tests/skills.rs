@@ -241,3 +241,68 @@ fn a_segment_that_stands_still_joins_the_one_before_with_its_force() {
         assert!(err.to_string().contains("stationary_travel"), "{err}");
     }
 }
+
+/// Demonstrations of descend → close (the fingers travel to the object, the arm still) →
+/// squeeze (the grip builds while the arm already rises `rise` m) → lift, with the hand's
+/// aperture.
+fn descend_close_squeeze_lift(n: usize, seed: u64, rise: f64) -> Vec<DemoSegments> {
+    let mut rng = StdRng::seed_from_u64(seed);
+    let noise = Normal::new(0.0, 5e-5).expect("valid");
+    // Goal position, aperture, fingertip pressure (counts).
+    let goals = [
+        ([0.4, 0.0, 0.2], 0.12, 0.0),
+        ([0.4, 0.0, 0.2], 0.06, 0.0),
+        ([0.4, 0.0, 0.2 + rise], 0.053, 300.0),
+        ([0.4, 0.0, 0.3], 0.053, 300.0),
+    ];
+    (0..n)
+        .map(|d| DemoSegments {
+            id: format!("demo{d}"),
+            segments: goals
+                .iter()
+                .enumerate()
+                .map(|(k, (p, aperture, pressure))| Segment {
+                    start: k as f64,
+                    end: k as f64 + 1.0,
+                    goal: GoalPose {
+                        position: [
+                            p[0] + noise.sample(&mut rng),
+                            p[1] + noise.sample(&mut rng),
+                            p[2] + noise.sample(&mut rng),
+                        ],
+                        orientation: UnitQuaternion::identity(),
+                    },
+                    goal_wrench: Some([0.0; 6]),
+                    goal_pressure: vec![pressure + 100.0 * noise.sample(&mut rng)],
+                    goal_aperture: Some(aperture + noise.sample(&mut rng)),
+                })
+                .collect(),
+            frame: GoalFrame::World,
+        })
+        .collect()
+}
+
+#[test]
+fn the_fingers_closing_and_then_squeezing_are_one_segment() {
+    // The squeeze changes the aperture by 7 mm while the arm rises 3 mm: a hand motion
+    // going on with the closing before it.
+    let graph = SkillGraphParams::default()
+        .learn(&descend_close_squeeze_lift(8, 5, 0.003))
+        .expect("learns");
+    assert_eq!(graph.nodes.len(), 3);
+    for (_, segments) in &graph.demos {
+        let bounds: Vec<(f64, f64)> = segments.iter().map(|(s, _)| (s.start, s.end)).collect();
+        // Descend, then close from where the fingers start to move to the full grip, lift.
+        assert_eq!(bounds, [(0.0, 1.0), (1.0, 3.0), (3.0, 4.0)], "{bounds:?}");
+        let grip = segments[1].0.goal_aperture.expect("aperture");
+        assert!((grip - 0.053).abs() < 1e-3, "{grip}");
+    }
+    // Where the arm travels farther (12 mm) than the fingers close, the piece is no hand
+    // motion: the fingers' free travel shares descend's goal pose and joins it.
+    let graph = SkillGraphParams::default()
+        .learn(&descend_close_squeeze_lift(8, 5, 0.012))
+        .expect("learns");
+    for (_, segments) in &graph.demos {
+        assert_eq!(segments[1].0.start, 2.0, "{segments:?}");
+    }
+}

@@ -40,8 +40,11 @@ pub struct SkillGraphParams {
     /// hand's aperture in metres). A segment whose goal lies this close to the previous
     /// segment's goal only changed the force there — a press after touching, a hold after a
     /// turn — and for a force-position controller it is the same target with the later
-    /// force, so it is merged into the previous segment before clustering. `None` keeps
-    /// every segment.
+    /// force, so it is merged into the previous segment before clustering. So is a
+    /// segment that goes on with the previous one's hand motion, like the fingers
+    /// squeezing the object they closed on: both change the aperture by more than the arm
+    /// travels, the same way, the first by at least this much. `None` keeps every
+    /// segment.
     pub stationary_travel: Option<f64>,
 }
 
@@ -310,13 +313,29 @@ impl SkillGraphParams {
 
 /// `demo` with each segment that stands still — its goal within `travel` of the previous
 /// segment's goal in position, orientation (× `metres_per_radian`) and hand aperture —
-/// merged into the previous segment.
+/// merged into the previous segment, and with each segment that goes on with the previous
+/// one's hand motion ([`hand_goes_on`]) merged into it.
 fn merge_stationary(demo: &DemoSegments, travel: f64, metres_per_radian: f64) -> DemoSegments {
     let mut segments: Vec<Segment> = Vec::with_capacity(demo.segments.len());
+    // Where each merged segment began: the goal of the one before it (none for the first).
+    let mut began: Vec<Option<(GoalPose, Option<f64>)>> = Vec::with_capacity(demo.segments.len());
     for s in &demo.segments {
+        let merge = match (segments.last(), began.last()) {
+            (Some(last), Some(last_began)) => {
+                goal_travel(last, s, metres_per_radian) < travel
+                    || last_began.as_ref().is_some_and(|(pose, aperture)| {
+                        hand_goes_on((pose, *aperture), last, s, travel, metres_per_radian)
+                    })
+            }
+            _ => false,
+        };
+        let start = segments.last().map(|l| (l.goal, l.goal_aperture));
         match segments.last_mut() {
-            Some(last) if goal_travel(last, s, metres_per_radian) < travel => last.extend_to(s),
-            _ => segments.push(s.clone()),
+            Some(last) if merge => last.extend_to(s),
+            _ => {
+                segments.push(s.clone());
+                began.push(start);
+            }
         }
     }
     DemoSegments {
@@ -326,19 +345,46 @@ fn merge_stationary(demo: &DemoSegments, travel: f64, metres_per_radian: f64) ->
     }
 }
 
-/// How far the goal moved from segment `a` to segment `b` (m): the largest of the position
-/// distance, the rotation angle × `metres_per_radian` and the aperture change.
+/// Whether `next` goes on with the hand motion of `last`, which began at `began` (pose and
+/// aperture): both are hand motions — each changes the aperture by more than the arm
+/// travels ([`arm_travel`]) — in the same direction, `last` by at least `travel`. The
+/// fingers closing on an object and then squeezing it are one motion to the grip, also
+/// when the detector puts a boundary where they touch and the arm has begun to move
+/// before the next boundary.
+fn hand_goes_on(
+    began: (&GoalPose, Option<f64>),
+    last: &Segment,
+    next: &Segment,
+    travel: f64,
+    metres_per_radian: f64,
+) -> bool {
+    let (Some(a0), Some(a1), Some(a2)) = (began.1, last.goal_aperture, next.goal_aperture) else {
+        return false;
+    };
+    let (first, second) = (a1 - a0, a2 - a1);
+    first.abs() >= travel
+        && first * second > 0.0
+        && first.abs() > arm_travel(began.0, &last.goal, metres_per_radian)
+        && second.abs() > arm_travel(&last.goal, &next.goal, metres_per_radian)
+}
+
+/// How far the goal moved from segment `a` to segment `b` (m): the largest of the arm's
+/// travel ([`arm_travel`]) and the aperture change.
 fn goal_travel(a: &Segment, b: &Segment, metres_per_radian: f64) -> f64 {
-    let position = (0..3)
-        .map(|k| (b.goal.position[k] - a.goal.position[k]).powi(2))
-        .sum::<f64>()
-        .sqrt();
-    let rotation = a.goal.orientation.angle_to(&b.goal.orientation) * metres_per_radian;
     let aperture = match (a.goal_aperture, b.goal_aperture) {
         (Some(x), Some(y)) => (x - y).abs(),
         _ => 0.0,
     };
-    position.max(rotation).max(aperture)
+    arm_travel(&a.goal, &b.goal, metres_per_radian).max(aperture)
+}
+
+/// The larger of the position distance and the rotation angle × `metres_per_radian` (m).
+fn arm_travel(a: &GoalPose, b: &GoalPose, metres_per_radian: f64) -> f64 {
+    let position = (0..3)
+        .map(|k| (b.position[k] - a.position[k]).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    position.max(a.orientation.angle_to(&b.orientation) * metres_per_radian)
 }
 
 /// Labels `0..k` after moving the points of clusters seen in fewer than
