@@ -49,3 +49,30 @@ fn a_learned_grasp_replays_and_lifts_the_cylinder() {
     let without: Vec<usize> = chain.iter().copied().filter(|&s| s != lift).collect();
     assert!(!replay(&scene, &graph, &without, 1001).0);
 }
+
+#[test]
+fn the_hand_closes_from_the_start_of_the_skill_that_grasps() {
+    let scene = Scene::load("grasp").expect("builtin");
+    let graph = learned(&scene, 6, 31);
+    let chain = graph.sample_traversal(5, 20);
+    let (mut robot, _) = run_steps(&scene, 1001, None, 0).expect("scene");
+    let runs = Replay::default()
+        .run(&mut robot, &graph, &chain)
+        .expect("replay");
+    // The skill whose goal closes the hand: the fingers well on their way (2 cm) a
+    // quarter of a second into it, not waiting for the arm to arrive.
+    let close = runs
+        .iter()
+        .find(|r| {
+            let first = r.frames[0].hand.aperture;
+            graph.nodes[r.skill]
+                .goal_aperture
+                .is_some_and(|goal| goal < first - 0.01)
+        })
+        .expect("a skill that closes the hand");
+    let period = close.frames[1].time - close.frames[0].time;
+    let quarter = (0.25 / period).round() as usize;
+    let start = close.frames[0].hand.aperture;
+    let after = close.frames[quarter].hand.aperture;
+    assert!(start - after > 0.02, "{start} → {after}");
+}

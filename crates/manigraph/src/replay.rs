@@ -5,7 +5,8 @@
 //! object's pose as measured when the replay starts ([`GoalFrame::ObjectStart`]) — reached
 //! along a minimum-jerk path over the skill's mean duration, with the negated goal wrench
 //! fed forward (the force the demonstrations pressed with, or the weight they carried),
-//! then the hand driven towards the goal aperture, then a settling hold. After each skill
+//! the hand driven towards the goal aperture from the skill's start (closing until the
+//! grip force, or opening; waited for after the motion), then a settling hold. After each skill
 //! [`Exploration`] runs if given and the frames of both are returned.
 
 use crate::explore::Exploration;
@@ -31,7 +32,7 @@ pub struct Replay {
     pub min_duration: f64,
     /// Hold after each skill before exploring (s, default 0.3).
     pub settle: f64,
-    /// Longest wait for the hand to stop moving (s, default 3).
+    /// Longest wait after the motion for the hand to stop moving (s, default 3).
     pub hand_timeout: f64,
 }
 
@@ -141,6 +142,14 @@ impl Replay {
             let duration = node.duration.max(self.min_duration);
             let n = (duration / period).ceil().max(1.0) as usize;
             let from = target_pose;
+            // The hand moves with the arm, from the start of the skill, as the
+            // demonstrations' fingers start to close when the skill does.
+            let hand = node
+                .goal_aperture
+                .and_then(|aperture| self.hand_command(aperture, last.hand.aperture));
+            if let Some(command) = hand {
+                robot.command_hand(command).map_err(ReplayError::Robot)?;
+            }
             for k in 1..=n {
                 let tau = k as f64 / n as f64;
                 let s = tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau);
@@ -152,34 +161,23 @@ impl Replay {
                 frames.push(last.clone());
             }
             target_pose = goal;
-            if let Some(aperture) = node.goal_aperture {
-                let command = if aperture < last.hand.aperture - self.aperture_margin {
-                    Some(HandCommand::Close {
-                        force: self.grip_force,
-                    })
-                } else if aperture > last.hand.aperture + self.aperture_margin {
-                    Some(HandCommand::Open)
-                } else {
-                    None
-                };
-                if let Some(command) = command {
-                    robot.command_hand(command).map_err(ReplayError::Robot)?;
-                    let mut still = 0;
-                    let mut waited = 0.0;
-                    while waited < self.hand_timeout && (waited < 0.1 || still < 5) {
-                        last = robot.step().map_err(ReplayError::Robot)?;
-                        frames.push(last.clone());
-                        waited += period;
-                        still = if last.hand.velocity.abs() > 1e-4 {
-                            0
-                        } else {
-                            still + 1
-                        };
-                    }
-                    robot
-                        .command_hand(HandCommand::Hold)
-                        .map_err(ReplayError::Robot)?;
+            if hand.is_some() {
+                // Until the hand has stopped (at the grip force, or open).
+                let mut still = 0;
+                let mut waited = 0.0;
+                while waited < self.hand_timeout && (waited < 0.1 || still < 5) {
+                    last = robot.step().map_err(ReplayError::Robot)?;
+                    frames.push(last.clone());
+                    waited += period;
+                    still = if last.hand.velocity.abs() > 1e-4 {
+                        0
+                    } else {
+                        still + 1
+                    };
                 }
+                robot
+                    .command_hand(HandCommand::Hold)
+                    .map_err(ReplayError::Robot)?;
             }
             for _ in 0..(self.settle / period).round() as usize {
                 last = robot.step().map_err(ReplayError::Robot)?;
@@ -206,6 +204,20 @@ impl Replay {
             });
         }
         Ok(runs)
+    }
+
+    /// Closing (opening) when the goal aperture is `aperture_margin` below (above) the
+    /// current one.
+    fn hand_command(&self, goal: f64, current: f64) -> Option<HandCommand> {
+        if goal < current - self.aperture_margin {
+            Some(HandCommand::Close {
+                force: self.grip_force,
+            })
+        } else if goal > current + self.aperture_margin {
+            Some(HandCommand::Open)
+        } else {
+            None
+        }
     }
 
     fn target(&self, pose: Isometry3<f64>, force: Vector3<f64>) -> ImpedanceTarget {
