@@ -6,8 +6,8 @@
 //! along a minimum-jerk path over the skill's mean duration, with the negated goal wrench
 //! fed forward (the force the demonstrations pressed with, or the weight they carried),
 //! the hand driven towards the goal aperture from the skill's start (closing until the
-//! grip force, or opening; waited for after the motion), then a settling hold. After each skill
-//! [`Exploration`] runs if given and the frames of both are returned.
+//! grip force, or opening; waited for after the motion), then a settling hold. After each
+//! skill [`Exploration`] runs if given and the frames of both are returned.
 
 use crate::explore::Exploration;
 use crate::robot::{HandCommand, ImpedanceTarget, Robot, SensorFrame};

@@ -176,6 +176,22 @@ fn a_goal_seen_in_one_demonstration_only_joins_the_nearest_skill() {
     assert_eq!(lenient.learn(&demos).expect("learns").nodes.len(), 4);
 }
 
+/// The `k`-th one-second segment of a demonstration, ending at `position` plus `noise`,
+/// unturned, with no force, pressure or aperture.
+fn second_at(k: usize, position: [f64; 3], noise: &Normal<f64>, rng: &mut StdRng) -> Segment {
+    Segment {
+        start: k as f64,
+        end: k as f64 + 1.0,
+        goal: GoalPose {
+            position: position.map(|x| x + noise.sample(rng)),
+            orientation: UnitQuaternion::identity(),
+        },
+        goal_wrench: Some([0.0; 6]),
+        goal_pressure: Vec::new(),
+        goal_aperture: None,
+    }
+}
+
 /// Demonstrations of reach → touch (2 N) → press (6 N) where the press does not move the
 /// tool: its goal is 0.1 mm from the touch's.
 fn touch_then_press(n: usize, seed: u64) -> Vec<DemoSegments> {
@@ -192,20 +208,19 @@ fn touch_then_press(n: usize, seed: u64) -> Vec<DemoSegments> {
             segments: goals
                 .iter()
                 .enumerate()
-                .map(|(k, (p, force))| Segment {
-                    start: k as f64,
-                    end: k as f64 + 1.0,
-                    goal: GoalPose {
-                        position: [
-                            p[0] + noise.sample(&mut rng),
-                            p[1] + noise.sample(&mut rng),
-                            p[2] + noise.sample(&mut rng),
-                        ],
-                        orientation: UnitQuaternion::identity(),
-                    },
-                    goal_wrench: Some([0.0, 0.0, force + noise.sample(&mut rng), 0.0, 0.0, 0.0]),
-                    goal_pressure: Vec::new(),
-                    goal_aperture: None,
+                .map(|(k, (p, force))| {
+                    let segment = second_at(k, *p, &noise, &mut rng);
+                    Segment {
+                        goal_wrench: Some([
+                            0.0,
+                            0.0,
+                            force + noise.sample(&mut rng),
+                            0.0,
+                            0.0,
+                            0.0,
+                        ]),
+                        ..segment
+                    }
                 })
                 .collect(),
             frame: GoalFrame::World,
@@ -261,20 +276,13 @@ fn descend_close_squeeze_lift(n: usize, seed: u64, rise: f64) -> Vec<DemoSegment
             segments: goals
                 .iter()
                 .enumerate()
-                .map(|(k, (p, aperture, pressure))| Segment {
-                    start: k as f64,
-                    end: k as f64 + 1.0,
-                    goal: GoalPose {
-                        position: [
-                            p[0] + noise.sample(&mut rng),
-                            p[1] + noise.sample(&mut rng),
-                            p[2] + noise.sample(&mut rng),
-                        ],
-                        orientation: UnitQuaternion::identity(),
-                    },
-                    goal_wrench: Some([0.0; 6]),
-                    goal_pressure: vec![pressure + 100.0 * noise.sample(&mut rng)],
-                    goal_aperture: Some(aperture + noise.sample(&mut rng)),
+                .map(|(k, (p, aperture, pressure))| {
+                    let segment = second_at(k, *p, &noise, &mut rng);
+                    Segment {
+                        goal_pressure: vec![pressure + 100.0 * noise.sample(&mut rng)],
+                        goal_aperture: Some(aperture + noise.sample(&mut rng)),
+                        ..segment
+                    }
                 })
                 .collect(),
             frame: GoalFrame::World,
