@@ -192,40 +192,44 @@ fn second_at(k: usize, position: [f64; 3], noise: &Normal<f64>, rng: &mut StdRng
     }
 }
 
-/// Demonstrations of reach → touch (2 N) → press (6 N) where the press does not move the
-/// tool: its goal is 0.1 mm from the touch's.
-fn touch_then_press(n: usize, seed: u64) -> Vec<DemoSegments> {
+/// `n` demonstrations, one one-second segment per entry of `goals`, each made by
+/// `segment` from its index, its goal and the noise (σ 0.05 mm) drawn from `seed`.
+fn demonstrations<G>(
+    n: usize,
+    seed: u64,
+    goals: &[G],
+    segment: impl Fn(usize, &G, &Normal<f64>, &mut StdRng) -> Segment,
+) -> Vec<DemoSegments> {
     let mut rng = StdRng::seed_from_u64(seed);
     let noise = Normal::new(0.0, 5e-5).expect("valid");
-    let goals = [
-        ([0.4, 0.0, 0.3], 0.0),
-        ([0.4, 0.0, 0.2], 2.0),
-        ([0.4, 0.0, 0.1999], 6.0),
-    ];
     (0..n)
         .map(|d| DemoSegments {
             id: format!("demo{d}"),
             segments: goals
                 .iter()
                 .enumerate()
-                .map(|(k, (p, force))| {
-                    let segment = second_at(k, *p, &noise, &mut rng);
-                    Segment {
-                        goal_wrench: Some([
-                            0.0,
-                            0.0,
-                            force + noise.sample(&mut rng),
-                            0.0,
-                            0.0,
-                            0.0,
-                        ]),
-                        ..segment
-                    }
-                })
+                .map(|(k, g)| segment(k, g, &noise, &mut rng))
                 .collect(),
             frame: GoalFrame::World,
         })
         .collect()
+}
+
+/// Demonstrations of reach → touch (2 N) → press (6 N) where the press does not move the
+/// tool: its goal is 0.1 mm from the touch's.
+fn touch_then_press(n: usize, seed: u64) -> Vec<DemoSegments> {
+    let goals = [
+        ([0.4, 0.0, 0.3], 0.0),
+        ([0.4, 0.0, 0.2], 2.0),
+        ([0.4, 0.0, 0.1999], 6.0),
+    ];
+    demonstrations(n, seed, &goals, |k, (p, force), noise, rng| {
+        let segment = second_at(k, *p, noise, rng);
+        Segment {
+            goal_wrench: Some([0.0, 0.0, force + noise.sample(rng), 0.0, 0.0, 0.0]),
+            ..segment
+        }
+    })
 }
 
 #[test]
@@ -261,8 +265,6 @@ fn a_segment_that_stands_still_joins_the_one_before_with_its_force() {
 /// squeeze (the grip builds while the arm already rises `rise` m) → lift, with the hand's
 /// aperture.
 fn descend_close_squeeze_lift(n: usize, seed: u64, rise: f64) -> Vec<DemoSegments> {
-    let mut rng = StdRng::seed_from_u64(seed);
-    let noise = Normal::new(0.0, 5e-5).expect("valid");
     // Goal position, aperture, fingertip pressure (counts).
     let goals = [
         ([0.4, 0.0, 0.2], 0.12, 0.0),
@@ -270,24 +272,14 @@ fn descend_close_squeeze_lift(n: usize, seed: u64, rise: f64) -> Vec<DemoSegment
         ([0.4, 0.0, 0.2 + rise], 0.053, 300.0),
         ([0.4, 0.0, 0.3], 0.053, 300.0),
     ];
-    (0..n)
-        .map(|d| DemoSegments {
-            id: format!("demo{d}"),
-            segments: goals
-                .iter()
-                .enumerate()
-                .map(|(k, (p, aperture, pressure))| {
-                    let segment = second_at(k, *p, &noise, &mut rng);
-                    Segment {
-                        goal_pressure: vec![pressure + 100.0 * noise.sample(&mut rng)],
-                        goal_aperture: Some(aperture + noise.sample(&mut rng)),
-                        ..segment
-                    }
-                })
-                .collect(),
-            frame: GoalFrame::World,
-        })
-        .collect()
+    demonstrations(n, seed, &goals, |k, (p, aperture, pressure), noise, rng| {
+        let segment = second_at(k, *p, noise, rng);
+        Segment {
+            goal_pressure: vec![pressure + 100.0 * noise.sample(rng)],
+            goal_aperture: Some(aperture + noise.sample(rng)),
+            ..segment
+        }
+    })
 }
 
 #[test]
