@@ -40,6 +40,9 @@ pub(crate) enum NoiseArg {
     Global,
     /// From the median absolute first difference of each channel.
     Robust,
+    /// From the median absolute second difference of each channel (the noise about a
+    /// steady motion).
+    Curvature,
 }
 
 /// Options shared by every command that segments.
@@ -90,12 +93,13 @@ impl ModelOptions {
             noise: match self.noise {
                 Some(NoiseArg::Global) => NoiseEstimate::Global,
                 Some(NoiseArg::Robust) => NoiseEstimate::RobustDifferences,
+                Some(NoiseArg::Curvature) => NoiseEstimate::RobustSecondDifferences,
                 None => base.noise,
             },
             noise_scale: match (self.noise_scale, self.noise) {
                 (Some(scale), _) => scale,
                 (None, Some(NoiseArg::Global)) => SegmentSettings::index_default().noise_scale,
-                (None, Some(NoiseArg::Robust)) => 1.0,
+                (None, Some(NoiseArg::Robust | NoiseArg::Curvature)) => 1.0,
                 (None, None) => base.noise_scale,
             },
             kappa: self.kappa.unwrap_or(base.kappa),

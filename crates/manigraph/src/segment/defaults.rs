@@ -232,6 +232,10 @@ pub enum NoiseEstimate {
     /// not their median, so this sees the within-segment noise even in series full of
     /// changepoints; too small where most differences are exactly zero.
     RobustDifferences,
+    /// `(1.4826·MAD(Δ²x))² / 6` from second differences: a steady motion (a linear trend)
+    /// moves no second difference, so this sees the noise about a trend even in channels
+    /// that are in motion most of the time.
+    RobustSecondDifferences,
     /// `mean(Δx²) / 2`: includes the jumps, so it errs large.
     Differences,
     /// The series' variance (1 after z-scoring).
@@ -240,6 +244,26 @@ pub enum NoiseEstimate {
 
 /// Per-channel noise variance of a z-scored series, with a floor of 1e-4 (1 % of the
 /// series' standard deviation).
+///
+/// ```
+/// use manigraph::segment::defaults::{NoiseEstimate, noise_variance};
+/// use manigraph::signals::Series;
+/// use rand::{SeedableRng, rngs::StdRng};
+/// use rand_distr::{Distribution, Normal};
+/// // A channel swinging all the time (amplitude 1, period 100 samples), noise σ 0.01.
+/// let mut rng = StdRng::seed_from_u64(1);
+/// let noise = Normal::new(0.0, 0.01).unwrap();
+/// let values: Vec<f64> = (0..2000)
+///     .map(|i| (i as f64 * std::f64::consts::TAU / 100.0).sin() + noise.sample(&mut rng))
+///     .collect();
+/// let series = Series { channels: vec!["x".into()], values, times: None }.standardized();
+/// let truth = (0.01f64 / std::f64::consts::FRAC_1_SQRT_2).powi(2); // σ² after z-scoring
+/// let first = noise_variance(&series, NoiseEstimate::RobustDifferences)[0];
+/// let second = noise_variance(&series, NoiseEstimate::RobustSecondDifferences)[0];
+/// // The swing's changing velocity moves the first differences, hardly the second.
+/// assert!(first > 5.0 * truth, "{first}");
+/// assert!((second / truth - 1.0).abs() < 0.25, "{second}");
+/// ```
 pub fn noise_variance(series: &Series, estimate: NoiseEstimate) -> Vec<f64> {
     let d = series.dim();
     if estimate == NoiseEstimate::Global {
@@ -251,7 +275,14 @@ pub fn noise_variance(series: &Series, estimate: NoiseEstimate) -> Vec<f64> {
                 .map(|i| series.values[i * d + j])
                 .filter(|v| !v.is_nan())
                 .collect();
-            let mut diffs: Vec<f64> = column.windows(2).map(|w| w[1] - w[0]).collect();
+            let (mut diffs, per_noise): (Vec<f64>, f64) =
+                if estimate == NoiseEstimate::RobustSecondDifferences {
+                    // Var(x₂ − 2x₁ + x₀) = 6σ² for white noise.
+                    let d2 = column.windows(3).map(|w| w[2] - 2.0 * w[1] + w[0]);
+                    (d2.collect(), 6.0)
+                } else {
+                    (column.windows(2).map(|w| w[1] - w[0]).collect(), 2.0)
+                };
             if diffs.is_empty() {
                 return 1.0;
             }
@@ -263,7 +294,7 @@ pub fn noise_variance(series: &Series, estimate: NoiseEstimate) -> Vec<f64> {
             let mut dev: Vec<f64> = diffs.iter().map(|x| (x - median).abs()).collect();
             let mad = median_in_place(&mut dev);
             let sigma = 1.4826 * mad;
-            (sigma * sigma / 2.0).max(1e-4)
+            (sigma * sigma / per_noise).max(1e-4)
         })
         .collect()
 }
