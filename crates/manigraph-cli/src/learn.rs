@@ -39,6 +39,11 @@ pub(crate) struct LearnArgs {
     /// (`SkillGraphParams::stationary_travel`).
     #[arg(long)]
     stationary_travel: Option<f64>,
+    /// Smallest share of the demonstrations a skill must occur in; the segments of a
+    /// cluster seen in fewer join the skill of the nearest goal. Default 0.25
+    /// (`SkillGraphParams::min_support`).
+    #[arg(long)]
+    min_support: Option<f64>,
     #[command(flatten)]
     model: ModelOptions,
 }
@@ -120,6 +125,12 @@ pub(crate) fn run_learn(args: &LearnArgs) -> Result<()> {
             bail!("--stationary-travel must be a distance ≥ 0 m, got {travel}");
         }
         params.stationary_travel = (travel > 0.0).then_some(travel);
+    }
+    if let Some(share) = args.min_support {
+        if !(0.0..=1.0).contains(&share) {
+            bail!("--min-support must be a share of the demonstrations in [0, 1], got {share}");
+        }
+        params.min_support = share;
     }
     if let Some(k) = args.skills {
         params.clustering.clusters = manigraph::cluster::Clusters::Fixed(k);

@@ -261,6 +261,71 @@ fn a_segment_that_stands_still_joins_the_one_before_with_its_force() {
     }
 }
 
+/// Demonstrations of reach → twist 1.6 rad about the tool axis → retreat 5 cm up; in the
+/// first `split` of them the twist has a boundary `tail` rad before its end (where the
+/// turn eases off).
+fn reach_twist_retreat(n: usize, split: usize, tail: f64, seed: u64) -> Vec<DemoSegments> {
+    let turn = 1.6;
+    let long = [
+        ([0.4, 0.0, 0.2], 0.0),
+        ([0.4, 0.0, 0.2], turn),
+        ([0.4, 0.0, 0.25], turn),
+    ];
+    let mut short = long.to_vec();
+    short.insert(1, ([0.4, 0.0, 0.2], turn - tail));
+    let make = |count: usize, goals: &[([f64; 3], f64)], seed: u64| {
+        demonstrations(count, seed, goals, |k, (p, angle), noise, rng| Segment {
+            goal: GoalPose {
+                orientation: UnitQuaternion::from_axis_angle(&Vector3::z_axis(), *angle),
+                ..second_at(k, *p, noise, rng).goal
+            },
+            ..second_at(k, *p, noise, rng)
+        })
+    };
+    let mut demos = make(split, &short, seed);
+    demos.extend(
+        make(n - split, &long, seed + 1)
+            .into_iter()
+            .map(|d| DemoSegments {
+                id: format!("{}-whole", d.id),
+                ..d
+            }),
+    );
+    demos
+}
+
+#[test]
+fn the_end_of_a_twist_after_a_boundary_where_it_eased_off_stays_with_the_twist() {
+    // 0.12 rad after 1.48: a twelfth of the turn, the same way.
+    let graph = SkillGraphParams::default()
+        .learn(&reach_twist_retreat(8, 4, 0.12, 9))
+        .expect("learns");
+    assert_eq!(graph.nodes.len(), 3);
+    for (id, segments) in &graph.demos {
+        let bounds: Vec<(f64, f64)> = segments.iter().map(|(s, _)| (s.start, s.end)).collect();
+        let expected: &[(f64, f64)] = if id.ends_with("whole") {
+            &[(0.0, 1.0), (1.0, 2.0), (2.0, 3.0)]
+        } else {
+            &[(0.0, 1.0), (1.0, 3.0), (3.0, 4.0)]
+        };
+        assert_eq!(bounds, expected, "{id}");
+    }
+    // Kept apart, the 1.48 rad goals are a skill of their own.
+    let params = SkillGraphParams {
+        stationary_travel: None,
+        ..SkillGraphParams::default()
+    };
+    let kept = params
+        .learn(&reach_twist_retreat(8, 4, 0.12, 9))
+        .expect("learns");
+    assert_eq!(kept.nodes.len(), 4);
+    // A second motion the same way longer than a tenth of the first is a step of its own.
+    let graph = SkillGraphParams::default()
+        .learn(&reach_twist_retreat(8, 4, 0.3, 9))
+        .expect("learns");
+    assert_eq!(graph.nodes.len(), 4);
+}
+
 /// Demonstrations of descend → close (the fingers travel to the object, the arm still) →
 /// squeeze (the grip builds while the arm already rises `rise` m) → lift, with the hand's
 /// aperture.

@@ -43,8 +43,10 @@ pub struct SkillGraphParams {
     /// force, so it is merged into the previous segment before clustering. So is a
     /// segment that goes on with the previous one's hand motion, like the fingers
     /// squeezing the object they closed on: both change the aperture by more than the arm
-    /// travels, the same way, the first by at least this much. `None` keeps every
-    /// segment.
+    /// travels, the same way, the first by at least this much. And so is a segment that
+    /// is the tail of the previous one's motion, going on the same way by at most a tenth
+    /// of it ([`TAIL_SHARE`], [`TAIL_ALIGNMENT`]), like the last degrees of a twist after a
+    /// boundary where the turn eased off. `None` keeps every segment.
     pub stationary_travel: Option<f64>,
 }
 
@@ -314,7 +316,8 @@ impl SkillGraphParams {
 /// `demo` with each segment that stands still — its goal within `travel` of the previous
 /// segment's goal in position, orientation (× `metres_per_radian`) and hand aperture —
 /// merged into the previous segment, and with each segment that goes on with the previous
-/// one's hand motion ([`hand_goes_on`]) merged into it.
+/// one's hand motion ([`hand_goes_on`]) or is the tail of its motion ([`motion_tails_off`])
+/// merged into it.
 fn merge_stationary(demo: &DemoSegments, travel: f64, metres_per_radian: f64) -> DemoSegments {
     let mut segments: Vec<Segment> = Vec::with_capacity(demo.segments.len());
     // Where each merged segment began: the goal of the one before it (none for the first).
@@ -324,7 +327,9 @@ fn merge_stationary(demo: &DemoSegments, travel: f64, metres_per_radian: f64) ->
             (Some(last), Some(last_began)) => {
                 goal_travel(last, s, metres_per_radian) < travel
                     || last_began.as_ref().is_some_and(|(pose, aperture)| {
-                        hand_goes_on((pose, *aperture), last, s, travel, metres_per_radian)
+                        let began = (pose, *aperture);
+                        hand_goes_on(began, last, s, travel, metres_per_radian)
+                            || motion_tails_off(began, last, s, travel, metres_per_radian)
                     })
             }
             _ => false,
@@ -366,6 +371,62 @@ fn hand_goes_on(
         && first * second > 0.0
         && first.abs() > arm_travel(began.0, &last.goal, metres_per_radian)
         && second.abs() > arm_travel(&last.goal, &next.goal, metres_per_radian)
+}
+
+/// Largest share of the previous segment's travel that a segment going on the same way
+/// may travel and still be the tail of that motion ([`motion_tails_off`]).
+pub const TAIL_SHARE: f64 = 0.1;
+
+/// Least cosine between the travels of a motion and its tail (about 14°).
+pub const TAIL_ALIGNMENT: f64 = 0.97;
+
+/// Whether `next` is the tail of the motion of `last`, which began at `began` (pose and
+/// aperture): `last` travelled at least `travel`, and `next` goes on the same way (the
+/// cosine of their travels at least [`TAIL_ALIGNMENT`]) by at most [`TAIL_SHARE`] of it.
+/// The detector can put a boundary where a motion slows down — the last few degrees of a
+/// twist while the turn eases off — and the piece after it is no target of its own.
+/// Travel is compared in position, rotation vector × `metres_per_radian` and aperture.
+fn motion_tails_off(
+    began: (&GoalPose, Option<f64>),
+    last: &Segment,
+    next: &Segment,
+    travel: f64,
+    metres_per_radian: f64,
+) -> bool {
+    let motion = displacement(began, (&last.goal, last.goal_aperture), metres_per_radian);
+    let tail = displacement(
+        (&last.goal, last.goal_aperture),
+        (&next.goal, next.goal_aperture),
+        metres_per_radian,
+    );
+    let norm = |v: &[f64; 7]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let (m, t) = (norm(&motion), norm(&tail));
+    let dot: f64 = motion.iter().zip(&tail).map(|(a, b)| a * b).sum();
+    m >= travel && t <= TAIL_SHARE * m && dot >= TAIL_ALIGNMENT * m * t
+}
+
+/// The travel from pose and aperture `a` to `b`: position (m), the world-frame rotation
+/// vector × `metres_per_radian`, aperture (m; 0 where either is unknown).
+fn displacement(
+    a: (&GoalPose, Option<f64>),
+    b: (&GoalPose, Option<f64>),
+    metres_per_radian: f64,
+) -> [f64; 7] {
+    let r = (b.0.orientation * a.0.orientation.inverse()).scaled_axis() * metres_per_radian;
+    let aperture = match (a.1, b.1) {
+        (Some(x), Some(y)) => y - x,
+        _ => 0.0,
+    };
+    let (p, q) = (a.0.position, b.0.position);
+    [
+        q[0] - p[0],
+        q[1] - p[1],
+        q[2] - p[2],
+        r.x,
+        r.y,
+        r.z,
+        aperture,
+    ]
 }
 
 /// How far the goal moved from segment `a` to segment `b` (m): the largest of the arm's
