@@ -40,7 +40,7 @@ pub(crate) struct LearnArgs {
     #[arg(long)]
     stationary_travel: Option<f64>,
     /// Smallest share of the demonstrations a skill must occur in; the segments of a
-    /// cluster seen in fewer join the skill of the nearest goal. Default 0.25
+    /// cluster seen in fewer join the skill of the nearest goal. Default 0.5
     /// (`SkillGraphParams::min_support`).
     #[arg(long)]
     min_support: Option<f64>,

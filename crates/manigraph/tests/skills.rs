@@ -142,12 +142,10 @@ fn one_demonstration_and_empty_input() {
     assert!(SkillGraphParams::default().learn(&[empty]).is_err());
 }
 
-/// A stray segment in one demonstration, ending far from every skill's goal (a changepoint
-/// in the middle of a motion), is no skill of its own: it joins the nearest skill.
-#[test]
-fn a_goal_seen_in_one_demonstration_only_joins_the_nearest_skill() {
-    let mut demos = demos(8, 5);
-    let stray = Segment {
+/// A segment after the third skill, ending 0.15 m beyond its goal (a changepoint in the
+/// middle of a motion).
+fn stray() -> Segment {
+    Segment {
         start: 3.0,
         end: 3.5,
         goal: GoalPose {
@@ -160,8 +158,15 @@ fn a_goal_seen_in_one_demonstration_only_joins_the_nearest_skill() {
         goal_wrench: Some([0.0; 6]),
         goal_pressure: Vec::new(),
         goal_aperture: None,
-    };
-    demos[3].segments.push(stray);
+    }
+}
+
+/// A stray segment in one demonstration, ending far from every skill's goal (a changepoint
+/// in the middle of a motion), is no skill of its own: it joins the nearest skill.
+#[test]
+fn a_goal_seen_in_one_demonstration_only_joins_the_nearest_skill() {
+    let mut demos = demos(8, 5);
+    demos[3].segments.push(stray());
     let graph = SkillGraphParams::default().learn(&demos).expect("learns");
     assert_eq!(graph.nodes.len(), 3);
     // Nearest is the third skill's goal (the quarter turn at 0.35 m): merged into it.
@@ -174,6 +179,24 @@ fn a_goal_seen_in_one_demonstration_only_joins_the_nearest_skill() {
         ..SkillGraphParams::default()
     };
     assert_eq!(lenient.learn(&demos).expect("learns").nodes.len(), 4);
+}
+
+/// A goal in three of eight demonstrations is a piece of a step the detector split only
+/// sometimes: under the default (half the demonstrations) it joins the nearest skill, with
+/// a quarter it is a skill.
+#[test]
+fn a_goal_seen_in_fewer_than_half_the_demonstrations_is_no_skill() {
+    let mut demos = demos(8, 6);
+    for d in [1, 4, 6] {
+        demos[d].segments.push(stray());
+    }
+    let graph = SkillGraphParams::default().learn(&demos).expect("learns");
+    assert_eq!(graph.nodes.len(), 3);
+    let quarter = SkillGraphParams {
+        min_support: 0.25,
+        ..SkillGraphParams::default()
+    };
+    assert_eq!(quarter.learn(&demos).expect("learns").nodes.len(), 4);
 }
 
 /// The `k`-th one-second segment of a demonstration, ending at `position` plus `noise`,

@@ -31,9 +31,17 @@ pub struct SkillGraphParams {
     /// its ⌈D/2⌉-th nearest goal, D the number of demonstrations — a skill has a goal in
     /// about every demonstration).
     pub clustering: SpectralParams,
-    /// Smallest share of the demonstrations a skill must occur in (default 0.25). The
+    /// Smallest share of the demonstrations a skill must occur in (default 0.5). The
     /// segments of a cluster seen in fewer — a stray over-segmentation's goal somewhere
-    /// along a motion — join the skill of the nearest goal outside such clusters.
+    /// along a motion — join the skill of the nearest goal outside such clusters. A step
+    /// of the task is taken in every demonstration; a cluster in fewer than half of them is
+    /// a piece of a step that the detector split only sometimes: at one seed, the
+    /// unscrew's insert ending where the blade touches the slot, before it presses, and the
+    /// twist's first degrees while the torque builds, each in 4 of 10 demonstrations.
+    /// (Measured with `bash scripts/sim_skills.sh` and
+    /// `bash scripts/evaluate_seeds.sh`, see the README: against 0.25, the unscrew's
+    /// monitor met its bar on 5 instead of 1 of 11 evaluation seeds and on 3 instead of 1
+    /// of 5 others.)
     pub min_support: f64,
     /// Travel (m) below which a segment counts as standing still (default 0.5 mm, five
     /// times the simulator's position noise; orientation weighs by `metres_per_radian`, the
@@ -58,7 +66,7 @@ impl Default for SkillGraphParams {
             metres_per_newton_metre: 0.01,
             metres_per_count: Some(2e-5),
             clustering: SpectralParams::default(),
-            min_support: 0.25,
+            min_support: 0.5,
             stationary_travel: Some(5e-4),
         }
     }
