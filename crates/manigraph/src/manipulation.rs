@@ -10,7 +10,9 @@
 //! judges one new signature after a skill by the training signature nearest to it among
 //! those measured after the same skill: its state — the success of the skill or a known
 //! failure — or, when even that nearest one lies farther than a calibrated distance, a
-//! failure never seen. A mode is a set of contact responses, not a ball around a centre:
+//! failure never seen; also when the nearest of all training signatures lies in a mode
+//! never seen after that skill and far nearer ([`UNSEEN_MODE_SHARE`]). A mode is a set of
+//! contact responses, not a ball around a centre:
 //! one contact state answers the exploration in ways that vary from one execution to the
 //! next (how hard a slide ends against a wall), so a mode's members, not its mean, tell
 //! where it reaches. (Measured with `bash scripts/evaluate_seeds.sh`, see the README.)
@@ -26,6 +28,19 @@ pub const SUCCESS: &str = "success";
 
 /// The monitor's label for a signature unlike every training signature after its skill.
 pub const NOVEL: &str = "novel";
+
+/// How much nearer than the nearest signature seen after a skill a signature must lie to
+/// one of a contact mode never seen after that skill to be called novel, though within the
+/// novelty distance (0.3). Responses after one skill can spread so far (how hard a slide
+/// ends against a wall) that the novelty distance reaches another skill's contact state: a
+/// screwdriver that missed the screw answers like one still in the air before the insert.
+/// (Measured with `bash scripts/evaluate_seeds.sh`, eleven seeds: the unscrew's held-out
+/// "not seated" found novel 16 instead of 3 times of 20 at 4711, 12 instead of 5 at 3141,
+/// its bar met on 6 seeds instead of 5; the grasp unchanged, the peg's held-out failures
+/// found novel 1–2 times more at three seeds, nothing else changed but the unscrew's overall
+/// rate at 31337 and 4711, 0.012 and 0.009 lower. With 0.5 the peg's false alarms rose by
+/// up to 2.6 points.)
+pub const UNSEEN_MODE_SHARE: f64 = 0.3;
 
 /// One executed skill of a training execution.
 #[derive(Debug, Clone, PartialEq)]
@@ -251,6 +266,21 @@ impl ManipulationGraph {
                 mode: Some(mode),
                 score,
             };
+        }
+        // Far closer to a contact mode never seen after this skill than to anything seen
+        // after it: a state the graph does not have.
+        if let Some((k, elsewhere)) = self.modes.nearest_of_all(signature) {
+            let other = self.modes.labels()[k];
+            let seen = self
+                .states
+                .iter()
+                .any(|s| s.skill == skill && s.mode == other);
+            if !seen && elsewhere < UNSEEN_MODE_SHARE * distance {
+                return Assessment::Novel {
+                    mode: Some(other),
+                    score,
+                };
+            }
         }
         match self
             .states

@@ -362,6 +362,16 @@ impl Modes {
         self.nearest_to(&z, candidates.iter().copied())
     }
 
+    /// The training signature nearest to `signature` among all of them, and its distance
+    /// (standardised units); `None` when the lengths differ or there is none.
+    pub fn nearest_of_all(&self, signature: &TactileSignature) -> Option<(usize, f64)> {
+        if signature.values.len() != self.mean.len() {
+            return None;
+        }
+        let z = standardise(&signature.values, &self.mean, &self.scale);
+        self.nearest_to(&z, 0..self.members.len())
+    }
+
     /// The distance from training signature `i` to the nearest other one among
     /// `candidates` (standardised units); `None` when there is no other.
     pub fn nearest_other(&self, i: usize, candidates: &[usize]) -> Option<f64> {

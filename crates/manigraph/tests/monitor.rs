@@ -51,3 +51,55 @@ fn a_response_along_a_mode_is_known_and_one_beside_its_centre_is_novel() {
         Assessment::Novel { mode: None, score } if score.is_infinite()
     ));
 }
+
+/// Skill 0 ends in twelve responses spread round a circle (radius 5, 2.6 apart: how it
+/// ends varies a lot), skill 1 in a tight group on the circle halfway between two of them.
+fn two_skills() -> Vec<Vec<Observation>> {
+    let tau = std::f64::consts::TAU;
+    let mut executions: Vec<Vec<Observation>> = (0..12)
+        .map(|i| {
+            let angle = tau * i as f64 / 12.0;
+            vec![obs(0, [5.0 * angle.cos(), 5.0 * angle.sin()], "success")]
+        })
+        .collect();
+    let between = tau / 24.0;
+    executions.extend((0..40).map(|i| {
+        let j = 0.001 * (i % 7) as f64;
+        vec![obs(
+            1,
+            [5.0 * between.cos() + j, 5.0 * between.sin() - j],
+            "success",
+        )]
+    }));
+    executions
+}
+
+#[test]
+fn a_response_by_a_mode_never_seen_after_the_skill_is_novel() {
+    let graph = ManipulationGraphParams::default()
+        .learn(&two_skills())
+        .expect("learns");
+    let at = |x: f64, y: f64| TactileSignature { values: vec![x, y] };
+    let between = std::f64::consts::TAU / 24.0;
+    let group = at(5.0 * between.cos(), 5.0 * between.sin());
+    // After skill 1, the group is its success; after skill 0 it is a contact state never
+    // seen there, though within the novelty distance of skill 0's nearest response (1.3
+    // away): novel.
+    assert!(matches!(
+        graph.monitor(1, &group),
+        Assessment::Success { .. }
+    ));
+    match graph.monitor(0, &group) {
+        Assessment::Novel { score, .. } => assert!(score < 1.0, "{score}"),
+        other => panic!("{other:?}"),
+    }
+    // Skill 0's own responses, and one 0.1 beside one of them, stay successes.
+    for (i, r) in [(0, 5.0), (1, 5.1), (2, 5.0)] {
+        let a = std::f64::consts::TAU * f64::from(i) / 12.0;
+        let response = at(r * a.cos(), r * a.sin());
+        assert!(
+            matches!(graph.monitor(0, &response), Assessment::Success { .. }),
+            "{i}"
+        );
+    }
+}
