@@ -29,11 +29,11 @@ pub const SUCCESS: &str = "success";
 /// The monitor's label for a signature unlike every training signature after its skill.
 pub const NOVEL: &str = "novel";
 
-/// How much nearer than the nearest signature seen after a skill a signature must lie to
-/// one of a contact mode never seen after that skill to be called novel, though within the
-/// novelty distance (0.3). Responses after one skill can spread so far (how hard a slide
-/// ends against a wall) that the novelty distance reaches another skill's contact state: a
-/// screwdriver that missed the screw answers like one still in the air before the insert.
+/// A signature within the novelty distance of those seen after its skill is still novel
+/// when a training signature of a mode never seen after that skill lies nearer than this
+/// share (0.3) of that distance. Responses after one skill can spread so far (how hard a
+/// slide ends against a wall) that the novelty distance reaches another skill's contact
+/// state, and a failure in that state would pass for a success.
 /// (Measured with `bash scripts/evaluate_seeds.sh`, eleven seeds: the unscrew's held-out
 /// "not seated" found novel 16 instead of 3 times of 20 at 4711, 12 instead of 5 at 3141,
 /// its bar met on 6 seeds instead of 5; the grasp unchanged, the peg's held-out failures
