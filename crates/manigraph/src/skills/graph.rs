@@ -3,6 +3,7 @@
 use super::goal::{GoalPose, mean_orientation, pose_features};
 use super::{DemoSegments, GoalFrame, Segment, SkillError};
 use crate::cluster::{Clusters, SpectralParams, neighbour_scale};
+use nalgebra::SVector;
 use rand::{RngExt, SeedableRng, rngs::StdRng};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -407,10 +408,8 @@ fn motion_tails_off(
         (&next.goal, next.goal_aperture),
         metres_per_radian,
     );
-    let norm = |v: &[f64; 7]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
-    let (m, t) = (norm(&motion), norm(&tail));
-    let dot: f64 = motion.iter().zip(&tail).map(|(a, b)| a * b).sum();
-    m >= travel && t <= TAIL_SHARE * m && dot >= TAIL_ALIGNMENT * m * t
+    let (m, t) = (motion.norm(), tail.norm());
+    m >= travel && t <= TAIL_SHARE * m && motion.dot(&tail) >= TAIL_ALIGNMENT * m * t
 }
 
 /// The travel from pose and aperture `a` to `b`: position (m), the world-frame rotation
@@ -419,14 +418,14 @@ fn displacement(
     a: (&GoalPose, Option<f64>),
     b: (&GoalPose, Option<f64>),
     metres_per_radian: f64,
-) -> [f64; 7] {
+) -> SVector<f64, 7> {
     let r = (b.0.orientation * a.0.orientation.inverse()).scaled_axis() * metres_per_radian;
     let aperture = match (a.1, b.1) {
         (Some(x), Some(y)) => y - x,
         _ => 0.0,
     };
     let (p, q) = (a.0.position, b.0.position);
-    [
+    SVector::from([
         q[0] - p[0],
         q[1] - p[1],
         q[2] - p[2],
@@ -434,7 +433,7 @@ fn displacement(
         r.y,
         r.z,
         aperture,
-    ]
+    ])
 }
 
 /// How far the goal moved from segment `a` to segment `b` (m): the largest of the arm's
