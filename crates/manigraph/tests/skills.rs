@@ -297,12 +297,10 @@ fn reach_twist_retreat(n: usize, split: usize, tail: f64, seed: u64) -> Vec<Demo
     let mut short = long.to_vec();
     short.insert(1, ([0.4, 0.0, 0.2], turn - tail));
     let make = |count: usize, goals: &[([f64; 3], f64)], seed: u64| {
-        demonstrations(count, seed, goals, |k, (p, angle), noise, rng| Segment {
-            goal: GoalPose {
-                orientation: UnitQuaternion::from_axis_angle(&Vector3::z_axis(), *angle),
-                ..second_at(k, *p, noise, rng).goal
-            },
-            ..second_at(k, *p, noise, rng)
+        demonstrations(count, seed, goals, |k, (p, angle), noise, rng| {
+            let mut segment = second_at(k, *p, noise, rng);
+            segment.goal.orientation = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), *angle);
+            segment
         })
     };
     let mut demos = make(split, &short, seed);
