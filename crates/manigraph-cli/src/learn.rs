@@ -33,6 +33,11 @@ pub(crate) struct LearnArgs {
     /// Segments shorter than this many seconds are merged into the next.
     #[arg(long, default_value_t = 0.2)]
     min_segment: f64,
+    /// Each changepoint moves back to the earliest one a force or touch stream alone finds
+    /// at most this many seconds before it; 0 (the default) leaves them
+    /// (`DemoSegmentation::onset_window`).
+    #[arg(long, default_value_t = 0.0)]
+    onset_window: f64,
     /// A segment whose goal lies less than this many metres from the previous segment's
     /// goal (it only changed the force there), or that goes on with its hand motion, is
     /// merged into it; 0 keeps every segment. Default 0.0005
@@ -71,6 +76,7 @@ fn segment_trial(
     format: Format,
     model: &ModelOptions,
     min_segment: f64,
+    onset_window: f64,
 ) -> Result<DemoSegments> {
     let recording = recording::read(trial, Some(format))?;
     let base = match format {
@@ -88,6 +94,7 @@ fn segment_trial(
     DemoSegmentation {
         settings: model.settings(base),
         min_segment,
+        onset_window,
     }
     .segment(&id, &recording)
     .with_context(|| match format {
@@ -106,6 +113,12 @@ pub(crate) fn run_learn(args: &LearnArgs) -> Result<()> {
     } else {
         args.dir.clone()
     };
+    if !(args.onset_window.is_finite() && args.onset_window >= 0.0) {
+        bail!(
+            "--onset-window must be a time ≥ 0 s, got {}",
+            args.onset_window
+        );
+    }
     let trials = recordings(&dir, args.format)?;
     if trials.is_empty() {
         bail!(
@@ -115,7 +128,9 @@ pub(crate) fn run_learn(args: &LearnArgs) -> Result<()> {
     }
     let demos = trials
         .iter()
-        .map(|(t, format)| segment_trial(t, *format, &args.model, args.min_segment))
+        .map(|(t, format)| {
+            segment_trial(t, *format, &args.model, args.min_segment, args.onset_window)
+        })
         .collect::<Result<Vec<_>>>()?;
     let mut params = SkillGraphParams::default();
     params.clustering.seed = args.seed;

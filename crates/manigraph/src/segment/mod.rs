@@ -3,14 +3,17 @@
 //! [`BocpdParams`] → [`Bocpd`] (streaming, [`Bocpd::step`]) → read-outs: the online
 //! changepoints ([`Bocpd::online_changepoints`], decided a fixed lag after they happen) and
 //! the offline MAP segmentation ([`Bocpd::map_changepoints`], Viterbi over run lengths).
-//! [`defaults`] holds the documented default settings used by the command line.
+//! [`earliest_onsets`] moves changepoints back to where one group of channels alone saw the
+//! change begin. [`defaults`] holds the documented default settings used by the command line.
 
 mod bocpd;
 pub mod defaults;
 mod model;
+mod onsets;
 mod prior;
 
 pub use bocpd::{Bocpd, BocpdParams, Pruning, RunLengthPosterior, map_segmentation};
+pub use onsets::earliest_onsets;
 pub use prior::{Covariance, ModelSpec, Prior, Trend};
 
 /// What can go wrong in segmentation.

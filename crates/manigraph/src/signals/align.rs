@@ -152,6 +152,12 @@ impl Alignment {
     /// Pose streams must have 7 channels (x y z w qx qy qz). Returns `None` when the streams
     /// share no time span.
     pub fn align(&self, recording: &Recording) -> Option<Series> {
+        self.align_by_stream(recording).map(|(series, _)| series)
+    }
+
+    /// [`Self::align`], and for each column of the series the index of the recording's
+    /// stream it comes from.
+    pub fn align_by_stream(&self, recording: &Recording) -> Option<(Series, Vec<usize>)> {
         let start = recording
             .streams
             .iter()
@@ -182,7 +188,8 @@ impl Alignment {
         };
         let n = frame_times.len();
         let mut columns: Vec<(String, Vec<f64>)> = Vec::new();
-        for stream in &recording.streams {
+        let mut sources: Vec<usize> = Vec::new();
+        for (index, stream) in recording.streams.iter().enumerate() {
             match stream.kind {
                 StreamKind::Temperature => {}
                 StreamKind::Vibration => {
@@ -225,6 +232,7 @@ impl Alignment {
                     }
                 }
             }
+            sources.resize(columns.len(), index);
         }
         let d = columns.len();
         let mut values = vec![0.0; n * d];
@@ -233,10 +241,11 @@ impl Alignment {
                 values[i * d + j] = *v;
             }
         }
-        Some(Series {
+        let series = Series {
             channels: columns.into_iter().map(|(c, _)| c).collect(),
             values,
             times: Some(frame_times),
-        })
+        };
+        Some((series, sources))
     }
 }

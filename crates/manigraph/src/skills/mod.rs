@@ -10,7 +10,7 @@ mod goal;
 mod graph;
 
 use crate::segment::defaults::SegmentSettings;
-use crate::segment::{drop_short_segments, map_segmentation};
+use crate::segment::{drop_short_segments, earliest_onsets, map_segmentation};
 use crate::signals::align::Alignment;
 use crate::signals::orientation::from_wxyz;
 use crate::signals::{Recording, Stream, StreamKind};
@@ -200,6 +200,39 @@ pub struct DemoSegmentation {
     /// Segments shorter than this (s) are merged into the next ([`drop_short_segments`];
     /// default 0.2 s, a fifth of a second: contact bursts and release jolts last less).
     pub min_segment: f64,
+    /// Each changepoint moves back to the earliest one that a force or touch stream's own
+    /// detector places at most this long (s) before it ([`earliest_onsets`] over the
+    /// wrench, each electrode array and each pressure; not the poses, whose slowing down at
+    /// the end of a motion is that motion's, nor the vibration, whose band powers alone
+    /// change all the time). Default 0: changepoints stay where the joint detector put
+    /// them. At 0.3 s the simulated grasp's *close* ends where the wrist force starts to
+    /// build up for the lift, not 0.2–0.3 s later with the cylinder's weight carried, and
+    /// the skills match the teacher's steps better; the monitor built on them did worse on
+    /// the unscrew (docs/skill_graph.md).
+    pub onset_window: f64,
+}
+
+/// Column groups of an aligned recording (`sources`: each column's stream index) whose
+/// own onsets [`DemoSegmentation::onset_window`] looks for: one per wrench, electrode,
+/// pressure or other (hand joint) stream.
+fn contact_groups(recording: &Recording, sources: &[usize]) -> Vec<Vec<usize>> {
+    let mut groups: Vec<(usize, Vec<usize>)> = Vec::new();
+    for (column, &stream) in sources.iter().enumerate() {
+        let contact = recording.streams.get(stream).is_some_and(|s| {
+            matches!(
+                s.kind,
+                StreamKind::Wrench | StreamKind::Electrodes | StreamKind::Pressure
+            )
+        });
+        if !contact {
+            continue;
+        }
+        match groups.iter_mut().find(|(s, _)| *s == stream) {
+            Some((_, columns)) => columns.push(column),
+            None => groups.push((stream, vec![column])),
+        }
+    }
+    groups.into_iter().map(|(_, columns)| columns).collect()
 }
 
 impl Default for DemoSegmentation {
@@ -207,6 +240,7 @@ impl Default for DemoSegmentation {
         Self {
             settings: SegmentSettings::recording_default(),
             min_segment: 0.2,
+            onset_window: 0.0,
         }
     }
 }
@@ -214,7 +248,8 @@ impl Default for DemoSegmentation {
 impl DemoSegmentation {
     /// Segments one demonstration: its streams on the time base of the first
     /// non-vibration stream ([`Alignment`] at the default settings, no resampling),
-    /// z-scored, MAP changepoints, short segments merged, goals taken
+    /// z-scored, MAP changepoints (moved back to the onset a force or touch stream saw, if
+    /// [`Self::onset_window`] is set), short segments merged, goals taken
     /// ([`demo_segments`]).
     pub fn segment(&self, id: &str, recording: &Recording) -> Result<DemoSegments, SkillError> {
         if !(self.min_segment.is_finite() && self.min_segment >= 0.0) {
@@ -223,15 +258,21 @@ impl DemoSegmentation {
                 format!("min_segment must be ≥ 0 s, got {}", self.min_segment),
             ));
         }
-        let series = Alignment {
+        if !(self.onset_window.is_finite() && self.onset_window >= 0.0) {
+            return Err(SkillError::Recording(
+                id.to_owned(),
+                format!("onset_window must be ≥ 0 s, got {}", self.onset_window),
+            ));
+        }
+        let (series, sources) = Alignment {
             rate: None,
             ..Alignment::default()
         }
-        .align(recording)
+        .align_by_stream(recording)
         .ok_or_else(|| {
             SkillError::Recording(id.to_owned(), "the streams share no time span".into())
-        })?
-        .standardized();
+        })?;
+        let series = series.standardized();
         let params = self
             .settings
             .params_for(&series)
@@ -239,6 +280,19 @@ impl DemoSegmentation {
         let changepoints = map_segmentation(&params, &series.values, series.dim())
             .map_err(|e| SkillError::Recording(id.to_owned(), e.to_string()))?;
         let times = series.times.as_deref().unwrap_or_default();
+        let changepoints = if self.onset_window > 0.0 {
+            let groups = contact_groups(recording, &sources);
+            earliest_onsets(
+                &self.settings,
+                &series,
+                &groups,
+                &changepoints,
+                self.onset_window,
+            )
+            .map_err(|e| SkillError::Recording(id.to_owned(), e.to_string()))?
+        } else {
+            changepoints
+        };
         let changepoints = drop_short_segments(&changepoints, times, self.min_segment);
         demo_segments(id, recording, times, &changepoints).ok_or_else(|| {
             SkillError::Recording(
