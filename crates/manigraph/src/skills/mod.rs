@@ -213,8 +213,8 @@ pub struct DemoSegmentation {
 }
 
 /// Column groups of an aligned recording (`sources`: each column's stream index) whose
-/// own onsets [`DemoSegmentation::onset_window`] looks for: one per wrench, electrode,
-/// pressure or other (hand joint) stream.
+/// own onsets [`DemoSegmentation::onset_window`] looks for: one per wrench, electrode or
+/// pressure stream.
 fn contact_groups(recording: &Recording, sources: &[usize]) -> Vec<Vec<usize>> {
     let mut groups: Vec<(usize, Vec<usize>)> = Vec::new();
     for (column, &stream) in sources.iter().enumerate() {
