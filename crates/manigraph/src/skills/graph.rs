@@ -29,8 +29,8 @@ pub struct SkillGraphParams {
     pub metres_per_count: Option<f64>,
     /// Spectral clustering of the goal features (default: number of skills from the
     /// eigengap, at most 12; when no bandwidth is given, the median distance of a goal to
-    /// its ⌈D/2⌉-th nearest goal, D the number of demonstrations — a skill has a goal in
-    /// about every demonstration).
+    /// its ⌈[`WIDTH_NEIGHBOUR_SHARE`]·D⌉-th nearest goal, D the number of demonstrations —
+    /// a skill has a goal in about every demonstration).
     pub clustering: SpectralParams,
     /// Smallest share of the demonstrations a skill must occur in (default 0.5). The
     /// segments of a cluster seen in fewer — a stray over-segmentation's goal somewhere
@@ -234,8 +234,8 @@ impl SkillGraphParams {
         let mut clustering = self.clustering.clone();
         if clustering.bandwidth.is_none() {
             // A skill has a goal in about every demonstration: the kernel width is the scale
-            // at which a goal sees half the demonstrations' goals of its skill.
-            let m = demos.len().div_ceil(2);
+            // at which a goal sees three quarters of the demonstrations' goals of its skill.
+            let m = (demos.len() as f64 * WIDTH_NEIGHBOUR_SHARE).ceil() as usize;
             let width = neighbour_scale(&points, dim, m);
             clustering.bandwidth = (width > 0.0).then_some(width);
         }
@@ -381,6 +381,15 @@ fn hand_goes_on(
         && first.abs() > arm_travel(began.0, &last.goal, metres_per_radian)
         && second.abs() > arm_travel(&last.goal, &next.goal, metres_per_radian)
 }
+
+/// Share of the demonstrations whose goals of its own skill a goal sees within the
+/// default kernel width of the goal clustering: the width is the median distance of a goal
+/// to its ⌈share·D⌉-th nearest goal (D demonstrations). At a half the width came out finer
+/// than the spread of one step's goals where the detector's boundaries catch a motion at
+/// different points, and a step became two skills (the HIRO rotation, split where the
+/// torque loads); at 1 neighbouring steps merge (the simulated unscrew had 2 skills at four
+/// of eight seeds, the peg 7 at all eight).
+pub const WIDTH_NEIGHBOUR_SHARE: f64 = 0.75;
 
 /// Largest share of the previous segment's travel that a segment going on the same way
 /// may travel and still be the tail of that motion ([`motion_tails_off`]).
