@@ -84,11 +84,12 @@ pub struct ManipulationGraph {
     pub transitions: Vec<Edge>,
     /// The training signatures (indices as in `modes.labels()`) measured after each skill.
     pub observed_after: BTreeMap<usize, Vec<usize>>,
-    /// Distance (standardised units) to the nearest training signature of the same skill
-    /// beyond which a signature is novel: exceeded by `false_alarm` of the training
-    /// signatures, each measured without itself, and never less than a tenth of the
-    /// modes' kernel width.
-    pub novelty_distance: f64,
+    /// Per skill, the distance (standardised units) to the nearest training signature of
+    /// that skill beyond which a signature is novel: calibrated so that `false_alarm` of
+    /// the training signatures, each measured without itself, would be, larger for a
+    /// skill whose signatures lie farther apart ([`novelty_distances`]), and never less
+    /// than a tenth of the modes' kernel width.
+    pub novelty_distance: BTreeMap<usize, f64>,
 }
 
 /// The monitor's verdict on one executed skill.
@@ -184,17 +185,18 @@ impl ManipulationGraphParams {
         for (i, o) in all.iter().enumerate() {
             observed_after.entry(o.skill).or_default().push(i);
         }
-        let scores: Vec<f64> = all
+        let nearest: Vec<(usize, f64)> = all
             .iter()
             .enumerate()
             .map(|(i, o)| {
-                modes
+                let d = modes
                     .nearest_other(i, &observed_after[&o.skill])
-                    .unwrap_or(f64::INFINITY)
+                    .unwrap_or(f64::INFINITY);
+                (o.skill, d)
             })
             .collect();
         let novelty_distance =
-            calibrated_threshold(scores, self.modes.false_alarm).max(0.1 * modes.bandwidth());
+            novelty_distances(&nearest, self.modes.false_alarm, 0.1 * modes.bandwidth());
         Ok(ManipulationGraph {
             modes,
             states,
@@ -205,8 +207,79 @@ impl ManipulationGraphParams {
     }
 }
 
+/// The novelty distance of each skill, from every training signature's distance to the
+/// nearest other one measured after the same skill (`nearest`: skill, distance). The
+/// pooled distance is the one that `false_alarm` of all of them exceed; a skill whose
+/// signatures lie farther apart gets more: its median distance times the factor that
+/// `false_alarm` of all distances exceed, each in units of its own skill's median. Never
+/// less than `floor`.
+///
+/// Why per skill: the nearest-neighbour distance grows as a sample thins out, and the last
+/// skills of a chain are observed least (a failed training execution stops at its failure:
+/// in the peg, 10 signatures after the insert against 80 after the approach). One distance
+/// calibrated on all of them is set by the well-observed skills and calls the successes
+/// of the thinly observed ones novel. Why never less than the pooled distance: a skill's
+/// median can be small because most of its signatures come in tight groups while the
+/// rest spread (the grasp's lift: median 0.28, the largest 1.44), and a distance below
+/// the pooled one then calls its ordinary successes novel. (Measured: see the README's
+/// monitor section.)
+///
+/// ```
+/// use manigraph::manipulation::novelty_distances;
+/// // 50 signatures after skill 0 lie about 1 apart, 2 after skill 1 about 4, and 10
+/// // after skill 2 about 0.1.
+/// let spread = |i: usize| 1.0 + 0.01 * i as f64;
+/// let nearest: Vec<(usize, f64)> = (0..50)
+///     .map(|i| (0, spread(i)))
+///     .chain((0..2).map(|i| (1, 4.0 * spread(i))))
+///     .chain((0..10).map(|i| (2, 0.1 * spread(i))))
+///     .collect();
+/// let d = novelty_distances(&nearest, 0.05, 0.0);
+/// assert!(d[&1] > 3.0 * d[&0]);
+/// // The tight skill keeps the pooled distance.
+/// assert_eq!(d[&2], d[&0]);
+/// assert!(d[&0] > 1.0 && d[&0] < 1.5);
+/// ```
+pub fn novelty_distances(
+    nearest: &[(usize, f64)],
+    false_alarm: f64,
+    floor: f64,
+) -> BTreeMap<usize, f64> {
+    let mut per_skill: BTreeMap<usize, Vec<f64>> = BTreeMap::new();
+    for &(skill, d) in nearest {
+        per_skill.entry(skill).or_default().push(d);
+    }
+    let median: BTreeMap<usize, Option<f64>> = per_skill
+        .iter()
+        .map(|(&skill, ds)| {
+            let mut finite: Vec<f64> = ds.iter().copied().filter(|d| d.is_finite()).collect();
+            finite.sort_by(f64::total_cmp);
+            let n = finite.len();
+            let m = match n {
+                0 => None,
+                _ if n % 2 == 1 => Some(finite[n / 2]),
+                _ => Some(0.5 * (finite[n / 2 - 1] + finite[n / 2])),
+            };
+            (skill, m.filter(|&m| m > 0.0))
+        })
+        .collect();
+    let pooled = calibrated_threshold(nearest.iter().map(|&(_, d)| d).collect(), false_alarm);
+    let ratios: Vec<f64> = nearest
+        .iter()
+        .map(|&(skill, d)| median[&skill].map_or(f64::INFINITY, |m| d / m))
+        .collect();
+    let factor = calibrated_threshold(ratios, false_alarm);
+    median
+        .into_iter()
+        .map(|(skill, m)| {
+            let own = m.map_or(0.0, |m| factor * m);
+            (skill, own.max(pooled).max(floor))
+        })
+        .collect()
+}
+
 /// Version of the `manipulation_graph.json` layout.
-pub const SCHEMA_VERSION: u32 = 2;
+pub const SCHEMA_VERSION: u32 = 3;
 
 #[derive(Serialize)]
 struct ModeJson {
@@ -218,7 +291,7 @@ struct ModeJson {
 struct GraphJson<'a> {
     schema_version: u32,
     modes: Vec<ModeJson>,
-    novelty_distance: f64,
+    novelty_distance: &'a BTreeMap<usize, f64>,
     states: &'a [State],
     edges: &'a [Edge],
 }
@@ -260,7 +333,10 @@ impl ManipulationGraph {
             };
         };
         let mode = self.modes.labels()[j];
-        let score = distance / self.novelty_distance;
+        let score = self
+            .novelty_distance
+            .get(&skill)
+            .map_or(f64::INFINITY, |limit| distance / limit);
         if score > 1.0 || score.is_nan() {
             return Assessment::Novel {
                 mode: Some(mode),
@@ -313,7 +389,7 @@ impl ManipulationGraph {
         serde_json::to_string_pretty(&GraphJson {
             schema_version: SCHEMA_VERSION,
             modes,
-            novelty_distance: self.novelty_distance,
+            novelty_distance: &self.novelty_distance,
             states: &self.states,
             edges: &self.transitions,
         })

@@ -103,3 +103,37 @@ fn a_response_by_a_mode_never_seen_after_the_skill_is_novel() {
         );
     }
 }
+
+/// Skill 0 observed 100 times along a line 0.1 apart, skill 1 (the end of a chain, which
+/// failed training executions never reach) 4 times along a parallel line 1.5 apart.
+fn thin_last_skill() -> Vec<Vec<Observation>> {
+    let mut executions: Vec<Vec<Observation>> = (0..100)
+        .map(|i| vec![obs(0, [0.1 * i as f64, 0.0], "success")])
+        .collect();
+    executions.extend((0..4).map(|i| vec![obs(1, [1.5 * i as f64, 20.0], "success")]));
+    executions
+}
+
+#[test]
+fn a_thinly_observed_skill_gets_a_novelty_distance_of_its_own() {
+    let graph = ManipulationGraphParams::default()
+        .learn(&thin_last_skill())
+        .expect("learns");
+    let at = |x: f64, y: f64| TactileSignature { values: vec![x, y] };
+    // Half-way between two of skill 1's responses, 0.75 from each: far beyond the spacing
+    // of skill 0's, ordinary for skill 1's.
+    assert!(
+        matches!(
+            graph.monitor(1, &at(2.25, 20.0)),
+            Assessment::Success { .. }
+        ),
+        "{:?} {:?}",
+        graph.monitor(1, &at(2.25, 20.0)),
+        graph.novelty_distance
+    );
+    // The same offset from skill 0's responses is novel.
+    assert_eq!(graph.monitor(0, &at(5.0, 0.75)).label(), "novel");
+    // And one far from skill 1's line too.
+    assert_eq!(graph.monitor(1, &at(2.25, 26.0)).label(), "novel");
+    assert!(graph.novelty_distance[&1] > 5.0 * graph.novelty_distance[&0]);
+}
