@@ -188,6 +188,11 @@ impl Terrain {
         self.top(c).1
     }
 
+    /// Height of the base, the top surface the features are cut into.
+    pub fn base(&self) -> f64 {
+        self.base
+    }
+
     /// Height of the terrain under configuration-space point `c`.
     pub fn height_at(&self, c: Vector2<f64>) -> f64 {
         self.top(c).0

@@ -154,6 +154,12 @@ pub const PAIRS: [&str; 5] = [
 /// Height of the cylinder's bottom above the table from which it counts as lifted (m).
 const LIFTED: f64 = 0.005;
 
+/// A peg's tip less than this (5 mm, the exploration's reach) above the board's top
+/// surface is near the board, and the feature under it is part of the contact state;
+/// higher up, which feature it hovers over is not: neither touch nor the exploratory
+/// movements could tell.
+const WITHIN_REACH: f64 = 0.005;
+
 /// The physical contact state of the world at one instant: what an experimenter labels when
 /// judging whether a skill reached its goal. Which of [`PAIRS`] touch, and what the object
 /// adds to that.
@@ -176,8 +182,10 @@ pub enum ObjectContact {
         /// Off the table.
         lifted: bool,
     },
-    /// The board: the feature the peg's tip is over (`None`: the top surface), whether the
-    /// tip rests on a floor or chamfer there and whether it presses against a wall.
+    /// The board: the feature the peg's tip is over while it is near the board
+    /// (within 5 mm above its top surface, the exploratory movements' reach; `None`: the top
+    /// surface, or the peg higher up), whether the tip rests on a floor or chamfer
+    /// there and whether it presses against a wall.
     Board {
         /// Index of the feature in the scene's list.
         feature: Option<usize>,
@@ -517,8 +525,11 @@ impl World {
                 let c = rot_z(-board.yaw) * (tip - board.position);
                 let at = Vector2::new(c.x, c.y);
                 let [wall, support] = board.terrain.contacts(at, c.z);
+                let near = wall.is_some()
+                    || support.is_some()
+                    || c.z < board.terrain.base() + WITHIN_REACH;
                 ObjectContact::Board {
-                    feature: board.terrain.feature_at(at),
+                    feature: near.then(|| board.terrain.feature_at(at)).flatten(),
                     supported: support.is_some(),
                     wall: wall.is_some(),
                 }

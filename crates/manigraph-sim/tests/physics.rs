@@ -211,3 +211,22 @@ fn a_grasp_holds_only_with_enough_normal_force() {
     assert!(!lifts_with_grip(2.6, 0.5), "2.6 N < 2.94 N");
     assert!(!lifts_with_grip(1.0, 0.5));
 }
+
+#[test]
+fn a_peg_high_above_the_groove_is_not_over_it_but_one_within_reach_is() {
+    use manigraph_sim::world::ObjectContact;
+    let scene = peg_scene();
+    let (top, length) = board_top_and_length(&scene);
+    // Over the first leg of the groove (the board's x from -7 cm to 0, y ±7 mm).
+    let over_groove = |height: f64| {
+        let at = Vector3::new(0.465, 0.0, top + length + height);
+        world(&scene, &scene.object, at, 0.3).contact_state().object
+    };
+    let free = |feature| ObjectContact::Board {
+        feature,
+        supported: false,
+        wall: false,
+    };
+    assert_eq!(over_groove(0.02), free(None));
+    assert_eq!(over_groove(0.003), free(Some(0)));
+}
