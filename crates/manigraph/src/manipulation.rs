@@ -20,6 +20,7 @@
 use crate::explore::TactileSignature;
 use crate::modes::{ModeError, ModeParams, Modes, calibrated_threshold};
 use crate::skills::Edge;
+use crate::stats::median_in_place;
 use serde::Serialize;
 use std::collections::BTreeMap;
 
@@ -250,16 +251,10 @@ pub fn novelty_distances(
         per_skill.entry(skill).or_default().push(d);
     }
     let median: BTreeMap<usize, Option<f64>> = per_skill
-        .iter()
-        .map(|(&skill, ds)| {
-            let mut finite: Vec<f64> = ds.iter().copied().filter(|d| d.is_finite()).collect();
-            finite.sort_by(f64::total_cmp);
-            let n = finite.len();
-            let m = match n {
-                0 => None,
-                _ if n % 2 == 1 => Some(finite[n / 2]),
-                _ => Some(0.5 * (finite[n / 2 - 1] + finite[n / 2])),
-            };
+        .into_iter()
+        .map(|(skill, ds)| {
+            let mut finite: Vec<f64> = ds.into_iter().filter(|d| d.is_finite()).collect();
+            let m = (!finite.is_empty()).then(|| median_in_place(&mut finite));
             (skill, m.filter(|&m| m > 0.0))
         })
         .collect();
