@@ -8,10 +8,12 @@
 //! step of the chain at a time and stays for the rest of it — the goals from that step on
 //! displaced by one distance drawn from that range, in a random horizontal direction, as if
 //! the object were not where the robot believes from then on (the kind's yaw spread is not
-//! used, goals keep their orientation); its `step_offsets` displace the goals, and its
-//! `skip_steps` drop the skills, of the learned skills standing for those teacher steps (the
-//! skills whose demonstrated segments end in them, and the one under way when they end);
-//! its grip and friction scales change the physics. A fault that leaves the task
+//! used, goals keep their orientation); its `skip_steps` drop the learned skills standing
+//! for those teacher steps (the skills whose demonstrated segments end in them, and the one
+//! under way when they end), its `step_offsets` displace the goals of those skills and of
+//! the ones after them until a skill of a later step that moves to a place again (as the
+//! teacher's relative moves carry a displaced step's error on); its grip and friction
+//! scales change the physics. A fault that leaves the task
 //! successful was harmless and is drawn again (at most [`FAULT_ATTEMPTS`] times); a kind
 //! or step where no drawn fault makes the task fail has no failure class.
 //!
@@ -38,7 +40,7 @@ use serde::Serialize;
 use std::collections::{BTreeMap, BTreeSet};
 
 use crate::execution::{Execution, SimulateError, derive_seed, judge, run_steps, simulate};
-use crate::scene::{Range, Scene};
+use crate::scene::{Action, Range, Scene};
 use crate::world::ContactState;
 
 /// Frames at the start of a replay, before any contact, that give the fingertips' rest.
@@ -316,8 +318,9 @@ struct FaultKind {
     per_step: Option<Range>,
     /// Length of the chain.
     steps: usize,
-    /// Offsets (task frame; drawn within ± when random) at chain steps.
-    offsets: Vec<(usize, Vector3<f64>, bool)>,
+    /// Offsets (task frame; drawn within ± when random, once for all the steps they
+    /// displace) over ranges of chain steps.
+    offsets: Vec<(std::ops::Range<usize>, Vector3<f64>, bool)>,
     /// Chain steps dropped.
     skipped: BTreeSet<usize>,
 }
@@ -325,24 +328,21 @@ struct FaultKind {
 impl FaultKind {
     /// The fault injected at `step` (for a per-step kind), drawn from `rng`.
     fn draw(&self, step: Option<usize>, rng: &mut StdRng) -> Fault {
-        let mut offsets: Vec<(usize, Vector3<f64>)> = self
-            .offsets
-            .iter()
-            .map(|&(at, v, random)| {
-                let v = if random {
-                    v.map(|half| {
-                        if half > 0.0 {
-                            rng.random_range(-half..=half)
-                        } else {
-                            0.0
-                        }
-                    })
-                } else {
-                    v
-                };
-                (at, v)
-            })
-            .collect();
+        let mut offsets: Vec<(usize, Vector3<f64>)> = Vec::new();
+        for (steps, v, random) in &self.offsets {
+            let v = if *random {
+                v.map(|half| {
+                    if half > 0.0 {
+                        rng.random_range(-half..=half)
+                    } else {
+                        0.0
+                    }
+                })
+            } else {
+                *v
+            };
+            offsets.extend(steps.clone().map(|at| (at, v)));
+        }
         if let (Some(range), Some(step)) = (self.per_step, step) {
             let angle = rng.random_range(0.0..std::f64::consts::TAU);
             let r = rng.random_range(range.min..=range.max.max(range.min));
@@ -430,18 +430,37 @@ fn skills_of_steps(graph: &SkillGraph, demos: &[Execution]) -> BTreeMap<String, 
 }
 
 /// The scene's failure kinds as faults of `chain`.
+///
+/// A step offset displaces the goals from the first chain step standing for its teacher
+/// step up to the first one standing only for a later teacher step that moves to an
+/// absolute target ([`Action::MoveTo`]), or to the end of the chain: after the teacher's
+/// displaced step, its relative moves (guarded moves, slides, lifts) start from where the
+/// displaced one ended, so the error stays until something moves to a place again. The
+/// replayed skills all move to goals, so an offset on one skill alone would be undone by
+/// the next one (a grasp's descent 6 cm too high followed by a close at the right height).
 fn fault_kinds(
     scene: &Scene,
     chain: &[usize],
     skills: &BTreeMap<String, BTreeSet<usize>>,
 ) -> Vec<FaultKind> {
-    let at = |name: &str| -> Vec<usize> {
-        chain
+    let stands_for = |i: usize, name: &str| skills.get(name).is_some_and(|s| s.contains(&chain[i]));
+    let at =
+        |name: &str| -> Vec<usize> { (0..chain.len()).filter(|&i| stands_for(i, name)).collect() };
+    // The chain steps an offset at teacher step `name` displaces.
+    let displaced = |name: &str| -> Option<std::ops::Range<usize>> {
+        let first = *at(name).first()?;
+        let step = scene.steps.iter().position(|s| s.name == name)?;
+        let places_again: Vec<&str> = scene.steps[step + 1..]
             .iter()
-            .enumerate()
-            .filter(|(_, skill)| skills.get(name).is_some_and(|s| s.contains(skill)))
-            .map(|(i, _)| i)
-            .collect()
+            .filter(|s| s.actions.iter().any(|a| matches!(a, Action::MoveTo { .. })))
+            .map(|s| s.name.as_str())
+            .collect();
+        let end = (first + 1..chain.len())
+            .find(|&i| {
+                !stands_for(i, name) && places_again.iter().any(|later| stands_for(i, later))
+            })
+            .unwrap_or(chain.len());
+        Some(first..end)
     };
     scene
         .failures
@@ -453,10 +472,7 @@ fn fault_kinds(
             offsets: f
                 .step_offsets
                 .iter()
-                .flat_map(|o| {
-                    let v = Vector3::from(o.offset);
-                    at(&o.step).into_iter().map(move |i| (i, v, o.random))
-                })
+                .filter_map(|o| Some((displaced(&o.step)?, Vector3::from(o.offset), o.random)))
                 .collect(),
             skipped: f.skip_steps.iter().flat_map(|s| at(s)).collect(),
         })
@@ -604,7 +620,7 @@ pub fn evaluate_with_progress(
                 summaries[ki].steps.extend(site.map_or_else(
                     || {
                         let mut touched: BTreeSet<usize> = kind.skipped.clone();
-                        touched.extend(kind.offsets.iter().map(|o| o.0));
+                        touched.extend(kind.offsets.iter().flat_map(|o| o.0.clone()));
                         touched.into_iter().collect::<Vec<_>>()
                     },
                     |s| vec![s],

@@ -44,6 +44,18 @@ fn a_small_grasp_evaluation_scores_every_class_and_repeats() {
     assert_eq!(kinds, scene_kinds);
     let pose = &evaluation.faults[0];
     assert!(pose.training > 0 && !pose.steps.is_empty(), "{pose:?}");
+    // Every kind does harm: the missed grasp's descent 6 cm too high stays through the
+    // close that follows (it is not undone by the close's own goal), so the fingers close
+    // above the cylinder.
+    for f in &evaluation.faults {
+        assert!(f.training > 0, "{f:?}");
+    }
+    let missed = evaluation
+        .faults
+        .iter()
+        .find(|f| f.kind == "missed_grasp")
+        .expect("the scene's missed grasp");
+    assert!(missed.steps.len() >= 2, "{missed:?}");
     // Each failure class a kind caused is one of the outcomes it reports.
     for f in &evaluation.faults {
         for o in f.outcomes.keys() {
