@@ -186,14 +186,15 @@ impl ManipulationGraphParams {
         for (i, o) in all.iter().enumerate() {
             observed_after.entry(o.skill).or_default().push(i);
         }
-        let nearest: Vec<(usize, f64)> = all
+        let nearest: Vec<NearestOther> = all
             .iter()
             .enumerate()
-            .map(|(i, o)| {
-                let d = modes
+            .map(|(i, o)| NearestOther {
+                skill: o.skill,
+                distance: modes
                     .nearest_other(i, &observed_after[&o.skill])
-                    .unwrap_or(f64::INFINITY);
-                (o.skill, d)
+                    .unwrap_or(f64::INFINITY),
+                success: o.outcome == SUCCESS,
             })
             .collect();
         let novelty_distance =
@@ -208,12 +209,39 @@ impl ManipulationGraphParams {
     }
 }
 
+/// A training signature's distance (standardised units) to the nearest other one measured
+/// after the same skill.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NearestOther {
+    /// The skill it was measured after.
+    pub skill: usize,
+    /// The distance (infinite when it is the skill's only one).
+    pub distance: f64,
+    /// Whether the skill succeeded.
+    pub success: bool,
+}
+
+/// A skill with at least this many successful training signatures gets at least the
+/// distance that `false_alarm` of *their* nearest-neighbour distances exceed (with fewer
+/// than 19 of them, the largest).
+///
+/// Why: the pooled distance is set mostly by the tight, well-observed skills and by failure
+/// signatures that come in near-identical groups (ten executions of one fault at one
+/// site), and a skill whose successful contact varies from one execution to the next (how
+/// the cylinder hangs in the grasp after the lift) then has its successes called novel —
+/// at seed 27182, 6 of 20 after the lift, each 1.05–1.27 times the distance. Why at least
+/// 10: fewer successes say too little about how far they spread (the last skills of a
+/// chain: a training execution that failed stops there). (Measured with `bash
+/// scripts/evaluate_seeds.sh`, eleven seeds, see the README's monitor section.)
+pub const OWN_SUCCESSES: usize = 10;
+
 /// The novelty distance of each skill, from every training signature's distance to the
-/// nearest other one measured after the same skill (`nearest`: skill, distance). The
-/// pooled distance is the one that `false_alarm` of all of them exceed; a skill whose
-/// signatures lie farther apart gets more: its median distance times the factor that
-/// `false_alarm` of all distances exceed, each in units of its own skill's median. Never
-/// less than `floor`.
+/// nearest other one measured after the same skill. The pooled distance is the one that
+/// `false_alarm` of all of them exceed; a skill whose signatures lie farther apart gets
+/// more: its median distance times the factor that `false_alarm` of all distances exceed,
+/// each in units of its own skill's median; and a skill with [`OWN_SUCCESSES`] or more
+/// successful signatures at least the distance `false_alarm` of theirs exceed. Never less
+/// than `floor`.
 ///
 /// Why per skill: the nearest-neighbour distance grows as a sample thins out, and the last
 /// skills of a chain are observed least (a failed training execution stops at its failure:
@@ -226,29 +254,38 @@ impl ManipulationGraphParams {
 /// monitor section.)
 ///
 /// ```
-/// use manigraph::manipulation::novelty_distances;
+/// use manigraph::manipulation::{NearestOther, novelty_distances};
+/// let at = |skill, distance, success| NearestOther { skill, distance, success };
 /// // 50 signatures after skill 0 lie about 1 apart, 2 after skill 1 about 4, and 10
 /// // after skill 2 about 0.1.
 /// let spread = |i: usize| 1.0 + 0.01 * i as f64;
-/// let nearest: Vec<(usize, f64)> = (0..50)
-///     .map(|i| (0, spread(i)))
-///     .chain((0..2).map(|i| (1, 4.0 * spread(i))))
-///     .chain((0..10).map(|i| (2, 0.1 * spread(i))))
+/// let mut nearest: Vec<NearestOther> = (0..50)
+///     .map(|i| at(0, spread(i), true))
+///     .chain((0..2).map(|i| at(1, 4.0 * spread(i), true)))
+///     .chain((0..10).map(|i| at(2, 0.1 * spread(i), false)))
 ///     .collect();
 /// let d = novelty_distances(&nearest, 0.05, 0.0);
 /// assert!(d[&1] > 3.0 * d[&0]);
 /// // The tight skill keeps the pooled distance.
 /// assert_eq!(d[&2], d[&0]);
 /// assert!(d[&0] > 1.0 && d[&0] < 1.5);
+/// // Ten successes after skill 2 that lie up to 2 apart: skill 2 reaches that far.
+/// nearest.extend((0..10).map(|i| at(2, 0.2 * (i + 1) as f64, true)));
+/// let d = novelty_distances(&nearest, 0.05, 0.0);
+/// assert_eq!(d[&2], 2.0);
 /// ```
 pub fn novelty_distances(
-    nearest: &[(usize, f64)],
+    nearest: &[NearestOther],
     false_alarm: f64,
     floor: f64,
 ) -> BTreeMap<usize, f64> {
     let mut per_skill: BTreeMap<usize, Vec<f64>> = BTreeMap::new();
-    for &(skill, d) in nearest {
-        per_skill.entry(skill).or_default().push(d);
+    let mut successes: BTreeMap<usize, Vec<f64>> = BTreeMap::new();
+    for n in nearest {
+        per_skill.entry(n.skill).or_default().push(n.distance);
+        if n.success {
+            successes.entry(n.skill).or_default().push(n.distance);
+        }
     }
     let median: BTreeMap<usize, Option<f64>> = per_skill
         .into_iter()
@@ -258,17 +295,21 @@ pub fn novelty_distances(
             (skill, m.filter(|&m| m > 0.0))
         })
         .collect();
-    let pooled = calibrated_threshold(nearest.iter().map(|&(_, d)| d).collect(), false_alarm);
+    let pooled = calibrated_threshold(nearest.iter().map(|n| n.distance).collect(), false_alarm);
     let ratios: Vec<f64> = nearest
         .iter()
-        .map(|&(skill, d)| median[&skill].map_or(f64::INFINITY, |m| d / m))
+        .map(|n| median[&n.skill].map_or(f64::INFINITY, |m| n.distance / m))
         .collect();
     let factor = calibrated_threshold(ratios, false_alarm);
     median
         .into_iter()
         .map(|(skill, m)| {
-            let own = m.map_or(0.0, |m| factor * m);
-            (skill, own.max(pooled).max(floor))
+            let spread = m.map_or(0.0, |m| factor * m);
+            let own = successes
+                .remove(&skill)
+                .filter(|ds| ds.len() >= OWN_SUCCESSES)
+                .map_or(0.0, |ds| calibrated_threshold(ds, false_alarm));
+            (skill, spread.max(own).max(pooled).max(floor))
         })
         .collect()
 }

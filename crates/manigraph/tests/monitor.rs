@@ -137,3 +137,37 @@ fn a_thinly_observed_skill_gets_a_novelty_distance_of_its_own() {
     assert_eq!(graph.monitor(1, &at(2.25, 26.0)).label(), "novel");
     assert!(graph.novelty_distance[&1] > 5.0 * graph.novelty_distance[&0]);
 }
+
+/// Skill 0 observed 300 times along a line 0.1 apart; after skill 1, ten successes 1.0
+/// apart along another line (a contact that varies: how a lifted object hangs) and three
+/// faults of ten near-identical executions each.
+fn spread_successes_among_tight_failures() -> Vec<Vec<Observation>> {
+    let mut executions: Vec<Vec<Observation>> = (0..300)
+        .map(|i| vec![obs(0, [0.1 * i as f64, 0.0], "success")])
+        .collect();
+    executions.extend((0..10).map(|i| vec![obs(1, [i as f64, 20.0], "success")]));
+    for (fault, y) in [("slip", 30.0), ("drop", 35.0), ("tilt", 40.0)] {
+        executions.extend((0..10).map(|i| vec![obs(1, [0.001 * i as f64, y], fault)]));
+    }
+    executions
+}
+
+#[test]
+fn a_skill_whose_successes_spread_keeps_them_among_tight_failures() {
+    let graph = ManipulationGraphParams::default()
+        .learn(&spread_successes_among_tight_failures())
+        .expect("learns");
+    let at = |x: f64, y: f64| TactileSignature { values: vec![x, y] };
+    // Half-way between two of skill 1's successes: as far from them as they lie apart.
+    for x in [2.5, 4.5, 6.5] {
+        assert!(
+            matches!(graph.monitor(1, &at(x, 20.0)), Assessment::Success { .. }),
+            "{x}: {:?} {:?}",
+            graph.monitor(1, &at(x, 20.0)),
+            graph.novelty_distance
+        );
+    }
+    // The faults are still known, and a response far from the successes' line novel.
+    assert_eq!(graph.monitor(1, &at(0.002, 35.0)).label(), "drop");
+    assert_eq!(graph.monitor(1, &at(4.5, 26.0)).label(), "novel");
+}
