@@ -12,8 +12,9 @@
 //! for those teacher steps (the skills whose demonstrated segments end in them, and the one
 //! under way when they end), its `step_offsets` displace the goals of those skills and of
 //! the ones after them until a skill of a later step that moves to a place again (as the
-//! teacher's relative moves carry a displaced step's error on); its grip and friction
-//! scales change the physics. A fault that leaves the task
+//! teacher's relative moves carry a displaced step's error on), and the skills after
+//! skipped ones are displaced alike by the move the skipped ones would have made; its grip
+//! and friction scales change the physics. A fault that leaves the task
 //! successful was harmless and is drawn again (at most [`FAULT_ATTEMPTS`] times); a kind
 //! or step where no drawn fault makes the task fail has no failure class.
 //!
@@ -429,7 +430,7 @@ fn skills_of_steps(graph: &SkillGraph, demos: &[Execution]) -> BTreeMap<String, 
     out
 }
 
-/// The scene's failure kinds as faults of `chain`.
+/// The scene's failure kinds as faults of `chain` (skills of `graph`).
 ///
 /// A step offset displaces the goals from the first chain step standing for its teacher
 /// step up to the first one standing only for a later teacher step that moves to an
@@ -438,43 +439,72 @@ fn skills_of_steps(graph: &SkillGraph, demos: &[Execution]) -> BTreeMap<String, 
 /// displaced one ended, so the error stays until something moves to a place again. The
 /// replayed skills all move to goals, so an offset on one skill alone would be undone by
 /// the next one (a grasp's descent 6 cm too high followed by a close at the right height).
+/// Skipped steps likewise: the skills after them are displaced, over the same reach, by
+/// the move the skipped skills would have made (the goal before them less the last of
+/// theirs) — a twist after a skipped insertion turns where the tool hovered, as the
+/// teacher's relative twist does, instead of going down to the seated goal.
 fn fault_kinds(
     scene: &Scene,
+    graph: &SkillGraph,
     chain: &[usize],
     skills: &BTreeMap<String, BTreeSet<usize>>,
 ) -> Vec<FaultKind> {
     let stands_for = |i: usize, name: &str| skills.get(name).is_some_and(|s| s.contains(&chain[i]));
     let at =
         |name: &str| -> Vec<usize> { (0..chain.len()).filter(|&i| stands_for(i, name)).collect() };
-    // The chain steps an offset at teacher step `name` displaces.
-    let displaced = |name: &str| -> Option<std::ops::Range<usize>> {
-        let first = *at(name).first()?;
-        let step = scene.steps.iter().position(|s| s.name == name)?;
-        let places_again: Vec<&str> = scene.steps[step + 1..]
+    // The first chain step from `from` on that stands only for a teacher step after `name`
+    // that moves to a place again, or the chain's end.
+    let placed_again = |from: usize, name: &str| -> usize {
+        let later: Vec<&str> = scene
+            .steps
             .iter()
+            .skip_while(|s| s.name != name)
+            .skip(1)
             .filter(|s| s.actions.iter().any(|a| matches!(a, Action::MoveTo { .. })))
             .map(|s| s.name.as_str())
             .collect();
-        let end = (first + 1..chain.len())
-            .find(|&i| {
-                !stands_for(i, name) && places_again.iter().any(|later| stands_for(i, later))
-            })
-            .unwrap_or(chain.len());
-        Some(first..end)
+        (from..chain.len())
+            .find(|&i| !stands_for(i, name) && later.iter().any(|l| stands_for(i, l)))
+            .unwrap_or(chain.len())
     };
+    let goal = |i: usize| Vector3::from(graph.nodes[chain[i]].goal_pose.position);
     scene
         .failures
         .iter()
-        .map(|f| FaultKind {
-            kind: f.kind.clone(),
-            per_step: f.object_error,
-            steps: chain.len(),
-            offsets: f
+        .map(|f| {
+            let mut offsets: Vec<(std::ops::Range<usize>, Vector3<f64>, bool)> = f
                 .step_offsets
                 .iter()
-                .filter_map(|o| Some((displaced(&o.step)?, Vector3::from(o.offset), o.random)))
-                .collect(),
-            skipped: f.skip_steps.iter().flat_map(|s| at(s)).collect(),
+                .filter_map(|o| {
+                    let first = *at(&o.step).first()?;
+                    let reach = first..placed_again(first + 1, &o.step);
+                    Some((reach, Vector3::from(o.offset), o.random))
+                })
+                .collect();
+            let mut skipped = BTreeSet::new();
+            for name in &f.skip_steps {
+                let steps = at(name);
+                skipped.extend(steps.iter().copied());
+                // Each run of consecutive skipped chain steps, after the first step.
+                let mut runs: Vec<(usize, usize)> = Vec::new();
+                for &i in &steps {
+                    match runs.last_mut() {
+                        Some((_, end)) if *end == i => *end = i + 1,
+                        _ => runs.push((i, i + 1)),
+                    }
+                }
+                for (first, end) in runs.into_iter().filter(|&(first, _)| first > 0) {
+                    let unmade = goal(first - 1) - goal(end - 1);
+                    offsets.push((end..placed_again(end, name), unmade, false));
+                }
+            }
+            FaultKind {
+                kind: f.kind.clone(),
+                per_step: f.object_error,
+                steps: chain.len(),
+                offsets,
+                skipped,
+            }
         })
         .collect()
 }
@@ -549,7 +579,7 @@ pub fn evaluate_with_progress(
     let graph = SkillGraphParams::default().learn(&segmented)?;
     // The most frequent traversal stands for the task; failures are injected into it.
     let chain = graph.sample_traversal(derive_seed(seed, &[2]), 30);
-    let kinds = fault_kinds(scene, &chain, &skills_of_steps(&graph, &demos));
+    let kinds = fault_kinds(scene, &graph, &chain, &skills_of_steps(&graph, &demos));
 
     // Training: successful traversals, the contact states they end their skills in, then
     // harmful faults of every kind.

@@ -97,3 +97,30 @@ fn a_small_grasp_evaluation_scores_every_class_and_repeats() {
     let (again, _) = evaluate(&scene, &protocol).expect("evaluates");
     assert_eq!(again, evaluation);
 }
+
+/// A skipped insertion leaves the screwdriver where it hovered: the twist after it turns
+/// in the air (as the teacher's relative twist does), not down at the seated goal.
+#[test]
+fn a_twist_after_a_skipped_insertion_turns_in_the_air() {
+    let scene = Scene::load("unscrew").expect("builtin");
+    let protocol = Protocol {
+        demos: 6,
+        training_traversals: 3,
+        training_failures: 3,
+        test_successes: 1,
+        test_failures: 3,
+        seed: 8,
+    };
+    let (evaluation, _) = evaluate(&scene, &protocol).expect("evaluates");
+    let skipped = evaluation
+        .faults
+        .iter()
+        .find(|f| f.kind == "no_insertion")
+        .expect("the scene's skipped insertion");
+    assert!(skipped.training > 0, "{skipped:?}");
+    // The tool touches nothing where the failure is seen.
+    assert!(
+        skipped.outcomes.keys().all(|o| o.contains(": none;")),
+        "{skipped:?}"
+    );
+}
