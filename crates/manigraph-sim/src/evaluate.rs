@@ -33,6 +33,7 @@ use manigraph::manipulation::{
 };
 use manigraph::modes::ModeError;
 use manigraph::replay::Replay;
+use manigraph::robot::Robot;
 use manigraph::skills::{DemoSegmentation, SkillError, SkillGraph, SkillGraphParams};
 use nalgebra::Vector3;
 use rand::rngs::StdRng;
@@ -251,7 +252,10 @@ fn replay_once(
         .iter()
         .filter_map(|&(at, d)| kept.iter().position(|&i| i == at).map(|new| (new, d)))
         .collect();
-    let runs = Replay::default()
+    let replay = Replay::default();
+    let exploration = replay.exploration.clone().unwrap_or_default();
+    let period = robot.period();
+    let runs = replay
         .run_with_offsets(&mut robot, graph, &executed, &offsets)
         .map_err(|e| EvaluateError::Replay(e.to_string()))?;
     let success = judge(scene, &robot).0;
@@ -263,7 +267,8 @@ fn replay_once(
         .iter()
         .map(|r| {
             let state = r.frames.last().and_then(|f| robot.contact_state_at(f.time));
-            let signature = TactileSignature::from_frames(&r.exploration, &rest);
+            let signature =
+                TactileSignature::from_exploration(&exploration, period, &r.exploration, &rest);
             (r.skill, signature, state)
         })
         .collect();

@@ -4,6 +4,7 @@
 
 use manigraph::explore::{Exploration, TactileSignature, TipRest};
 use manigraph::modes::ModeParams;
+use manigraph::robot::Robot;
 use manigraph_sim::execution::run_steps;
 use manigraph_sim::scene::Scene;
 
@@ -16,31 +17,36 @@ fn signature_after_close(scene: &Scene, seed: u64, failure: Option<&str>) -> Tac
         Ok(f) => f,
         Err(never) => match never {},
     };
-    TactileSignature::from_frames(&explored, &rest).expect("signature")
+    TactileSignature::from_exploration(&Exploration::default(), robot.period(), &explored, &rest)
+        .expect("signature")
 }
 
 #[test]
 fn held_and_missed_grasps_are_different_modes_and_a_slipping_grip_is_novel() {
     let scene = Scene::load("grasp").expect("builtin");
-    let held: Vec<_> = (0..8)
+    let held: Vec<_> = (0..20)
         .map(|s| signature_after_close(&scene, 100 + s, None))
         .collect();
-    let missed: Vec<_> = (0..8)
+    let missed: Vec<_> = (0..20)
         .map(|s| signature_after_close(&scene, 200 + s, Some("missed_grasp")))
         .collect();
     let training: Vec<_> = held.iter().chain(&missed).cloned().collect();
     let modes = ModeParams::default().discover(&training).expect("modes");
-    assert_eq!(modes.n_modes(), 2);
     let labels = modes.labels();
-    assert!(labels[..8].iter().all(|&l| l == labels[0]), "{labels:?}");
-    assert!(labels[8..].iter().all(|&l| l == labels[8]), "{labels:?}");
-    assert_ne!(labels[0], labels[8]);
+    // The held grasps share one mode, which no missed grasp is in (a missed grasp whose
+    // fingers answer the movements unlike the others may be an outlier mode of its own).
+    assert!(labels[..20].iter().all(|&l| l == labels[0]), "{labels:?}");
+    assert!(labels[20..].iter().all(|&l| l != labels[0]), "{labels:?}");
+    assert!(modes.n_modes() <= 3, "{labels:?}");
     // Fresh executions of both kinds are recognised, not novel.
     let fresh_held = modes.classify(&signature_after_close(&scene, 300, None));
     assert_eq!(fresh_held.mode, labels[0]);
     assert!(!fresh_held.novel, "{fresh_held:?}");
     let fresh_missed = modes.classify(&signature_after_close(&scene, 301, Some("missed_grasp")));
-    assert_eq!(fresh_missed.mode, labels[8]);
+    assert!(
+        labels[20..].contains(&fresh_missed.mode),
+        "{fresh_missed:?}"
+    );
     assert!(!fresh_missed.novel, "{fresh_missed:?}");
     // A grip at a fifth of its force, never trained on.
     let slipping: Vec<_> = (0..4)
@@ -93,4 +99,54 @@ fn the_contact_state_after_closing_tells_secure_weak_and_missed_grips_apart() {
     // Before the first control step there is no state.
     let (robot, _) = run_steps(&scene, 3, None, 0).expect("scene");
     assert!(robot.contact_state_at(-1.0).is_none());
+}
+
+/// Where a movement meets resistance shows in the signature: a screwdriver resting on the
+/// screw head beside the slot and one hovering 1 cm above it hold the tool alike, but the
+/// push along the shaft moves the electrodes only when something stops it.
+#[test]
+fn a_blade_resting_on_the_head_answers_a_movement_and_one_in_the_air_does_not() {
+    use manigraph::explore::VALUES_PER_TIP;
+    let scene = Scene::load("unscrew").expect("builtin");
+    let explore = |seed: u64, failure: Option<&str>, steps: usize| {
+        let (mut robot, frames) = run_steps(&scene, seed, failure, steps).expect("kind exists");
+        let end = frames.last().expect("frames");
+        let state = robot
+            .contact_state_at(end.time)
+            .expect("a state")
+            .to_string();
+        let rest = TipRest::from_frames(&frames[..20]);
+        let home = end.world_from_tool;
+        let explored = match Exploration::default().run(&mut robot, &home) {
+            Ok(f) => f,
+            Err(never) => match never {},
+        };
+        let signature = TactileSignature::from_exploration(
+            &Exploration::default(),
+            robot.period(),
+            &explored,
+            &rest,
+        )
+        .expect("signature");
+        // The electrodes' largest answer to one movement, per fingertip.
+        let answers: Vec<f64> = signature
+            .values
+            .chunks(VALUES_PER_TIP)
+            .map(|tip| tip[VALUES_PER_TIP - 1])
+            .collect();
+        (state, answers)
+    };
+    for seed in 0..3 {
+        let (state, hovering) = explore(seed, None, 1);
+        assert!(state.starts_with("none;"), "{state}");
+        let (state, resting) = explore(seed, Some("tip_beside_slot"), 2);
+        assert_eq!(state, "tool/object; not seated");
+        for (air, head) in hovering.iter().zip(&resting) {
+            // log10(1 + counts): about 1 count in the air, tens on the head.
+            assert!(
+                *air < 0.6 && *head > 1.0,
+                "seed {seed}: {hovering:?} {resting:?}"
+            );
+        }
+    }
 }

@@ -6,7 +6,7 @@
 //! after each movement, while the hand holds. How the fingertips answer — electrodes
 //! pressed or relieved, pressure rising or not, vibration from slip — tells a held object
 //! from empty fingers, a peg in its hole from one on the rim. [`Exploration::run`] drives a
-//! [`Robot`]; [`TactileSignature::from_frames`] turns what it measured into a fixed-length
+//! [`Robot`]; [`TactileSignature::from_exploration`] turns what it measured into a fixed-length
 //! vector per execution.
 
 use crate::robot::{
@@ -74,6 +74,12 @@ impl Exploration {
         out
     }
 
+    /// Control periods of each move out or back, and of each hold, at `period` seconds.
+    fn ticks(&self, period: f64) -> (usize, usize) {
+        let ticks = |seconds: f64| (seconds / period).round().max(1.0) as usize;
+        (ticks(self.move_time), ticks(self.hold_time))
+    }
+
     /// Runs the movements about the tool pose `home` (normally the last measured pose),
     /// the hand holding, and returns every frame measured, in order.
     ///
@@ -85,8 +91,7 @@ impl Exploration {
         home: &Isometry3<f64>,
     ) -> Result<Vec<SensorFrame>, R::Error> {
         robot.command_hand(HandCommand::Hold)?;
-        let period = robot.period();
-        let ticks = |seconds: f64| (seconds / period).round().max(1.0) as usize;
+        let (n_move, n_hold) = self.ticks(robot.period());
         let mut frames = Vec::new();
         let target = |m: &Movement, s: f64| {
             let rotation =
@@ -104,13 +109,12 @@ impl Exploration {
         };
         for m in self.movements() {
             for (from, to) in [(0.0, 1.0), (1.0, 0.0)] {
-                let n = ticks(self.move_time);
-                for k in 1..=n {
-                    let s = from + (to - from) * k as f64 / n as f64;
+                for k in 1..=n_move {
+                    let s = from + (to - from) * k as f64 / n_move as f64;
                     robot.command(&target(&m, s))?;
                     frames.push(robot.step()?);
                 }
-                for _ in 0..ticks(self.hold_time) {
+                for _ in 0..n_hold {
                     frames.push(robot.step()?);
                 }
             }
@@ -152,8 +156,9 @@ impl TipRest {
 }
 
 /// Values per fingertip in a signature: size and mean of the electrode deltas, mean and
-/// range of the DC pressure above rest, mean log power in the three vibration bands.
-pub const VALUES_PER_TIP: usize = 2 + 2 + 3;
+/// range of the DC pressure above rest, mean log power in the three vibration bands, and
+/// the largest change of the DC pressure and of the electrodes that one movement makes.
+pub const VALUES_PER_TIP: usize = 2 + 2 + 3 + 2;
 
 /// Counts per unit of a signature's electrode and pressure values: 100 counts, about 0.7 N
 /// on a BioTac's DC pressure, weigh like one decade of vibration power.
@@ -162,9 +167,19 @@ pub const COUNTS_PER_UNIT: f64 = 100.0;
 /// The tactile response to an exploration, per fingertip: of the 19 electrodes' mean deltas
 /// from rest their size (Euclidean norm) and their mean, the mean and the range (max − min)
 /// of the DC pressure above rest — all in units of [`COUNTS_PER_UNIT`] counts — and the mean
-/// log₁₀ vibration band power in 10–100, 100–400 and 400–1040 Hz ([`VibrationFeatures`]):
-/// [`VALUES_PER_TIP`] values for each fingertip, concatenated, on one scale so that
-/// distances between signatures mean something.
+/// log₁₀ vibration band power in 10–100, 100–400 and 400–1040 Hz ([`VibrationFeatures`]);
+/// then the largest change one movement makes while held out, against the hold after it
+/// came back, of the DC pressure and of the electrodes (size of the change of the 19 mean
+/// values), each as log₁₀(1 + counts): [`VALUES_PER_TIP`] values for each fingertip,
+/// concatenated, on one scale so that distances between signatures mean something.
+///
+/// Why the movements one by one: whether anything resists a movement shows while it is
+/// held out, and the means over the whole exploration dilute one movement's answer among
+/// eight. A screwdriver resting unseated on the screw head moves the electrodes 19–24
+/// counts when pushed along its shaft, one touching nothing 1 count (the noise), a seated
+/// blade about 250 on the turns — in the means over the whole exploration 0.02–0.03 units
+/// for both of the first two. Why log₁₀(1 + counts): those answers lie decades apart, as
+/// the vibration powers do. (Measured with `scripts/evaluate_seeds.sh`, see the README.)
 ///
 /// The electrodes enter as size and mean, not one by one: which electrodes a contact
 /// presses depends on where on the fingertip it lands, which differs between executions of
@@ -179,36 +194,59 @@ pub struct TactileSignature {
 }
 
 impl TactileSignature {
-    /// The signature of the exploration `frames` measured against `rest` (one per
-    /// fingertip). `None` when there are no frames or the fingertips do not match `rest`.
+    /// The signature of the exploration `frames`, run by `exploration` at control period
+    /// `period` (s), measured against `rest` (one per fingertip). `None` when there are no
+    /// frames, the fingertips do not match `rest`, or the frames are not that many
+    /// movements long.
     ///
     /// ```
-    /// use manigraph::explore::{TactileSignature, TipRest, VALUES_PER_TIP};
+    /// use manigraph::explore::{Exploration, TactileSignature, TipRest, VALUES_PER_TIP};
     /// use manigraph::robot::{BioTacFrame, HandState, SensorFrame, ELECTRODES, PAC_PER_FRAME};
     /// use nalgebra::Isometry3;
-    /// let frame = |t: f64, pdc: u16| SensorFrame {
-    ///     time: t,
-    ///     world_from_tool: Isometry3::identity(),
-    ///     world_from_object: None,
-    ///     wrench: [0.0; 6],
-    ///     hand: HandState { aperture: 0.05, velocity: 0.0 },
-    ///     fingertips: vec![BioTacFrame {
-    ///         electrodes: [3000; ELECTRODES], pdc, tac: 0, tdc: 0, pac: [2048; PAC_PER_FRAME],
-    ///     }],
+    /// let frame = |t: f64, pdc: u16, pressed: u16| {
+    ///     let mut electrodes = [3000; ELECTRODES];
+    ///     electrodes[0] -= pressed;
+    ///     SensorFrame {
+    ///         time: t,
+    ///         world_from_tool: Isometry3::identity(),
+    ///         world_from_object: None,
+    ///         wrench: [0.0; 6],
+    ///         hand: HandState { aperture: 0.05, velocity: 0.0 },
+    ///         fingertips: vec![BioTacFrame {
+    ///             electrodes, pdc, tac: 0, tdc: 0, pac: [2048; PAC_PER_FRAME],
+    ///         }],
+    ///     }
     /// };
-    /// let rest = TipRest::from_frames(&[frame(0.0, 2400)]);
-    /// let frames: Vec<_> = (0..20).map(|i| frame(0.01 * i as f64, 2400 + 10 * i as u16)).collect();
-    /// let s = TactileSignature::from_frames(&frames, &rest).unwrap();
+    /// // One control period (0.01 s) out, one held, one back, one held: 4 per movement.
+    /// let exploration = Exploration { move_time: 0.01, hold_time: 0.01, ..Exploration::default() };
+    /// let rest = TipRest::from_frames(&[frame(0.0, 2400, 0)]);
+    /// // The pressure climbs throughout; the fifth movement (+z) presses electrode 0 by 99
+    /// // counts while held out.
+    /// let frames: Vec<_> = (0..32)
+    ///     .map(|i| frame(0.01 * i as f64, 2400 + 10 * i as u16, if i == 17 { 99 } else { 0 }))
+    ///     .collect();
+    /// let s = TactileSignature::from_exploration(&exploration, 0.01, &frames, &rest).unwrap();
     /// assert_eq!(s.values.len(), VALUES_PER_TIP);
-    /// assert!(s.values[0].abs() < 1e-12); // electrodes unchanged: size 0
-    /// assert!((s.values[2] - 0.95).abs() < 1e-12); // mean PDC above rest, /100
-    /// assert!((s.values[3] - 1.9).abs() < 1e-12); // its range
+    /// assert!((s.values[2] - 1.55).abs() < 1e-12); // mean PDC above rest, /100
+    /// assert!((s.values[3] - 3.1).abs() < 1e-12); // its range
+    /// assert!((s.values[7] - 21f64.log10()).abs() < 1e-12); // held out 20 counts above back
+    /// assert!((s.values[8] - 2.0).abs() < 1e-12); // log10(1 + 99)
     /// ```
-    pub fn from_frames(frames: &[SensorFrame], rest: &[TipRest]) -> Option<Self> {
+    pub fn from_exploration(
+        exploration: &Exploration,
+        period: f64,
+        frames: &[SensorFrame],
+        rest: &[TipRest],
+    ) -> Option<Self> {
         let first = frames.first()?;
         if first.fingertips.len() != rest.len()
             || frames.iter().any(|f| f.fingertips.len() != rest.len())
         {
+            return None;
+        }
+        let (n_move, n_hold) = exploration.ticks(period);
+        let per_movement = 2 * (n_move + n_hold);
+        if frames.len() != per_movement * exploration.movements().len() {
             return None;
         }
         let n = frames.len() as f64;
@@ -232,9 +270,40 @@ impl TactileSignature {
             values.push(sum / n);
             values.push(hi - lo);
             values.extend(vibration_means(frames, tip, &vibration));
+            // The largest change one movement makes, held out against held back.
+            let (mut pressure, mut electrodes) = (0.0f64, 0.0f64);
+            for movement in frames.chunks_exact(per_movement) {
+                let (out_e, out_p) = tip_means(&movement[n_move..n_move + n_hold], tip);
+                let (back_e, back_p) = tip_means(&movement[2 * n_move + n_hold..], tip);
+                pressure = pressure.max((out_p - back_p).abs());
+                let change = out_e
+                    .iter()
+                    .zip(&back_e)
+                    .map(|(a, b)| (a - b).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
+                electrodes = electrodes.max(change);
+            }
+            values.push(pressure.ln_1p() / std::f64::consts::LN_10);
+            values.push(electrodes.ln_1p() / std::f64::consts::LN_10);
         }
         Some(Self { values })
     }
+}
+
+/// Mean electrode values and mean DC pressure of one fingertip over `frames`.
+fn tip_means(frames: &[SensorFrame], tip: usize) -> ([f64; ELECTRODES], f64) {
+    let n = frames.len().max(1) as f64;
+    let mut electrodes = [0.0; ELECTRODES];
+    let mut pdc = 0.0;
+    for f in frames {
+        let b = &f.fingertips[tip];
+        for (e, &v) in electrodes.iter_mut().zip(&b.electrodes) {
+            *e += f64::from(v) / n;
+        }
+        pdc += f64::from(b.pdc) / n;
+    }
+    (electrodes, pdc)
 }
 
 /// Mean log band powers of one fingertip's AC pressure over `frames`, one window per frame
