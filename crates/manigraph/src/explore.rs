@@ -249,6 +249,16 @@ impl TactileSignature {
         if frames.len() != per_movement * exploration.movements().len() {
             return None;
         }
+        // Each movement's mean values while held out and while held back.
+        let holds: Vec<(Vec<TipRest>, Vec<TipRest>)> = frames
+            .chunks_exact(per_movement)
+            .map(|movement| {
+                (
+                    TipRest::from_frames(&movement[n_move..n_move + n_hold]),
+                    TipRest::from_frames(&movement[2 * n_move + n_hold..]),
+                )
+            })
+            .collect();
         let n = frames.len() as f64;
         let vibration = VibrationFeatures::default();
         let mut values = Vec::with_capacity(rest.len() * VALUES_PER_TIP);
@@ -272,13 +282,13 @@ impl TactileSignature {
             values.extend(vibration_means(frames, tip, &vibration));
             // The largest change one movement makes, held out against held back.
             let (mut pressure, mut electrodes) = (0.0f64, 0.0f64);
-            for movement in frames.chunks_exact(per_movement) {
-                let (out_e, out_p) = tip_means(&movement[n_move..n_move + n_hold], tip);
-                let (back_e, back_p) = tip_means(&movement[2 * n_move + n_hold..], tip);
-                pressure = pressure.max((out_p - back_p).abs());
-                let change = out_e
+            for (out, back) in &holds {
+                let (out, back) = (&out[tip], &back[tip]);
+                pressure = pressure.max((out.pdc - back.pdc).abs());
+                let change = out
+                    .electrodes
                     .iter()
-                    .zip(&back_e)
+                    .zip(&back.electrodes)
                     .map(|(a, b)| (a - b).powi(2))
                     .sum::<f64>()
                     .sqrt();
@@ -289,21 +299,6 @@ impl TactileSignature {
         }
         Some(Self { values })
     }
-}
-
-/// Mean electrode values and mean DC pressure of one fingertip over `frames`.
-fn tip_means(frames: &[SensorFrame], tip: usize) -> ([f64; ELECTRODES], f64) {
-    let n = frames.len().max(1) as f64;
-    let mut electrodes = [0.0; ELECTRODES];
-    let mut pdc = 0.0;
-    for f in frames {
-        let b = &f.fingertips[tip];
-        for (e, &v) in electrodes.iter_mut().zip(&b.electrodes) {
-            *e += f64::from(v) / n;
-        }
-        pdc += f64::from(b.pdc) / n;
-    }
-    (electrodes, pdc)
 }
 
 /// Mean log band powers of one fingertip's AC pressure over `frames`, one window per frame
