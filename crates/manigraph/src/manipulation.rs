@@ -222,8 +222,8 @@ pub struct NearestOther {
 }
 
 /// A skill with at least this many successful training signatures gets at least the
-/// distance that `false_alarm` of *their* nearest-neighbour distances exceed (with fewer
-/// than 19 of them, the largest).
+/// distance that `false_alarm` of *their* nearest-neighbour distances exceed (at the
+/// default 5 %, with fewer than 39 of them, the largest: the ⌈0.95 (n + 1)⌉-th smallest).
 ///
 /// Why: the pooled distance is set mostly by the tight, well-observed skills and by failure
 /// signatures that come in near-identical groups (ten executions of one fault at one
