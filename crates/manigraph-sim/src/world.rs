@@ -528,8 +528,13 @@ impl World {
                 let near = wall.is_some()
                     || support.is_some()
                     || c.z < board.terrain.base() + WITHIN_REACH;
+                // Pressed against a wall, the penalty contact lets the tip's axis into the
+                // wall by the penetration; the tip stands where the wall pushes it back to.
+                let stands = wall
+                    .as_ref()
+                    .map_or(at, |w| at + Vector2::new(w.normal.x, w.normal.y) * w.depth);
                 ObjectContact::Board {
-                    feature: near.then(|| board.terrain.feature_at(at)).flatten(),
+                    feature: near.then(|| board.terrain.feature_at(stands)).flatten(),
                     supported: support.is_some(),
                     wall: wall.is_some(),
                 }

@@ -230,3 +230,28 @@ fn a_peg_high_above_the_groove_is_not_over_it_but_one_within_reach_is() {
     assert_eq!(over_groove(0.02), free(None));
     assert_eq!(over_groove(0.003), free(Some(0)));
 }
+
+#[test]
+fn a_peg_pressed_against_the_grooves_wall_is_over_the_groove() {
+    use manigraph_sim::world::ObjectContact;
+    let scene = peg_scene();
+    let (top, length) = board_top_and_length(&scene);
+    // On the first leg's floor, 6 mm down (the board's x from -7 cm to 0, y ±7 mm; the
+    // peg's 6 mm radius leaves its axis ±1 mm), then pushed sideways against the wall at
+    // +y with 4 N while pressing down with 4 N: the penalty contact lets the axis into the
+    // wall by a few micrometres, but the tip still stands in the groove.
+    let floor = Vector3::new(0.465, 0.0, top + length - 0.006);
+    let mut r = robot(world(&scene, &scene.object, floor, 0.3));
+    let stiffness = Vector3::new(0.0, 0.0, 0.0);
+    drive(&mut r, floor, Vector3::new(0.0, 4.0, -4.0), stiffness, 1.0);
+    let axis_y = r.world().position.y - scene.object_pose.position[1];
+    assert!(axis_y > 0.001, "pushed into the wall: axis at y = {axis_y}");
+    assert_eq!(
+        r.world().contact_state().object,
+        ObjectContact::Board {
+            feature: Some(0),
+            supported: true,
+            wall: true,
+        }
+    );
+}
