@@ -141,7 +141,7 @@ fn section(task: &str, evaluation: &Evaluation, models: &Models, seconds: f64) -
         );
     }
     html.push_str("</table>\n");
-    html.push_str("<p>Each failure class held out of training in turn: how many of its test executions the monitor then called novel (the bar: 0.8).</p>\n<table><tr><th>held-out failure</th><th>executions</th><th>novel</th><th>rate</th><th>otherwise called</th></tr>\n");
+    html.push_str("<p>Each failure class held out of training in turn: how many of its test executions the monitor then called novel (the bar: 0.8). A class that fewer than 10 failed test executions reached gets more, drawn from the faults that led to it in training, for this test only.</p>\n<table><tr><th>held-out failure</th><th>executions (drawn for this test)</th><th>novel</th><th>rate</th><th>otherwise called</th></tr>\n");
     for n in &evaluation.novel {
         let others: Vec<String> = n
             .labels
@@ -151,9 +151,10 @@ fn section(task: &str, evaluation: &Evaluation, models: &Models, seconds: f64) -
             .collect();
         let _ = writeln!(
             html,
-            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{:.3}</td><td style=\"text-align:left\">{}</td></tr>",
+            "<tr><td>{}</td><td>{} ({})</td><td>{}</td><td>{:.3}</td><td style=\"text-align:left\">{}</td></tr>",
             escape(&n.held_out),
             n.executions,
+            n.drawn,
             n.detected,
             n.rate,
             if others.is_empty() {
@@ -163,7 +164,7 @@ fn section(task: &str, evaluation: &Evaluation, models: &Models, seconds: f64) -
             }
         );
     }
-    html.push_str("</table>\n<p>The scene's failure kinds, injected into replays of the chain (harmful: the task failed), and the skill and contact state each first went wrong in.</p>\n<table><tr><th>kind</th><th>chain steps</th><th>harmful training / test</th><th>no skill to blame</th><th>first failure</th></tr>\n");
+    html.push_str("</table>\n<p>The scene's failure kinds, injected into replays of the chain (harmful: the task failed), and the skill and contact state each first went wrong in.</p>\n<table><tr><th>kind</th><th>chain steps</th><th>harmful training / test / drawn for the novelty test</th><th>no skill to blame</th><th>first failure</th></tr>\n");
     for f in &evaluation.faults {
         let outcomes: Vec<String> = f
             .outcomes
@@ -172,11 +173,12 @@ fn section(task: &str, evaluation: &Evaluation, models: &Models, seconds: f64) -
             .collect();
         let _ = writeln!(
             html,
-            "<tr><td>{}</td><td>{:?}</td><td>{} / {}</td><td>{}</td><td style=\"text-align:left\">{}</td></tr>",
+            "<tr><td>{}</td><td>{:?}</td><td>{} / {} / {}</td><td>{}</td><td style=\"text-align:left\">{}</td></tr>",
             escape(&f.kind),
             f.steps,
             f.training,
             f.test,
+            f.novelty,
             f.unobserved,
             if outcomes.is_empty() {
                 "– (harmless in replays)".to_owned()

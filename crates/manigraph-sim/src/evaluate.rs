@@ -15,7 +15,7 @@
 //! teacher's relative moves carry a displaced step's error on), and the skills after
 //! skipped ones are displaced alike by the move the skipped ones would have made; its grip
 //! and friction scales change the physics. A fault that leaves the task
-//! successful was harmless and is drawn again (at most [`FAULT_ATTEMPTS`] times); a kind
+//! successful was harmless and is drawn again (at most `FAULT_ATTEMPTS`, 6, times); a kind
 //! or step where no drawn fault makes the task fail has no failure class.
 //!
 //! The ground truth of each executed skill is the simulator's contact state at its end
@@ -26,6 +26,11 @@
 //! monitored there; the skills before it are successes. A faulty execution whose task
 //! failed although every skill ended in a contact state seen in successes has no skill to
 //! blame: it is counted ([`FaultSummary::unobserved`]), not scored.
+//!
+//! Each failure class is held out of training in turn and its failed test executions are
+//! monitored without it; a class they reached fewer than
+//! [`Protocol::novelty_executions`] times gets more, drawn for that test only, so that its
+//! novelty rate is not a rate over one or two executions.
 
 use manigraph::explore::{TactileSignature, TipRest};
 use manigraph::manipulation::{
@@ -51,6 +56,10 @@ const REST_FRAMES: usize = 20;
 /// Draws per skill before deciding that pose errors there are harmless.
 const FAULT_ATTEMPTS: usize = 6;
 
+/// Faulty executions drawn per execution a held-out failure class still wants for the
+/// novelty test ([`Protocol::novelty_executions`]) before it makes do with fewer.
+pub const NOVELTY_ATTEMPTS: usize = 4;
+
 /// How many executions of each kind.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Protocol {
@@ -64,6 +73,12 @@ pub struct Protocol {
     pub test_successes: usize,
     /// Failed test executions.
     pub test_failures: usize,
+    /// Test executions each held-out failure class gets at least for the novelty test: a
+    /// class the failed test executions reached fewer times gets more faulty executions,
+    /// drawn from the kinds and sites that led to it in training and kept when they end in
+    /// it (at most [`NOVELTY_ATTEMPTS`] draws per execution wanted), used for that test only
+    /// (default 10; 0 scores only the failed test executions).
+    pub novelty_executions: usize,
     /// Seed of everything.
     pub seed: u64,
 }
@@ -84,6 +99,7 @@ impl Protocol {
             training_failures: 10,
             test_successes: successes,
             test_failures: failures,
+            novelty_executions: 10,
             seed,
         }
     }
@@ -112,8 +128,10 @@ pub struct ClassScore {
 pub struct NoveltyScore {
     /// The failure left out of training: its contact state.
     pub held_out: String,
-    /// Test executions that ended in it.
+    /// Test executions that ended in it, with those drawn for this test only.
     pub executions: usize,
+    /// Of those, the ones drawn for this test only ([`Protocol::novelty_executions`]).
+    pub drawn: usize,
     /// Those the monitor trained without it called novel.
     pub detected: usize,
     /// `detected / executions`.
@@ -136,6 +154,8 @@ pub struct FaultSummary {
     pub training: usize,
     /// Harmful test executions with it.
     pub test: usize,
+    /// Harmful executions with it drawn for the novelty test only, whatever they ended in.
+    pub novelty: usize,
     /// Harmful executions (training and test) where every skill ended in a contact state
     /// seen in successes: no skill to blame, not scored.
     pub unobserved: usize,
@@ -619,6 +639,7 @@ pub fn evaluate_with_progress(
             steps: Vec::new(),
             training: 0,
             test: 0,
+            novelty: 0,
             unobserved: 0,
             outcomes: BTreeMap::new(),
         })
@@ -626,6 +647,8 @@ pub fn evaluate_with_progress(
     // The labelled training executions of every kind, and the sites where each did harm.
     let mut failures: Vec<Vec<Observation>> = Vec::new();
     let mut harmful_sites: Vec<(usize, Option<usize>)> = Vec::new();
+    // Failure class → the (kind, site) of each training execution that ended in it.
+    let mut sources: BTreeMap<String, Vec<(usize, Option<usize>)>> = BTreeMap::new();
     for (ki, kind) in kinds.iter().enumerate() {
         for (si, site) in kind.sites().into_iter().enumerate() {
             progress(&format!(
@@ -643,7 +666,14 @@ pub fn evaluate_with_progress(
                 match harmful_fault(scene, &graph, &chain, kind, site, s)? {
                     Some(r) => {
                         found += 1;
-                        summaries[ki].record(up_to_failure(&r, &nominal), &mut failures);
+                        let observed = up_to_failure(&r, &nominal);
+                        if let Some(last) = observed.as_ref().and_then(|o| o.last()) {
+                            sources
+                                .entry(last.outcome.clone())
+                                .or_default()
+                                .push((ki, site));
+                        }
+                        summaries[ki].record(observed, &mut failures);
                     }
                     None if found == 0 && k == 0 => break,
                     None => {}
@@ -737,13 +767,48 @@ pub fn evaluate_with_progress(
         .filter(|&l| l != SUCCESS)
         .collect();
     let mut held_out: BTreeMap<&str, ManipulationGraph> = BTreeMap::new();
-    for label in labels {
+    for &label in &labels {
         held_out.insert(label, params.learn(&training_of(Some(label)))?);
+    }
+    // Classes the failed test executions reached too rarely for a rate get more, for the
+    // novelty test only.
+    let mut reached: BTreeMap<&str, usize> = BTreeMap::new();
+    for o in tested.iter().filter(|o| o.outcome != SUCCESS) {
+        *reached.entry(o.outcome.as_str()).or_default() += 1;
+    }
+    let mut drawn: Vec<Observation> = Vec::new();
+    for (li, &label) in labels.iter().enumerate() {
+        let from = &sources[label];
+        let mut have = reached.get(label).copied().unwrap_or(0);
+        let wanted = protocol.novelty_executions.saturating_sub(have);
+        for attempt in 0..wanted * NOVELTY_ATTEMPTS {
+            if have >= protocol.novelty_executions {
+                break;
+            }
+            progress(&format!(
+                "novelty: drawing executions that end in {label} ({have} of {})",
+                protocol.novelty_executions
+            ));
+            let (ki, site) = from[attempt % from.len()];
+            let s = derive_seed(seed, &[7, li as u64, attempt as u64]);
+            let Some(r) = harmful_fault(scene, &graph, &chain, &kinds[ki], site, s)? else {
+                continue;
+            };
+            summaries[ki].novelty += 1;
+            if let Some(last) = up_to_failure(&r, &nominal)
+                .and_then(|o| o.into_iter().last())
+                .filter(|o| o.outcome == label)
+            {
+                drawn.push(last);
+                have += 1;
+            }
+        }
     }
     let mut per_class: BTreeMap<(usize, String), (usize, usize, usize)> = BTreeMap::new();
     let mut confusion: BTreeMap<String, BTreeMap<String, usize>> = BTreeMap::new();
     let (mut ok_successes, mut all_successes) = (0usize, 0usize);
-    let mut novel_counts: BTreeMap<String, BTreeMap<String, usize>> = BTreeMap::new();
+    // Held-out class → (monitor label → count, executions drawn for the test only).
+    let mut novel_counts: BTreeMap<String, (BTreeMap<String, usize>, usize)> = BTreeMap::new();
     for o in &tested {
         let assessment = manipulation.monitor(o.skill, &o.signature);
         let label = assessment.label().to_owned();
@@ -759,13 +824,18 @@ pub fn evaluate_with_progress(
         if o.outcome == SUCCESS {
             all_successes += 1;
             ok_successes += usize::from(label == SUCCESS);
-        } else if let Some(without) = held_out.get(o.outcome.as_str()) {
+        }
+    }
+    let failed_tests = tested.iter().filter(|o| o.outcome != SUCCESS);
+    for (o, extra) in failed_tests
+        .map(|o| (o, false))
+        .chain(drawn.iter().map(|o| (o, true)))
+    {
+        if let Some(without) = held_out.get(o.outcome.as_str()) {
             let label = without.monitor(o.skill, &o.signature).label().to_owned();
-            *novel_counts
-                .entry(o.outcome.clone())
-                .or_default()
-                .entry(label)
-                .or_default() += 1;
+            let counts = novel_counts.entry(o.outcome.clone()).or_default();
+            *counts.0.entry(label).or_default() += 1;
+            counts.1 += usize::from(extra);
         }
     }
     let classes: Vec<ClassScore> = per_class
@@ -788,12 +858,13 @@ pub fn evaluate_with_progress(
     };
     let novel = novel_counts
         .into_iter()
-        .map(|(held_out, labels)| {
+        .map(|(held_out, (labels, drawn))| {
             let executions = labels.values().sum::<usize>();
             let detected = labels.get(NOVEL).copied().unwrap_or(0);
             NoveltyScore {
                 held_out,
                 executions,
+                drawn,
                 detected,
                 rate: detected as f64 / executions as f64,
                 labels,

@@ -13,6 +13,7 @@ fn a_small_grasp_evaluation_scores_every_class_and_repeats() {
         training_failures: 3,
         test_successes: 3,
         test_failures: 3,
+        novelty_executions: 4,
         seed: 8,
     };
     let (evaluation, models) = evaluate(&scene, &protocol).expect("evaluates");
@@ -84,15 +85,28 @@ fn a_small_grasp_evaluation_scores_every_class_and_repeats() {
         .filter(|c| c.truth == "success")
         .fold((0, 0), |(f, n), c| (f + c.flagged, n + c.executions));
     assert!((evaluation.false_alarm_rate - flagged as f64 / successes as f64).abs() < 1e-12);
-    // Novelty is scored for failure classes seen in training and in the tests.
+    // Novelty is scored for failure classes seen in training, on their failed test
+    // executions and on those drawn for the test when these were fewer than 4.
     for n in &evaluation.novel {
-        assert!(failures.contains(&n.held_out.as_str()), "{n:?}");
+        let tested: usize = evaluation
+            .classes
+            .iter()
+            .filter(|c| c.truth == n.held_out)
+            .map(|c| c.executions)
+            .sum();
+        assert_eq!(n.executions, tested + n.drawn, "{n:?}");
+        assert!(n.drawn == 0 || n.executions <= 4, "{n:?}");
         assert!(n.detected <= n.executions && n.executions > 0);
         // Every held-out execution got one label; the novel ones are the detected.
         assert_eq!(n.labels.values().sum::<usize>(), n.executions, "{n:?}");
         assert_eq!(n.labels.get("novel").copied().unwrap_or(0), n.detected);
         assert!(!n.labels.contains_key(n.held_out.as_str()), "{n:?}");
     }
+    // Three faulty tests reach no class 4 times: every class wants more, and the draws
+    // made for it are counted with their kinds.
+    let drawn: usize = evaluation.novel.iter().map(|n| n.drawn).sum();
+    assert!(drawn > 0, "{:?}", evaluation.novel);
+    assert!(evaluation.faults.iter().map(|f| f.novelty).sum::<usize>() >= drawn);
     // Determinism.
     let (again, _) = evaluate(&scene, &protocol).expect("evaluates");
     assert_eq!(again, evaluation);
@@ -109,6 +123,7 @@ fn a_twist_after_a_skipped_insertion_turns_in_the_air() {
         training_failures: 3,
         test_successes: 1,
         test_failures: 3,
+        novelty_executions: 0,
         seed: 8,
     };
     let (evaluation, _) = evaluate(&scene, &protocol).expect("evaluates");
