@@ -253,14 +253,38 @@ pub(crate) fn run_demo(args: &DemoArgs) -> Result<()> {
         ProgressStyle::with_template("[{elapsed_precise}] {bar:30} {pos}/{len} tasks  {msg}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    for (task, _) in PAPER_SKILLS {
+    // The three evaluations are independent: one thread each, the report in task order.
+    let evaluated: Vec<Result<(Evaluation, Models, f64)>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = PAPER_SKILLS
+            .iter()
+            .map(|&(task, _)| {
+                let bar = &bar;
+                scope.spawn(move || -> Result<(Evaluation, Models, f64)> {
+                    let t0 = Instant::now();
+                    let scene = Scene::load(task)?;
+                    let protocol =
+                        Protocol::for_task(task, args.executions, args.executions, args.seed);
+                    let (evaluation, models) =
+                        evaluate_with_progress(&scene, &protocol, &mut |stage| {
+                            bar.set_message(format!("{task}: {stage}"));
+                        })
+                        .with_context(|| task.to_string())?;
+                    Ok((evaluation, models, t0.elapsed().as_secs_f64()))
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| {
+                h.join()
+                    .unwrap_or_else(|_| Err(anyhow::anyhow!("an evaluation thread panicked")))
+            })
+            .collect()
+    });
+    for ((task, _), result) in PAPER_SKILLS.iter().zip(evaluated) {
         let t0 = Instant::now();
+        let (evaluation, models, evaluating) = result?;
         let scene = Scene::load(task)?;
-        let protocol = Protocol::for_task(task, args.executions, args.executions, args.seed);
-        let (evaluation, models) = evaluate_with_progress(&scene, &protocol, &mut |stage| {
-            bar.set_message(format!("{task}: {stage}"));
-        })
-        .with_context(|| task.to_string())?;
         let dir = args.out.join(task);
         write_models(&dir, &models)?;
         write(
@@ -366,7 +390,7 @@ pub(crate) fn run_demo(args: &DemoArgs) -> Result<()> {
             &dir.join("rates.svg"),
             &rates::plot(&bars, 0.9, &format!("{task}: detection rate per class"))?,
         )?;
-        let seconds = t0.elapsed().as_secs_f64();
+        let seconds = evaluating + t0.elapsed().as_secs_f64();
         bar.inc(1);
         let summary = format!(
             "{task}: {} skills, {} modes, overall rate {:.3}, false alarms {:.3} ({:.0} s)",
