@@ -21,8 +21,9 @@ for path in sys.argv[1:]:
               f"{sum(c['flagged'] for c in failed)}/{sum(c['executions'] for c in failed)}")
     for n in e["novel"]:
         others = ", ".join(f"{k} {v}" for k, v in n.get("labels", {}).items() if k != "novel")
-        print(f"  held out '{n['held_out']}': novel {n['detected']}/{n['executions']}"
+        drawn = f", {n['drawn']} drawn for this test" if n.get("drawn") else ""
+        print(f"  held out '{n['held_out']}': novel {n['detected']}/{n['executions']}{drawn}"
               + (f" (otherwise called: {others})" if others else ""))
     for f in e["faults"]:
         print(f"  fault {f['kind']}: steps {f['steps']}, harmful training {f['training']}, "
-              f"test {f['test']}, unobserved {f['unobserved']}, outcomes {f['outcomes']}")
+              f"test {f['test']}, drawn for the novelty test {f.get('novelty', 0)}, unobserved {f['unobserved']}, outcomes {f['outcomes']}")
