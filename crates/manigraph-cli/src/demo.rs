@@ -254,12 +254,12 @@ pub(crate) fn run_demo(args: &DemoArgs) -> Result<()> {
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     // The three evaluations are independent: one thread each, the report in task order.
-    let evaluated: Vec<Result<(Evaluation, Models, f64)>> = std::thread::scope(|scope| {
+    let evaluated: Vec<Result<(Scene, Evaluation, Models, f64)>> = std::thread::scope(|scope| {
         let handles: Vec<_> = PAPER_SKILLS
             .iter()
             .map(|&(task, _)| {
                 let bar = &bar;
-                scope.spawn(move || -> Result<(Evaluation, Models, f64)> {
+                scope.spawn(move || -> Result<(Scene, Evaluation, Models, f64)> {
                     let t0 = Instant::now();
                     let scene = Scene::load(task)?;
                     let protocol =
@@ -269,7 +269,7 @@ pub(crate) fn run_demo(args: &DemoArgs) -> Result<()> {
                             bar.set_message(format!("{task}: {stage}"));
                         })
                         .with_context(|| task.to_string())?;
-                    Ok((evaluation, models, t0.elapsed().as_secs_f64()))
+                    Ok((scene, evaluation, models, t0.elapsed().as_secs_f64()))
                 })
             })
             .collect();
@@ -283,8 +283,7 @@ pub(crate) fn run_demo(args: &DemoArgs) -> Result<()> {
     });
     for ((task, _), result) in PAPER_SKILLS.iter().zip(evaluated) {
         let t0 = Instant::now();
-        let (evaluation, models, evaluating) = result?;
-        let scene = Scene::load(task)?;
+        let (scene, evaluation, models, evaluating) = result?;
         let dir = args.out.join(task);
         write_models(&dir, &models)?;
         write(

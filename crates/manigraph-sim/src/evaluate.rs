@@ -778,7 +778,10 @@ pub fn evaluate_with_progress(
     }
     let mut drawn: Vec<Observation> = Vec::new();
     for (li, &label) in labels.iter().enumerate() {
-        let from = &sources[label];
+        // Every training failure class came from some kind and site.
+        let Some(from) = sources.get(label).filter(|f| !f.is_empty()) else {
+            continue;
+        };
         let mut have = reached.get(label).copied().unwrap_or(0);
         let wanted = protocol.novelty_executions.saturating_sub(have);
         for attempt in 0..wanted * NOVELTY_ATTEMPTS {

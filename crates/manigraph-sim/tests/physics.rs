@@ -242,8 +242,13 @@ fn a_peg_pressed_against_the_grooves_wall_is_over_the_groove() {
     // wall by a few micrometres, but the tip still stands in the groove.
     let floor = Vector3::new(0.465, 0.0, top + length - 0.006);
     let mut r = robot(world(&scene, &scene.object, floor, 0.3));
-    let stiffness = Vector3::new(0.0, 0.0, 0.0);
-    drive(&mut r, floor, Vector3::new(0.0, 4.0, -4.0), stiffness, 1.0);
+    drive(
+        &mut r,
+        floor,
+        Vector3::new(0.0, 4.0, -4.0),
+        Vector3::zeros(),
+        1.0,
+    );
     let axis_y = r.world().position.y - scene.object_pose.position[1];
     assert!(axis_y > 0.001, "pushed into the wall: axis at y = {axis_y}");
     assert_eq!(
