@@ -154,10 +154,11 @@ pub const PAIRS: [&str; 5] = [
 /// Height of the cylinder's bottom above the table from which it counts as lifted (m).
 const LIFTED: f64 = 0.005;
 
-/// A peg's tip less than this (5 mm, the exploration's reach) above the board's top
-/// surface is near the board, and the feature under it is part of the contact state;
-/// higher up, which feature it hovers over is not: neither touch nor the exploratory
-/// movements could tell.
+/// A peg's tip less than this (5 mm, the exploration's reach) above the floor under it —
+/// the top surface, or a pocket's floor — or down inside a pocket is near the board, and
+/// the feature under it is part of the contact state; higher up, which feature it hovers
+/// over is not: neither touch nor the exploratory movements could tell. (Over the groove,
+/// 6 mm deep, a tip a few millimetres above the top surface reaches nothing.)
 const WITHIN_REACH: f64 = 0.005;
 
 /// The physical contact state of the world at one instant: what an experimenter labels when
@@ -527,7 +528,8 @@ impl World {
                 let [wall, support] = board.terrain.contacts(at, c.z);
                 let near = wall.is_some()
                     || support.is_some()
-                    || c.z < board.terrain.base() + WITHIN_REACH;
+                    || c.z < board.terrain.base()
+                    || c.z < board.terrain.height_at(at) + WITHIN_REACH;
                 // Pressed against a wall, the penalty contact lets the tip's axis into the
                 // wall by the penetration; the tip stands where the wall pushes it back to.
                 let stands = wall

@@ -213,7 +213,7 @@ fn a_grasp_holds_only_with_enough_normal_force() {
 }
 
 #[test]
-fn a_peg_high_above_the_groove_is_not_over_it_but_one_within_reach_is() {
+fn a_peg_above_the_groove_is_over_it_only_within_reach_of_its_floor_or_inside() {
     use manigraph_sim::world::ObjectContact;
     let scene = peg_scene();
     let (top, length) = board_top_and_length(&scene);
@@ -228,7 +228,12 @@ fn a_peg_high_above_the_groove_is_not_over_it_but_one_within_reach_is() {
         wall: false,
     };
     assert_eq!(over_groove(0.02), free(None));
-    assert_eq!(over_groove(0.003), free(Some(0)));
+    // The groove's floor is 6 mm down: 3 mm above the top surface the exploration's 5 mm
+    // reach nothing there; 2 mm down into the groove its sides are within reach.
+    assert_eq!(over_groove(0.003), free(None));
+    assert_eq!(over_groove(-0.002), free(Some(0)));
+    // 4 mm down, 2 mm above its floor.
+    assert_eq!(over_groove(-0.004), free(Some(0)));
 }
 
 #[test]
