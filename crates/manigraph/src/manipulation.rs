@@ -222,17 +222,22 @@ pub struct NearestOther {
 }
 
 /// A skill with at least this many successful training signatures gets at least the
-/// distance that `false_alarm` of *their* nearest-neighbour distances exceed (at the
-/// default 5 %, with fewer than 39 of them, the largest: the ⌈0.95 (n + 1)⌉-th smallest).
+/// distance their own spread calls for: the median of their nearest-neighbour distances
+/// times the factor that `false_alarm` of all training signatures exceed, each in units of
+/// its own skill's median.
 ///
 /// Why: the pooled distance is set mostly by the tight, well-observed skills and by failure
 /// signatures that come in near-identical groups (ten executions of one fault at one
 /// site), and a skill whose successful contact varies from one execution to the next (how
 /// the cylinder hangs in the grasp after the lift) then has its successes called novel —
-/// at seed 27182, 6 of 20 after the lift, each 1.05–1.27 times the distance. Why at least
-/// 10: fewer successes say too little about how far they spread (the last skills of a
-/// chain: a training execution that failed stops there). (Measured with `bash
-/// scripts/evaluate_seeds.sh`, eleven seeds, see the README's monitor section.)
+/// at seed 27182, 6 of 20 after the lift, each 1.05–1.27 times the distance. Why their
+/// median and not the distance `false_alarm` of them exceed: with fewer than 39 successes
+/// that is the largest of their distances, which one odd success sets, and the skill's
+/// distance then reached over failures beside its successes (measured with `bash scripts/evaluate_seeds.sh`, eleven seeds and five new ones: held-out
+/// failures found novel grasp 93.1 → 96.4 %, unscrew 86.4 → 88.6 %, peg 71.0 → 77.9 %; bars
+/// 7, 2, 1 → 9, 2, 1 of 11 and 2, 3, 0 → 4, 4, 0 of 5; see the README). Why at least 10:
+/// fewer successes say too little about how far they spread (the last skills of a chain: a
+/// training execution that failed stops there).
 pub const OWN_SUCCESSES: usize = 10;
 
 /// The novelty distance of each skill, from every training signature's distance to the
@@ -240,8 +245,8 @@ pub const OWN_SUCCESSES: usize = 10;
 /// `false_alarm` of all of them exceed; a skill whose signatures lie farther apart gets
 /// more: its median distance times the factor that `false_alarm` of all distances exceed,
 /// each in units of its own skill's median; and a skill with [`OWN_SUCCESSES`] or more
-/// successful signatures at least the distance `false_alarm` of theirs exceed. Never less
-/// than `floor`.
+/// successful signatures at least their median distance times that factor. Never less than
+/// `floor`.
 ///
 /// Why per skill: the nearest-neighbour distance grows as a sample thins out, and the last
 /// skills of a chain are observed least (a failed training execution stops at its failure:
@@ -269,10 +274,12 @@ pub const OWN_SUCCESSES: usize = 10;
 /// // The tight skill keeps the pooled distance.
 /// assert_eq!(d[&2], d[&0]);
 /// assert!(d[&0] > 1.0 && d[&0] < 1.5);
-/// // Ten successes after skill 2 that lie up to 2 apart: skill 2 reaches that far.
+/// // Ten successes after skill 2 that lie 0.2 to 2 apart (median 1.2): skill 2 reaches as
+/// // far as its median calls for, at the factor skill 1 gets for its median of 4.04.
 /// nearest.extend((0..10).map(|i| at(2, 0.2 * (i + 1) as f64, true)));
 /// let d = novelty_distances(&nearest, 0.05, 0.0);
-/// assert_eq!(d[&2], 2.0);
+/// assert!(d[&2] > 2.0);
+/// assert!((d[&2] / 1.2 - d[&1] / 4.04).abs() < 1e-9);
 /// ```
 pub fn novelty_distances(
     nearest: &[NearestOther],
@@ -308,7 +315,14 @@ pub fn novelty_distances(
             let own = successes
                 .remove(&skill)
                 .filter(|ds| ds.len() >= OWN_SUCCESSES)
-                .map_or(0.0, |ds| calibrated_threshold(ds, false_alarm));
+                .map_or(0.0, |ds| {
+                    let mut finite: Vec<f64> = ds.into_iter().filter(|d| d.is_finite()).collect();
+                    if finite.is_empty() {
+                        0.0
+                    } else {
+                        factor * median_in_place(&mut finite)
+                    }
+                });
             (skill, spread.max(own).max(pooled).max(floor))
         })
         .collect()
