@@ -233,10 +233,11 @@ pub struct NearestOther {
 /// at seed 27182, 6 of 20 after the lift, each 1.05–1.27 times the distance. Why their
 /// median and not the distance `false_alarm` of them exceed: with fewer than 39 successes
 /// that is the largest of their distances, which one odd success sets, and the skill's
-/// distance then reached over failures beside its successes (measured with `bash scripts/evaluate_seeds.sh`, eleven seeds and five new ones: held-out
-/// failures found novel grasp 93.1 → 96.4 %, unscrew 86.4 → 88.6 %, peg 71.0 → 77.9 %; bars
-/// 7, 2, 1 → 9, 2, 1 of 11 and 2, 3, 0 → 4, 4, 0 of 5; see the README). Why at least 10:
-/// fewer successes say too little about how far they spread (the last skills of a chain: a
+/// distance then reached over failures beside its successes (measured with `bash
+/// scripts/evaluate_seeds.sh`, eleven seeds and five new ones: held-out failures found
+/// novel grasp 93.1 → 96.4 %, unscrew 86.4 → 88.6 %, peg 71.0 → 77.9 %; bars 7, 2, 1 →
+/// 9, 2, 1 of 11 and 2, 3, 0 → 4, 4, 0 of 5; see the README). Why at least 10: fewer
+/// successes say too little about how far they spread (the last skills of a chain: a
 /// training execution that failed stops there).
 pub const OWN_SUCCESSES: usize = 10;
 
@@ -296,11 +297,7 @@ pub fn novelty_distances(
     }
     let median: BTreeMap<usize, Option<f64>> = per_skill
         .into_iter()
-        .map(|(skill, ds)| {
-            let mut finite: Vec<f64> = ds.into_iter().filter(|d| d.is_finite()).collect();
-            let m = (!finite.is_empty()).then(|| median_in_place(&mut finite));
-            (skill, m.filter(|&m| m > 0.0))
-        })
+        .map(|(skill, ds)| (skill, finite_median(ds).filter(|&m| m > 0.0)))
         .collect();
     let pooled = calibrated_threshold(nearest.iter().map(|n| n.distance).collect(), false_alarm);
     let ratios: Vec<f64> = nearest
@@ -315,17 +312,17 @@ pub fn novelty_distances(
             let own = successes
                 .remove(&skill)
                 .filter(|ds| ds.len() >= OWN_SUCCESSES)
-                .map_or(0.0, |ds| {
-                    let mut finite: Vec<f64> = ds.into_iter().filter(|d| d.is_finite()).collect();
-                    if finite.is_empty() {
-                        0.0
-                    } else {
-                        factor * median_in_place(&mut finite)
-                    }
-                });
+                .and_then(finite_median)
+                .map_or(0.0, |m| factor * m);
             (skill, spread.max(own).max(pooled).max(floor))
         })
         .collect()
+}
+
+/// The median of the finite distances among `ds`, if there is one.
+fn finite_median(ds: Vec<f64>) -> Option<f64> {
+    let mut finite: Vec<f64> = ds.into_iter().filter(|d| d.is_finite()).collect();
+    (!finite.is_empty()).then(|| median_in_place(&mut finite))
 }
 
 /// Version of the `manipulation_graph.json` layout.
