@@ -160,10 +160,10 @@ fn a_skill_whose_successes_spread_keeps_them_among_tight_failures() {
     let at = |x: f64, y: f64| TactileSignature { values: vec![x, y] };
     // Half-way between two of skill 1's successes: as far from them as they lie apart.
     for x in [2.5, 4.5, 6.5] {
+        let verdict = graph.monitor(1, &at(x, 20.0));
         assert!(
-            matches!(graph.monitor(1, &at(x, 20.0)), Assessment::Success { .. }),
-            "{x}: {:?} {:?}",
-            graph.monitor(1, &at(x, 20.0)),
+            matches!(verdict, Assessment::Success { .. }),
+            "{x}: {verdict:?} {:?}",
             graph.novelty_distance
         );
     }
