@@ -183,10 +183,10 @@ pub enum ObjectContact {
         /// Off the table.
         lifted: bool,
     },
-    /// The board: the feature the peg's tip is over while it is near the board
-    /// (within 5 mm above its top surface, the exploratory movements' reach; `None`: the top
-    /// surface, or the peg higher up), whether the tip rests on a floor or chamfer
-    /// there and whether it presses against a wall.
+    /// The board: the feature the peg's tip is over while it is near the board (touching
+    /// it, inside a pocket, or within 5 mm above the floor under the tip, the exploratory
+    /// movements' reach; `None`: the top surface, or the peg higher up), whether the tip
+    /// rests on a floor or chamfer there and whether it presses against a wall.
     Board {
         /// Index of the feature in the scene's list.
         feature: Option<usize>,
@@ -1146,10 +1146,23 @@ impl Screw {
         } else {
             0.0
         };
-        if z >= floor {
-            return [None, None];
-        }
+        // The slot's sides hold a blade that is down in the slot, whether or not it
+        // reaches the floor.
         let mut wall = None;
+        if in_slot
+            && z < top
+            && let Some((lateral, allowed)) = self.slot_allowance(tip, yaw)
+        {
+            let out = lateral - allowed;
+            if out > 0.0 {
+                let slot = self.yaw + self.slot_yaw + self.angle;
+                let d = rot_z(-slot) * (tip - self.position);
+                wall = Some((out, rot_z(slot) * Vector3::new(0.0, -d.y.signum(), 0.0)));
+            }
+        }
+        if z >= floor {
+            return [wall, None];
+        }
         let mut support_floor = floor;
         let beside = floor - z > crate::terrain::RIM;
         if beside
@@ -1162,14 +1175,6 @@ impl Screw {
             let radial = offset / r;
             wall = Some((self.head_radius - r, Vector3::new(radial.x, radial.y, 0.0)));
             support_floor = 0.0;
-        }
-        if in_slot && let Some((lateral, allowed)) = self.slot_allowance(tip, yaw) {
-            let out = lateral - allowed;
-            if out > 0.0 {
-                let slot = self.yaw + self.slot_yaw + self.angle;
-                let d = rot_z(-slot) * (tip - self.position);
-                wall = Some((out, rot_z(slot) * Vector3::new(0.0, -d.y.signum(), 0.0)));
-            }
         }
         let support = (z < support_floor).then(|| (support_floor - z, Vector3::z()));
         [wall, support]

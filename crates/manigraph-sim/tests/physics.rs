@@ -265,3 +265,70 @@ fn a_peg_pressed_against_the_grooves_wall_is_over_the_groove() {
         }
     );
 }
+
+/// Pressing the screwdriver down onto the screw's axis with its blade along the slot:
+/// whether it seats, and then the blade's lateral offset (m) from the slot's axis after it
+/// is lifted `hover` (m) off the slot's floor and pushed 3 mm across the slot.
+fn across_the_slot(hover: f64) -> Option<f64> {
+    use manigraph_sim::world::ObjectContact;
+    let scene = Scene::load("unscrew").expect("shipped scene");
+    let length = match scene.tool {
+        manigraph_sim::scene::Tool::Screwdriver { length, .. } => length,
+        _ => panic!("unscrew scene holds a screwdriver"),
+    };
+    let (head_height, slot_depth) = match scene.object {
+        Object::Screw {
+            head_height,
+            slot_depth,
+            ..
+        } => (head_height, slot_depth),
+        _ => panic!("unscrew scene has a screw"),
+    };
+    let screw = Vector3::from(scene.object_pose.position);
+    let floor = screw.z + head_height - slot_depth;
+    // The slot runs along x (yaw 0), the blade too; press it down.
+    let above = Vector3::new(screw.x, screw.y, floor + length + 0.002);
+    let mut r = robot(world(&scene, &scene.object, above, 0.3));
+    let stiff = Vector3::new(20000.0, 20000.0, 0.0);
+    drive(&mut r, above, Vector3::new(0.0, 0.0, -4.0), stiff, 1.0);
+    let seated = |r: &SimRobot| {
+        matches!(
+            r.world().contact_state().object,
+            ObjectContact::Screw { seated: true, .. }
+        )
+    };
+    if !seated(&r) {
+        return None;
+    }
+    // Lift it off the floor, still inside the slot, then push it across the slot.
+    let hovering = Vector3::new(above.x, above.y, floor + length + hover);
+    drive(
+        &mut r,
+        hovering,
+        Vector3::zeros(),
+        Vector3::repeat(20000.0),
+        0.5,
+    );
+    let pushed = hovering + Vector3::new(0.0, 0.003, 0.0);
+    drive(
+        &mut r,
+        pushed,
+        Vector3::zeros(),
+        Vector3::repeat(1000.0),
+        0.5,
+    );
+    assert!(seated(&r), "{hover} m off the floor: still in the slot");
+    Some(r.world().position.y - screw.y)
+}
+
+#[test]
+fn a_seated_blade_meets_the_slots_side_whether_or_not_it_touches_the_floor() {
+    // 1.6 mm slot, 0.6 mm blade: 0.5 mm of play either side.
+    for hover in [0.0, 0.0005, 0.001] {
+        let lateral = across_the_slot(hover).expect("seats");
+        assert!(
+            lateral > 0.0004 && lateral < 0.0006,
+            "{hover} m off the floor, pushed 3 mm across: at {lateral} m"
+        );
+    }
+}
