@@ -7,13 +7,14 @@ use manigraph::modes::ModeParams;
 use manigraph::robot::Robot;
 use manigraph_sim::execution::run_steps;
 use manigraph_sim::scene::Scene;
+use nalgebra::Vector3;
 
 /// The signature of exploring after the grasp's first three steps (reach, descend, close).
 fn signature_after_close(scene: &Scene, seed: u64, failure: Option<&str>) -> TactileSignature {
     let (mut robot, frames) = run_steps(scene, seed, failure, 3).expect("failure kind exists");
     let rest = TipRest::from_frames(&frames[..20]);
     let home = frames.last().expect("frames").world_from_tool;
-    let explored = match Exploration::default().run(&mut robot, &home) {
+    let explored = match Exploration::default().run(&mut robot, &home, Vector3::zeros()) {
         Ok(f) => f,
         Err(never) => match never {},
     };
@@ -117,7 +118,7 @@ fn a_blade_resting_on_the_head_answers_a_movement_and_one_in_the_air_does_not() 
             .to_string();
         let rest = TipRest::from_frames(&frames[..20]);
         let home = end.world_from_tool;
-        let explored = match Exploration::default().run(&mut robot, &home) {
+        let explored = match Exploration::default().run(&mut robot, &home, Vector3::zeros()) {
             Ok(f) => f,
             Err(never) => match never {},
         };
@@ -148,5 +149,46 @@ fn a_blade_resting_on_the_head_answers_a_movement_and_one_in_the_air_does_not() 
                 "seed {seed}: {hovering:?} {resting:?}"
             );
         }
+    }
+}
+
+/// Movements (of the eight) during whose hold out the tool touches the screw, exploring a
+/// blade the insert pressed onto the head beside the slot with `force` fed forward.
+fn movements_touching(seed: u64, force: Vector3<f64>) -> usize {
+    let scene = Scene::load("unscrew").expect("builtin");
+    let (mut robot, frames) =
+        run_steps(&scene, seed, Some("tip_beside_slot"), 2).expect("kind exists");
+    let home = frames.last().expect("frames").world_from_tool;
+    let exploration = Exploration::default();
+    let explored = match exploration.run(&mut robot, &home, force) {
+        Ok(f) => f,
+        Err(never) => match never {},
+    };
+    let per_movement = explored.len() / 8;
+    let (out, hold) = (
+        (exploration.move_time / robot.period()).round() as usize,
+        (exploration.hold_time / robot.period()).round() as usize,
+    );
+    explored
+        .chunks_exact(per_movement)
+        .filter(|m| {
+            let held_out = &m[out + hold / 2];
+            robot
+                .contact_state_at(held_out.time)
+                .is_some_and(|s| s.to_string().starts_with("tool/object"))
+        })
+        .count()
+}
+
+/// The insert pressed with 6 N: explored with that press kept on, the blade stays on the
+/// head through every movement; by position alone it rests there by micrometres, and half
+/// the movements or more lift it off (4, 7 and 4 of 8 at these seeds).
+#[test]
+fn exploring_with_the_skills_force_keeps_the_contact_it_probes() {
+    for seed in 0..3 {
+        let pressed = movements_touching(seed, Vector3::new(0.0, 0.0, -6.0));
+        let unpressed = movements_touching(seed, Vector3::zeros());
+        assert_eq!(pressed, 8, "seed {seed}");
+        assert!(unpressed < 8, "seed {seed}: {unpressed}");
     }
 }

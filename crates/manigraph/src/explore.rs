@@ -80,15 +80,21 @@ impl Exploration {
         (ticks(self.move_time), ticks(self.hold_time))
     }
 
-    /// Runs the movements about the tool pose `home` (normally the last measured pose),
-    /// the hand holding, and returns every frame measured, in order.
+    /// Runs the movements about the tool pose `home` (normally the skill's goal), the hand
+    /// holding, with `force` (N, world frame) fed forward throughout, and returns every
+    /// frame measured, in order.
     ///
     /// Each movement goes out along a straight line (linear in time over
-    /// [`Exploration::move_time`]), holds, comes back and holds again.
+    /// [`Exploration::move_time`]), holds, comes back and holds again. `force` is the
+    /// skill's goal force, as [`crate::replay::Replay`] passes it: the contact the skill
+    /// pressed into is the one the movements probe. Without it a tool resting where the
+    /// skill pressed it touches by micrometres or not at all, and a movement across a
+    /// surface answers like one in the air. Zero explores by position alone.
     pub fn run<R: Robot>(
         &self,
         robot: &mut R,
         home: &Isometry3<f64>,
+        force: Vector3<f64>,
     ) -> Result<Vec<SensorFrame>, R::Error> {
         robot.command_hand(HandCommand::Hold)?;
         let (n_move, n_hold) = self.ticks(robot.period());
@@ -102,7 +108,7 @@ impl Exploration {
                     Translation3::from(translation),
                     rotation,
                 ),
-                force: Vector3::zeros(),
+                force,
                 stiffness: Vector3::repeat(self.stiffness),
                 rotational_stiffness: self.rotational_stiffness,
             }

@@ -7,7 +7,8 @@
 //! fed forward (the force the demonstrations pressed with, or the weight they carried),
 //! the hand driven towards the goal aperture from the skill's start (closing until the
 //! grip force, or opening; waited for after the motion), then a settling hold. After each
-//! skill [`Exploration`] runs if given and the frames of both are returned.
+//! skill [`Exploration`] runs if given, about the goal pose with the skill's force still
+//! fed forward, and the frames of both are returned.
 
 use crate::explore::Exploration;
 use crate::robot::{HandCommand, ImpedanceTarget, Robot, SensorFrame};
@@ -185,7 +186,7 @@ impl Replay {
             }
             let exploration = match &self.exploration {
                 Some(e) => {
-                    let explored = e.run(robot, &goal).map_err(ReplayError::Robot)?;
+                    let explored = e.run(robot, &goal, force).map_err(ReplayError::Robot)?;
                     // Back to the skill's target with its force.
                     robot
                         .command(&self.target(goal, force))
