@@ -236,10 +236,14 @@ pub struct NearestOther {
 /// distance then reached over failures beside its successes (measured with `bash
 /// scripts/evaluate_seeds.sh`, eleven seeds and five new ones: held-out failures found
 /// novel grasp 93.1 → 96.4 %, unscrew 86.4 → 88.6 %, peg 71.0 → 77.9 %; bars 7, 2, 1 →
-/// 9, 2, 1 of 11 and 2, 3, 0 → 4, 4, 0 of 5; see the README). Why at least 10: fewer
-/// successes say too little about how far they spread (the last skills of a chain: a
-/// training execution that failed stops there).
-pub const OWN_SUCCESSES: usize = 10;
+/// 9, 2, 1 of 11 and 2, 3, 0 → 4, 4, 0 of 5; see the README). Why from 5 and not only
+/// from 10: a skill that few executions succeed in can still be observed often, failing
+/// in tight groups that set its median — the unscrew's press into the twist at 4711, 6
+/// successes 0.29–0.65 from each other among 10 failures within 0.17, its distance the
+/// pooled 0.61, and test successes called novel 6 of 16 times (from 5: unscrew bars 7 → 9
+/// of 11, false alarms 2.7 → 1.5 %, the grasp and the peg unchanged; 3 gave the same). Why
+/// not from 2: one or two distances say nothing about a spread.
+pub const OWN_SUCCESSES: usize = 5;
 
 /// The novelty distance of each skill, from every training signature's distance to the
 /// nearest other one measured after the same skill. The pooled distance is the one that
