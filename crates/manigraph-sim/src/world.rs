@@ -1111,11 +1111,23 @@ impl Screw {
             .is_some_and(|(lateral, allowed)| lateral <= allowed)
     }
 
-    /// Lateral offset of the tip from the slot's axis and how much the blade allows.
+    /// The point of the blade's edge nearest the screw's axis, for the edge centred at `tip`
+    /// with tool yaw `yaw`: the edge is a segment `blade_width` long along the tool's x axis,
+    /// and a part of it over the head rests on the head or goes into the slot even when its
+    /// centre is beyond the head's rim.
+    fn edge_point_nearest_axis(&self, tip: Vector3<f64>, yaw: f64) -> Vector3<f64> {
+        let along = Vector3::new(yaw.cos(), yaw.sin(), 0.0);
+        let half = 0.5 * self.blade_width;
+        tip + along * (-(tip - self.position).dot(&along)).clamp(-half, half)
+    }
+
+    /// Lateral offset of the blade from the slot's axis and how much the blade allows;
+    /// `None` when no part of the blade is over the head.
     fn slot_allowance(&self, tip: Vector3<f64>, yaw: f64) -> Option<(f64, f64)> {
         let slot = self.yaw + self.slot_yaw + self.angle;
         let d = rot_z(-slot) * (tip - self.position);
-        if d.x.hypot(d.y) > self.head_radius {
+        let nearest = self.edge_point_nearest_axis(tip, yaw) - self.position;
+        if nearest.xy().norm() > self.head_radius {
             return None;
         }
         let relative = match self.seated {
@@ -1132,13 +1144,14 @@ impl Screw {
             - relative.sin().abs() * 0.5 * self.blade_width
     }
 
-    /// Contacts of the blade tip, as (depth, world normal): a wall (the slot's side or the
-    /// head's rim) and the support under it.
+    /// Contacts of the blade's edge, centred at `tip`, as (depth, world normal): a wall (the
+    /// slot's side or the head's rim) and the support under it. The edge is over the head
+    /// when any part of it is ([`Self::edge_point_nearest_axis`]).
     #[allow(clippy::type_complexity)]
     fn contacts(&self, tip: Vector3<f64>, yaw: f64) -> [Option<(f64, Vector3<f64>)>; 2] {
         let z = tip.z - self.position.z;
         let top = self.head_height;
-        let offset = (tip - self.position).xy();
+        let offset = (self.edge_point_nearest_axis(tip, yaw) - self.position).xy();
         let r = offset.norm();
         let in_slot = self.seated.is_some() || self.in_slot(tip, yaw);
         let floor = if r <= self.head_radius {

@@ -266,10 +266,11 @@ fn a_peg_pressed_against_the_grooves_wall_is_over_the_groove() {
     );
 }
 
-/// Pressing the screwdriver down onto the screw's axis with its blade along the slot:
-/// whether it seats, and then the blade's lateral offset (m) from the slot's axis after it
-/// is lifted `hover` (m) off the slot's floor and pushed 3 mm across the slot.
-fn across_the_slot(hover: f64) -> Option<f64> {
+/// Pressing the screwdriver down with its blade along the slot, its edge's centre `along`
+/// (m) from the screw's axis in the slot's direction: whether it seats, and then the
+/// blade's lateral offset (m) from the slot's axis after it is lifted `hover` (m) off the
+/// slot's floor and pushed 3 mm across the slot.
+fn across_the_slot(along: f64, hover: f64) -> Option<f64> {
     use manigraph_sim::world::ObjectContact;
     let scene = Scene::load("unscrew").expect("shipped scene");
     let length = match scene.tool {
@@ -287,7 +288,7 @@ fn across_the_slot(hover: f64) -> Option<f64> {
     let screw = Vector3::from(scene.object_pose.position);
     let floor = screw.z + head_height - slot_depth;
     // The slot runs along x (yaw 0), the blade too; press it down.
-    let above = Vector3::new(screw.x, screw.y, floor + length + 0.002);
+    let above = Vector3::new(screw.x + along, screw.y, floor + length + 0.002);
     let mut r = robot(world(&scene, &scene.object, above, 0.3));
     let stiff = Vector3::new(20000.0, 20000.0, 0.0);
     drive(&mut r, above, Vector3::new(0.0, 0.0, -4.0), stiff, 1.0);
@@ -325,10 +326,22 @@ fn across_the_slot(hover: f64) -> Option<f64> {
 fn a_seated_blade_meets_the_slots_side_whether_or_not_it_touches_the_floor() {
     // 1.6 mm slot, 0.6 mm blade: 0.5 mm of play either side.
     for hover in [0.0, 0.0005, 0.001] {
-        let lateral = across_the_slot(hover).expect("seats");
+        let lateral = across_the_slot(0.0, hover).expect("seats");
         assert!(
             lateral > 0.0004 && lateral < 0.0006,
             "{hover} m off the floor, pushed 3 mm across: at {lateral} m"
         );
     }
+}
+
+#[test]
+fn a_blade_seats_while_part_of_its_edge_is_over_the_slot() {
+    // A 5 mm edge on a 4 mm head: centred 5 mm out, its inner 1.5 mm are in the slot, and
+    // the slot's side holds it; centred 7 mm out, the whole edge is beyond the rim.
+    let lateral = across_the_slot(0.005, 0.0005).expect("seats");
+    assert!(
+        lateral > 0.0004 && lateral < 0.0006,
+        "pushed 3 mm across: at {lateral} m"
+    );
+    assert_eq!(across_the_slot(0.007, 0.0), None);
 }
