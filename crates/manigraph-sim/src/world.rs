@@ -1104,11 +1104,21 @@ impl World {
     }
 }
 
+/// Whether a blade at `allowance` ([`Screw::slot_allowance`]) is within the slot's play.
+fn within_play(allowance: Option<(f64, f64)>) -> bool {
+    allowance.is_some_and(|(lateral, allowed)| lateral.abs() <= allowed)
+}
+
 impl Screw {
     /// Whether the blade tip at `tip` with tool yaw `yaw` lies inside the slot.
     fn in_slot(&self, tip: Vector3<f64>, yaw: f64) -> bool {
-        self.slot_allowance(tip, yaw)
-            .is_some_and(|(lateral, allowed)| lateral <= allowed)
+        within_play(self.slot_allowance(tip, yaw))
+    }
+
+    /// The slot's direction now (rad, world): the plate's yaw, the slot's on it, and how
+    /// far the screw has turned.
+    fn slot_angle(&self) -> f64 {
+        self.yaw + self.slot_yaw + self.angle
     }
 
     /// The point of the blade's edge nearest the screw's axis, for the edge centred at `tip`
@@ -1121,10 +1131,11 @@ impl Screw {
         tip + along * (-(tip - self.position).dot(&along)).clamp(-half, half)
     }
 
-    /// Lateral offset of the blade from the slot's axis and how much the blade allows;
-    /// `None` when no part of the blade is over the head.
+    /// Signed lateral offset of the blade from the slot's axis (in the slot's frame) and
+    /// how far either way the blade allows; `None` when no part of the blade is over the
+    /// head.
     fn slot_allowance(&self, tip: Vector3<f64>, yaw: f64) -> Option<(f64, f64)> {
-        let slot = self.yaw + self.slot_yaw + self.angle;
+        let slot = self.slot_angle();
         let d = rot_z(-slot) * (tip - self.position);
         let nearest = self.edge_point_nearest_axis(tip, yaw) - self.position;
         if nearest.xy().norm() > self.head_radius {
@@ -1134,7 +1145,7 @@ impl Screw {
             Some((yaw0, angle0)) => wrap_half_turn(yaw0 - (self.yaw + self.slot_yaw + angle0)),
             None => wrap_half_turn(yaw - slot),
         };
-        Some((d.y.abs(), self.blade_allowance(relative)))
+        Some((d.y, self.blade_allowance(relative)))
     }
 
     /// Half the sideways play of the blade in the slot at a relative yaw: a turned blade
@@ -1153,7 +1164,8 @@ impl Screw {
         let top = self.head_height;
         let offset = (self.edge_point_nearest_axis(tip, yaw) - self.position).xy();
         let r = offset.norm();
-        let in_slot = self.seated.is_some() || self.in_slot(tip, yaw);
+        let allowance = self.slot_allowance(tip, yaw);
+        let in_slot = self.seated.is_some() || within_play(allowance);
         let floor = if r <= self.head_radius {
             if in_slot { top - self.slot_depth } else { top }
         } else {
@@ -1164,13 +1176,12 @@ impl Screw {
         let mut wall = None;
         if in_slot
             && z < top
-            && let Some((lateral, allowed)) = self.slot_allowance(tip, yaw)
+            && let Some((lateral, allowed)) = allowance
         {
-            let out = lateral - allowed;
+            let out = lateral.abs() - allowed;
             if out > 0.0 {
-                let slot = self.yaw + self.slot_yaw + self.angle;
-                let d = rot_z(-slot) * (tip - self.position);
-                wall = Some((out, rot_z(slot) * Vector3::new(0.0, -d.y.signum(), 0.0)));
+                let normal = rot_z(self.slot_angle()) * Vector3::new(0.0, -lateral.signum(), 0.0);
+                wall = Some((out, normal));
             }
         }
         if z >= floor {
