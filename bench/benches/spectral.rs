@@ -1,12 +1,12 @@
 //! Spectral clustering speed: n points in 2-D (three anisotropic blobs), fixed kernel width
 //! and k = 3, the same data scripts/spectral_sklearn_time.py times with scikit-learn; the
-//! dense path at n = 300–2000 and the sparse path (15 nearest neighbours, LOBPCG) at
-//! n = 1000 and 10000.
+//! dense path at n = 300–2000, decomposed fully (the baseline) and by LOBPCG, and the sparse
+//! path (15 nearest neighbours, LOBPCG) at n = 1000 and 10000.
 //!
 //! `cargo bench -p manigraph-bench --bench spectral`
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use manigraph::cluster::{Affinity, Clusters, SpectralParams};
+use manigraph::cluster::{Affinity, Clusters, Eigensolver, SpectralParams};
 use rand::{SeedableRng, rngs::StdRng};
 use rand_distr::{Distribution, Normal};
 use std::hint::black_box;
@@ -26,21 +26,27 @@ pub fn blobs(n: usize) -> Vec<f64> {
 }
 
 fn bench(c: &mut Criterion) {
-    let mut group = c.benchmark_group("spectral_dense");
-    group.sample_size(10);
-    for n in [300usize, 1000, 2000] {
-        let points = blobs(n);
-        let params = SpectralParams {
-            clusters: Clusters::Fixed(3),
-            bandwidth: Some(0.5),
-            affinity: Affinity::Dense,
-            ..SpectralParams::default()
-        };
-        group.bench_with_input(BenchmarkId::from_parameter(n), &points, |b, p| {
-            b.iter(|| params.fit(black_box(p), 2).expect("fits"))
-        });
+    for (name, eigensolver) in [
+        ("spectral_dense_full", Eigensolver::Full),
+        ("spectral_dense_lobpcg", Eigensolver::Lobpcg),
+    ] {
+        let mut group = c.benchmark_group(name);
+        group.sample_size(10);
+        for n in [300usize, 1000, 2000] {
+            let points = blobs(n);
+            let params = SpectralParams {
+                clusters: Clusters::Fixed(3),
+                bandwidth: Some(0.5),
+                affinity: Affinity::Dense,
+                eigensolver,
+                ..SpectralParams::default()
+            };
+            group.bench_with_input(BenchmarkId::from_parameter(n), &points, |b, p| {
+                b.iter(|| params.fit(black_box(p), 2).expect("fits"))
+            });
+        }
+        group.finish();
     }
-    group.finish();
     let mut group = c.benchmark_group("spectral_knn");
     group.sample_size(10);
     for n in [1000usize, 10000] {

@@ -188,3 +188,45 @@ fn knn_affinity_recovers_the_fixtures_partitions() {
         assert!(ari > 0.95, "{name}: ARI {ari}");
     }
 }
+
+/// LOBPCG on the dense affinity gives the full decomposition's eigenvalues and
+/// scikit-learn's partitions, with the number of clusters fixed and from the eigengap.
+#[test]
+fn lobpcg_on_the_dense_affinity_equals_the_full_decomposition() {
+    use manigraph::cluster::{Affinity, Eigensolver};
+    for name in ["two_moons", "circles", "anisotropic_blobs"] {
+        let f = fixture(name);
+        let points: Vec<f64> = f.points.iter().flatten().copied().collect();
+        for clusters in [Clusters::Fixed(f.n_clusters), Clusters::Eigengap { max: 8 }] {
+            let full = SpectralParams {
+                clusters,
+                bandwidth: Some((1.0 / (2.0 * f.gamma)).sqrt()),
+                affinity: Affinity::Dense,
+                eigensolver: Eigensolver::Full,
+                ..SpectralParams::default()
+            };
+            let lobpcg = SpectralParams {
+                eigensolver: Eigensolver::Lobpcg,
+                ..full.clone()
+            };
+            let (a, b) = (
+                full.fit(&points, f.dim).expect("full"),
+                lobpcg.fit(&points, f.dim).expect("lobpcg"),
+            );
+            assert_eq!(a.eigenvalues().len(), b.eigenvalues().len(), "{name}");
+            for (x, y) in a.eigenvalues().iter().zip(b.eigenvalues()) {
+                assert!((x - y).abs() < 1e-9, "{name}: eigenvalue {x} vs {y}");
+            }
+            assert_eq!(a.n_clusters(), b.n_clusters(), "{name} {clusters:?}");
+            assert_eq!(
+                adjusted_rand_index(a.labels(), b.labels()),
+                1.0,
+                "{name} {clusters:?}"
+            );
+            if let Clusters::Fixed(_) = clusters {
+                let ari = adjusted_rand_index(b.labels(), &f.sklearn_labels);
+                assert_eq!(ari, 1.0, "{name}: ARI {ari} against scikit-learn");
+            }
+        }
+    }
+}

@@ -5,11 +5,12 @@
 //! kernel width, Laplacian eigenvalues).
 
 mod kmeans;
+mod lobpcg;
 mod sparse;
 mod spectral;
 
 pub use kmeans::{KMeans, kmeans};
-pub use spectral::{Affinity, Clusters, Spectral, SpectralParams, neighbour_scale};
+pub use spectral::{Affinity, Clusters, Eigensolver, Spectral, SpectralParams, neighbour_scale};
 
 /// Squared Euclidean distance.
 pub(crate) fn sq_dist(a: &[f64], b: &[f64]) -> f64 {

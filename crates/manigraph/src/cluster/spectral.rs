@@ -6,7 +6,7 @@
 //! `1 − μ` for `μ` of `S`), which is what is decomposed. The points are embedded in the `k`
 //! eigenvectors of the smallest eigenvalues and clustered there by k-means++.
 
-use super::{ClusterError, kmeans, sparse, sq_dist};
+use super::{ClusterError, kmeans, lobpcg, sparse, sq_dist};
 use crate::stats::median_in_place;
 
 /// How many clusters.
@@ -24,7 +24,7 @@ pub enum Clusters {
 /// How the affinity between points is built and decomposed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Affinity {
-    /// Every pair, and a full dense eigendecomposition: exact; O(n²) memory, O(n³) time.
+    /// Every pair: O(n²) memory; decomposed as [`SpectralParams::eigensolver`] says.
     Dense,
     /// Each point with its `neighbours` nearest (symmetrised: `i ~ j` when either is among
     /// the other's), stored sparse, and LOBPCG for the leading eigenvectors: for 10⁴–10⁵
@@ -42,6 +42,32 @@ pub enum Affinity {
     },
 }
 
+/// How the leading eigenvectors of a dense affinity are found (a sparse one always takes
+/// LOBPCG).
+///
+/// ```
+/// use manigraph::cluster::{Eigensolver, SpectralParams};
+/// let points = [0.0, 0.05, 0.1, 0.12, 5.0, 5.02, 5.1, 5.2];
+/// let full = SpectralParams { eigensolver: Eigensolver::Full, ..SpectralParams::default() };
+/// let lobpcg = SpectralParams { eigensolver: Eigensolver::Lobpcg, ..full.clone() };
+/// let (a, b) = (full.fit(&points, 1).unwrap(), lobpcg.fit(&points, 1).unwrap());
+/// assert_eq!(a.labels(), b.labels());
+/// assert!((a.eigenvalues()[1] - b.eigenvalues()[1]).abs() < 1e-9);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Eigensolver {
+    /// A full decomposition (faer's blocked self-adjoint eigensolver): exact, O(n³) time.
+    Full,
+    /// LOBPCG for just the wanted eigenvectors (residuals below 10⁻⁸): O(n²) time per
+    /// iteration, the products with the affinity matrix dominating.
+    Lobpcg,
+    /// [`Eigensolver::Full`] up to `full_up_to` points, [`Eigensolver::Lobpcg`] beyond.
+    Auto {
+        /// The largest n decomposed fully.
+        full_up_to: usize,
+    },
+}
+
 /// Settings of spectral clustering.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SpectralParams {
@@ -56,8 +82,13 @@ pub struct SpectralParams {
     pub restarts: usize,
     /// Seed of k-means++ and of the iterative eigensolver's start.
     pub seed: u64,
-    /// Affinity and eigensolver (default: dense up to 3000 points, 15 neighbours beyond).
+    /// Affinity (default: dense up to 3000 points, 15 neighbours beyond).
     pub affinity: Affinity,
+    /// Eigensolver of a dense affinity (default: the full decomposition up to 1000 points —
+    /// exact, no convergence to watch, 0.2 s at 1000 — and LOBPCG beyond, where the full
+    /// one grows as n³: 1.3 s at 2000 against LOBPCG's 0.14 s; `cargo bench -p
+    /// manigraph-bench --bench spectral`).
+    pub eigensolver: Eigensolver,
 }
 
 impl Default for SpectralParams {
@@ -71,6 +102,7 @@ impl Default for SpectralParams {
                 dense_up_to: 3000,
                 neighbours: 15,
             },
+            eigensolver: Eigensolver::Auto { full_up_to: 1000 },
         }
     }
 }
@@ -242,6 +274,9 @@ impl SpectralParams {
     }
 }
 
+/// Residual norm below which LOBPCG has an eigenvector of a dense affinity.
+const LOBPCG_TOLERANCE: f64 = 1e-8;
+
 /// Kernel width, `D^-½`, leading eigenvalues of `S` (descending) and eigenvectors.
 type Decomposition = (f64, Vec<f64>, Vec<f64>, Vec<Vec<f64>>);
 
@@ -260,12 +295,30 @@ impl SpectralParams {
             return (bandwidth, Vec::new(), Vec::new(), Vec::new());
         }
         let gamma = 1.0 / (2.0 * bandwidth * bandwidth);
-        let kernel: Vec<f64> = dist2.iter().map(|d| (-gamma * d).exp()).collect();
+        // The kernel in the distances' place: one n × n buffer.
+        let mut kernel = dist2;
+        kernel.iter_mut().for_each(|d| *d = (-gamma * *d).exp());
         let inv_sqrt: Vec<f64> = kernel
             .chunks(n)
             .map(|row| 1.0 / row.iter().sum::<f64>().sqrt())
             .collect();
-        let (mu, vectors) = leading_eigenpairs(&kernel, &inv_sqrt, wanted);
+        let full = match self.eigensolver {
+            Eigensolver::Full => true,
+            Eigensolver::Lobpcg => false,
+            Eigensolver::Auto { full_up_to } => n <= full_up_to,
+        };
+        let (mu, vectors) = if full {
+            leading_eigenpairs(&kernel, &inv_sqrt, wanted)
+        } else {
+            // K is symmetric: its row-major buffer is also its column-major one. S in place.
+            let mut s = nalgebra::DMatrix::from_vec(n, n, kernel);
+            for (j, mut column) in s.column_iter_mut().enumerate() {
+                for (i, v) in column.iter_mut().enumerate() {
+                    *v *= inv_sqrt[i] * inv_sqrt[j];
+                }
+            }
+            lobpcg::leading_eigenpairs(&s, wanted, self.seed, LOBPCG_TOLERANCE, 1000)
+        };
         (bandwidth, inv_sqrt, mu, vectors)
     }
 
@@ -299,7 +352,7 @@ impl SpectralParams {
         let kernel = sparse::SparseSymmetric::knn_kernel(&neighbours, bandwidth);
         let inv_sqrt: Vec<f64> = kernel.row_sums().iter().map(|d| 1.0 / d.sqrt()).collect();
         let s = kernel.scaled(&inv_sqrt);
-        let (mu, vectors) = sparse::leading_eigenpairs(&s, wanted, self.seed, 1e-6, 1000);
+        let (mu, vectors) = lobpcg::leading_eigenpairs(&s, wanted, self.seed, 1e-6, 1000);
         (bandwidth, inv_sqrt, mu, vectors)
     }
 }
@@ -308,9 +361,7 @@ impl SpectralParams {
 /// eigenvectors. `kernel` is K (n×n row-major), `inv_sqrt` the diagonal of D^-½.
 ///
 /// A full dense decomposition (faer's blocked self-adjoint eigensolver; nalgebra's if that
-/// fails). Not a Krylov method: with well-separated clusters the leading eigenvalue is 1 with
-/// a multiplicity equal to the number of clusters, which a single-vector Lanczos iteration
-/// cannot resolve.
+/// fails).
 fn leading_eigenpairs(kernel: &[f64], inv_sqrt: &[f64], count: usize) -> (Vec<f64>, Vec<Vec<f64>>) {
     let n = inv_sqrt.len();
     let s = |i: usize, j: usize| kernel[i * n + j] * inv_sqrt[i] * inv_sqrt[j];
