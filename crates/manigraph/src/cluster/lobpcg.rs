@@ -100,15 +100,18 @@ fn descending(h: DMatrix<f64>) -> (Vec<f64>, DMatrix<f64>) {
 }
 
 /// The `count` largest eigenvalues (descending) and unit eigenvectors of the symmetric
-/// `a`, by LOBPCG without a preconditioner, a block of `count + 8` vectors drawn from
-/// `seed`, until every wanted residual `|a v − λ v|` is below `tolerance` or after
-/// `max_iterations`.
+/// `a`, by LOBPCG with a block of `count + 8` vectors drawn from `seed`, until every wanted
+/// residual `|a v − λ v|` is below `tolerance` or after `max_iterations`. `precondition`,
+/// if given, multiplies the block of residuals into the search directions (a symmetric positive
+/// definite approximation of `(σ I − a)⁻¹` for a `σ` above the wanted eigenvalues);
+/// without it the residuals themselves are searched along.
 pub(super) fn leading_eigenpairs<A: BlockOperator>(
     a: &A,
     count: usize,
     seed: u64,
     tolerance: f64,
     max_iterations: usize,
+    precondition: Option<&dyn BlockOperator>,
 ) -> (Vec<f64>, Vec<Vec<f64>>) {
     let n = a.n();
     let block = (count + 8).min(n);
@@ -131,6 +134,9 @@ pub(super) fn leading_eigenpairs<A: BlockOperator>(
             .fold(0.0, f64::max);
         if worst < tolerance {
             break;
+        }
+        if let Some(precondition) = precondition {
+            residual = precondition.times(&residual);
         }
         let search = match &p {
             Some(p) => DMatrix::from_columns(

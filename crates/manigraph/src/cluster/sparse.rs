@@ -1,5 +1,6 @@
 //! The large-n path of spectral clustering: a k-nearest-neighbour affinity stored sparse,
-//! whose leading eigenvectors [`super::lobpcg`] finds.
+//! whose leading eigenvectors [`super::lobpcg`] finds, preconditioned by a sparse Cholesky
+//! factor of the shifted Laplacian ([`ShiftedInverse`]) where its fill allows.
 
 use super::lobpcg::BlockOperator;
 use nalgebra::DMatrix;
@@ -147,5 +148,94 @@ impl BlockOperator for SparseSymmetric {
             }
         }
         out_t.transpose()
+    }
+}
+
+/// `((1 + shift) I − S)⁻¹` for a symmetric `S` with eigenvalues at most 1, by a sparse
+/// Cholesky factor (faer, fill-reducing AMD ordering): the preconditioner that turns
+/// LOBPCG's search for the leading eigenvectors of `S` into shift-and-invert — the
+/// eigenvalues `μ` near 1 become `1 / (1 + shift − μ)`, far apart from the bulk.
+pub(super) struct ShiftedInverse {
+    llt: faer::sparse::linalg::solvers::Llt<usize, f64>,
+}
+
+impl SparseSymmetric {
+    /// `S`'s shifted inverse, or `None` when its factor would hold more than `budget`
+    /// values (the fill of a neighbour graph in many dimensions can approach n²) or the
+    /// factorisation fails.
+    pub(super) fn shifted_inverse(&self, shift: f64, budget: usize) -> Option<ShiftedInverse> {
+        use faer::sparse::{SparseColMat, Triplet};
+        let n = self.rows();
+        let mut triplets = Vec::with_capacity(self.values.len() / 2 + n);
+        for i in 0..n {
+            for e in self.row_start[i]..self.row_start[i + 1] {
+                let j = self.columns[e];
+                if j < i {
+                    triplets.push(Triplet::new(i, j, -self.values[e]));
+                } else if j == i {
+                    triplets.push(Triplet::new(i, i, 1.0 + shift - self.values[e]));
+                }
+            }
+        }
+        let lower = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &triplets).ok()?;
+        let symbolic = faer::sparse::linalg::cholesky::factorize_symbolic_cholesky(
+            lower.symbolic(),
+            faer::Side::Lower,
+            Default::default(),
+            Default::default(),
+        )
+        .ok()?;
+        if symbolic.len_val() > budget {
+            return None;
+        }
+        let llt = lower.sp_cholesky(faer::Side::Lower).ok()?;
+        Some(ShiftedInverse { llt })
+    }
+}
+
+impl BlockOperator for ShiftedInverse {
+    fn n(&self) -> usize {
+        faer::linalg::solvers::ShapeCore::nrows(&self.llt)
+    }
+
+    /// The inverse applied to each column of `x`.
+    fn times(&self, x: &DMatrix<f64>) -> DMatrix<f64> {
+        use faer::linalg::solvers::Solve;
+        let (n, b) = x.shape();
+        let mut rhs = faer::Mat::<f64>::from_fn(n, b, |i, j| x[(i, j)]);
+        self.llt.solve_in_place(rhs.as_mut());
+        DMatrix::from_fn(n, b, |i, j| rhs[(i, j)])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// S of a few points on a line, with two neighbours each.
+    fn small() -> SparseSymmetric {
+        let points = [0.0, 0.3, 0.5, 1.1, 1.2, 2.0, 2.4];
+        let kernel = SparseSymmetric::knn_kernel(&nearest_neighbours(&points, 1, 2), 0.5);
+        let inv_sqrt: Vec<f64> = kernel.row_sums().iter().map(|d| 1.0 / d.sqrt()).collect();
+        kernel.scaled(&inv_sqrt)
+    }
+
+    #[test]
+    fn the_shifted_inverse_inverts_the_shifted_matrix() {
+        let s = small();
+        let shift = 1e-3;
+        let inverse = s.shifted_inverse(shift, 1000).expect("factors");
+        let x = DMatrix::from_fn(7, 2, |i, j| {
+            (i as f64 + 1.0) * if j == 0 { 1.0 } else { -0.5 }
+        });
+        let y = inverse.times(&x);
+        // ((1 + shift) I − S) y = x.
+        let back = &y * (1.0 + shift) - s.times(&y);
+        assert!((back - &x).amax() < 1e-9 * x.amax());
+    }
+
+    #[test]
+    fn a_factor_over_its_budget_is_not_made() {
+        assert!(small().shifted_inverse(1e-3, 3).is_none());
     }
 }

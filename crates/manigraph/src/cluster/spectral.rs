@@ -27,8 +27,9 @@ pub enum Affinity {
     /// Every pair: O(n²) memory; decomposed as [`SpectralParams::eigensolver`] says.
     Dense,
     /// Each point with its `neighbours` nearest (symmetrised: `i ~ j` when either is among
-    /// the other's), stored sparse, and LOBPCG for the leading eigenvectors: for 10⁴–10⁵
-    /// points.
+    /// the other's), stored sparse, and LOBPCG for the leading eigenvectors, preconditioned
+    /// by a sparse Cholesky factor of `(1 + 10⁻⁶) I − S` where it holds at most 300 values
+    /// per point (low-dimensional points): for 10⁴–10⁵ points.
     Knn {
         /// Neighbours per point.
         neighbours: usize,
@@ -274,6 +275,17 @@ impl SpectralParams {
     }
 }
 
+/// Shift of the sparse path's preconditioner `((1 + shift) I − S)⁻¹`: below the gaps between
+/// the wanted eigenvalues, so that it separates them; `(1 + shift) I − S` stays positive
+/// definite since S's eigenvalues are at most 1.
+const PRECONDITIONER_SHIFT: f64 = 1e-6;
+
+/// Values of the preconditioner's Cholesky factor allowed per point; beyond, LOBPCG runs
+/// without it. The fill grows with the points' dimension (at 10⁴ points: 236 per point in
+/// 3-D, where the factor halved the time; 533 in 4-D, where it cost more than it saved;
+/// 1519 in 10-D, where factoring took 64 s against 1.9 s of iterations without it).
+const FACTOR_VALUES_PER_POINT: usize = 300;
+
 /// Residual norm below which LOBPCG has an eigenvector of a dense affinity.
 const LOBPCG_TOLERANCE: f64 = 1e-8;
 
@@ -317,7 +329,7 @@ impl SpectralParams {
                     *v *= inv_sqrt[i] * inv_sqrt[j];
                 }
             }
-            lobpcg::leading_eigenpairs(&s, wanted, self.seed, LOBPCG_TOLERANCE, 1000)
+            lobpcg::leading_eigenpairs(&s, wanted, self.seed, LOBPCG_TOLERANCE, 1000, None)
         };
         (bandwidth, inv_sqrt, mu, vectors)
     }
@@ -352,7 +364,13 @@ impl SpectralParams {
         let kernel = sparse::SparseSymmetric::knn_kernel(&neighbours, bandwidth);
         let inv_sqrt: Vec<f64> = kernel.row_sums().iter().map(|d| 1.0 / d.sqrt()).collect();
         let s = kernel.scaled(&inv_sqrt);
-        let (mu, vectors) = lobpcg::leading_eigenpairs(&s, wanted, self.seed, 1e-6, 1000);
+        // Shift-and-invert through a sparse Cholesky factor where its fill allows: the
+        // wanted eigenvalues of S crowd just below 1 (1 − 5·10⁻⁴ to 1 on three blobs of 10⁴
+        // points), where LOBPCG on S alone took 108 iterations and with it takes 4.
+        let inverse = s.shifted_inverse(PRECONDITIONER_SHIFT, FACTOR_VALUES_PER_POINT * n);
+        let precondition = inverse.as_ref().map(|f| f as &dyn lobpcg::BlockOperator);
+        let (mu, vectors) =
+            lobpcg::leading_eigenpairs(&s, wanted, self.seed, 1e-6, 1000, precondition);
         (bandwidth, inv_sqrt, mu, vectors)
     }
 }
