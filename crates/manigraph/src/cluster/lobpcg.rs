@@ -1,9 +1,9 @@
-//! The leading eigenvectors of a symmetric matrix by LOBPCG (Knyazev 2001) without a
-//! preconditioner: a block method, so it converges to the leading invariant subspace even
-//! when the leading eigenvalue is repeated, as it is (1, once per cluster) for
+//! The leading eigenvectors of a symmetric matrix by LOBPCG (Knyazev 2001), with or
+//! without a preconditioner: a block method, so it converges to the leading invariant
+//! subspace even when the leading eigenvalue is repeated, as it is (1, once per cluster) for
 //! well-separated clusters — where a single-vector Lanczos iteration cannot resolve it. The
-//! matrix enters only through its product with a block of vectors ([`BlockOperator`]):
-//! sparse for the k-nearest-neighbour affinity, dense for every pair.
+//! matrix and the preconditioner enter only through their products with a block of vectors
+//! ([`BlockOperator`]): sparse for the k-nearest-neighbour affinity, dense for every pair.
 
 use nalgebra::{DMatrix, SymmetricEigen};
 use rand::SeedableRng;
