@@ -314,21 +314,23 @@ impl SpectralParams {
             .chunks(n)
             .map(|row| 1.0 / row.iter().sum::<f64>().sqrt())
             .collect();
+        // S = D^-½ K D^-½ in the kernel's place.
+        let mut s = kernel;
+        for (row, &left) in s.chunks_mut(n).zip(&inv_sqrt) {
+            for (v, &right) in row.iter_mut().zip(&inv_sqrt) {
+                *v = *v * left * right;
+            }
+        }
         let full = match self.eigensolver {
             Eigensolver::Full => true,
             Eigensolver::Lobpcg => false,
             Eigensolver::Auto { full_up_to } => n <= full_up_to,
         };
         let (mu, vectors) = if full {
-            leading_eigenpairs(&kernel, &inv_sqrt, wanted)
+            full_eigenpairs(&s, n, wanted)
         } else {
-            // K is symmetric: its row-major buffer is also its column-major one. S in place.
-            let mut s = nalgebra::DMatrix::from_vec(n, n, kernel);
-            for (j, mut column) in s.column_iter_mut().enumerate() {
-                for (i, v) in column.iter_mut().enumerate() {
-                    *v *= inv_sqrt[i] * inv_sqrt[j];
-                }
-            }
+            // Row-major, as column-major: the transpose, which is S again.
+            let s = nalgebra::DMatrix::from_vec(n, n, s);
             lobpcg::leading_eigenpairs(&s, wanted, self.seed, LOBPCG_TOLERANCE, 1000, None)
         };
         (bandwidth, inv_sqrt, mu, vectors)
@@ -376,13 +378,12 @@ impl SpectralParams {
 }
 
 /// The `count` largest eigenvalues of `S = D^-½ K D^-½` (descending) and their unit
-/// eigenvectors. `kernel` is K (n×n row-major), `inv_sqrt` the diagonal of D^-½.
+/// eigenvectors. `s` is S (n×n row-major).
 ///
 /// A full dense decomposition (faer's blocked self-adjoint eigensolver; nalgebra's if that
 /// fails).
-fn leading_eigenpairs(kernel: &[f64], inv_sqrt: &[f64], count: usize) -> (Vec<f64>, Vec<Vec<f64>>) {
-    let n = inv_sqrt.len();
-    let s = |i: usize, j: usize| kernel[i * n + j] * inv_sqrt[i] * inv_sqrt[j];
+fn full_eigenpairs(s: &[f64], n: usize, count: usize) -> (Vec<f64>, Vec<Vec<f64>>) {
+    let s = |i: usize, j: usize| s[i * n + j];
     if let Ok(eigen) = faer::Mat::<f64>::from_fn(n, n, s).self_adjoint_eigen(faer::Side::Lower) {
         // Ascending: the last `count` columns, largest first.
         let values = eigen.S().column_vector();
