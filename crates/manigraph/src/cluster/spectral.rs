@@ -368,7 +368,7 @@ impl SpectralParams {
         let s = kernel.scaled(&inv_sqrt);
         // Shift-and-invert through a sparse Cholesky factor where its fill allows: the
         // wanted eigenvalues of S crowd just below 1 (1 − 5·10⁻⁴ to 1 on three blobs of 10⁴
-        // points), where LOBPCG on S alone took 108 iterations and with it takes 4.
+        // points), where LOBPCG on S alone took 100 iterations and with it takes 4.
         let inverse = s.shifted_inverse(PRECONDITIONER_SHIFT, FACTOR_VALUES_PER_POINT * n);
         let precondition = inverse.as_ref().map(|f| f as &dyn lobpcg::BlockOperator);
         let (mu, vectors) =
