@@ -102,14 +102,9 @@ impl SparseSymmetric {
         }
     }
 
-    /// Number of rows.
-    fn rows(&self) -> usize {
-        self.row_start.len() - 1
-    }
-
     /// Row sums.
     pub(super) fn row_sums(&self) -> Vec<f64> {
-        (0..self.rows())
+        (0..self.n())
             .map(|i| {
                 self.values[self.row_start[i]..self.row_start[i + 1]]
                     .iter()
@@ -120,7 +115,7 @@ impl SparseSymmetric {
 
     /// `D M D` for a diagonal `D` given by `scale`.
     pub(super) fn scaled(mut self, scale: &[f64]) -> Self {
-        for i in 0..self.rows() {
+        for i in 0..self.n() {
             for e in self.row_start[i]..self.row_start[i + 1] {
                 self.values[e] *= scale[i] * scale[self.columns[e]];
             }
@@ -131,7 +126,7 @@ impl SparseSymmetric {
 
 impl BlockOperator for SparseSymmetric {
     fn n(&self) -> usize {
-        self.rows()
+        self.row_start.len() - 1
     }
 
     /// `self · x` for a block `x` (n × b), row by row over a row-major copy of `x` so that
@@ -165,7 +160,7 @@ impl SparseSymmetric {
     /// factorisation fails.
     pub(super) fn shifted_inverse(&self, shift: f64, budget: usize) -> Option<ShiftedInverse> {
         use faer::sparse::{SparseColMat, Triplet};
-        let n = self.rows();
+        let n = self.n();
         let mut triplets = Vec::with_capacity(self.values.len() / 2 + n);
         for i in 0..n {
             for e in self.row_start[i]..self.row_start[i + 1] {
@@ -188,6 +183,8 @@ impl SparseSymmetric {
         if symbolic.len_val() > budget {
             return None;
         }
+        // `sp_cholesky` repeats the symbolic analysis: faer's high-level factor does not
+        // take this one, nor tell its size before the numeric factorisation allocates it.
         let llt = lower.sp_cholesky(faer::Side::Lower).ok()?;
         Some(ShiftedInverse { llt })
     }
