@@ -16,7 +16,11 @@ use super::SegmentError;
 use super::model::HypothesisBank;
 use super::prior::ModelSpec;
 
-/// Drops run-length hypotheses that cannot matter.
+/// Drops run-length hypotheses that are unlikely to matter.
+///
+/// This is an approximation: on many precise channels a hypothesis can fall further behind
+/// than `log_ratio` and win later, so the pruned MAP segmentation can differ from the exact
+/// one (`scripts/pruning_agreement.sh`; the README's "What pruning costs").
 ///
 /// A hypothesis is dropped when both its log posterior and its Viterbi score are more than
 /// `log_ratio` below the best ones and it is at least `min_age` samples old, and the lowest
