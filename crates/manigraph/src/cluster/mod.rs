@@ -4,11 +4,13 @@
 //! [`SpectralParams`] → [`SpectralParams::fit`] → [`Spectral`] (labels, number of clusters,
 //! kernel width, Laplacian eigenvalues).
 
+mod kdtree;
 mod kmeans;
 mod lobpcg;
 mod sparse;
 mod spectral;
 
+pub use kdtree::{NeighbourSearch, TREE_MAX_DIM, nearest_neighbours, nearest_neighbours_by};
 pub use kmeans::{KMeans, kmeans};
 pub use spectral::{Affinity, Clusters, Eigensolver, Spectral, SpectralParams, neighbour_scale};
 

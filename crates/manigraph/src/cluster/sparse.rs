@@ -5,61 +5,6 @@
 use super::lobpcg::BlockOperator;
 use nalgebra::DMatrix;
 
-/// Each point's `k` nearest other points and their squared distances, nearest first; by
-/// brute force (O(n²·dim), a bounded max-heap per point), which takes a fraction of a
-/// second for 10⁴ points in a few dimensions.
-pub(super) fn nearest_neighbours(points: &[f64], dim: usize, k: usize) -> Vec<Vec<(usize, f64)>> {
-    use std::collections::BinaryHeap;
-    /// A candidate ordered by distance, then index (a total order for the heap).
-    #[derive(PartialEq)]
-    struct Candidate(f64, usize);
-    impl Eq for Candidate {}
-    impl PartialOrd for Candidate {
-        fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
-            Some(self.cmp(other))
-        }
-    }
-    impl Ord for Candidate {
-        fn cmp(&self, other: &Self) -> std::cmp::Ordering {
-            self.0.total_cmp(&other.0).then(self.1.cmp(&other.1))
-        }
-    }
-    let n = points.len() / dim;
-    let k = k.min(n.saturating_sub(1));
-    let row = |i: usize| &points[i * dim..(i + 1) * dim];
-    (0..n)
-        .map(|i| {
-            if k == 0 {
-                return Vec::new();
-            }
-            let mut heap: BinaryHeap<Candidate> = BinaryHeap::with_capacity(k + 1);
-            let here = row(i);
-            // Distance of the current k-th nearest: most points are farther, one compare.
-            let mut worst = f64::INFINITY;
-            for (j, other) in points.chunks_exact(dim).enumerate() {
-                let d: f64 = here.iter().zip(other).map(|(a, b)| (a - b) * (a - b)).sum();
-                if d > worst || j == i {
-                    continue;
-                }
-                let candidate = Candidate(d, j);
-                if heap.len() < k {
-                    heap.push(candidate);
-                } else if heap.peek().is_some_and(|w| candidate < *w) {
-                    heap.pop();
-                    heap.push(candidate);
-                }
-                if heap.len() == k {
-                    worst = heap.peek().map_or(f64::INFINITY, |w| w.0);
-                }
-            }
-            heap.into_sorted_vec()
-                .into_iter()
-                .map(|Candidate(d, j)| (j, d))
-                .collect()
-        })
-        .collect()
-}
-
 /// A symmetric sparse matrix in compressed rows.
 #[derive(Debug, Clone, PartialEq)]
 pub(super) struct SparseSymmetric {
@@ -212,7 +157,10 @@ mod tests {
     /// S of a few points on a line, with two neighbours each.
     fn small() -> SparseSymmetric {
         let points = [0.0, 0.3, 0.5, 1.1, 1.2, 2.0, 2.4];
-        let kernel = SparseSymmetric::knn_kernel(&nearest_neighbours(&points, 1, 2), 0.5);
+        let kernel = SparseSymmetric::knn_kernel(
+            &crate::cluster::kdtree::nearest_neighbours(&points, 1, 2),
+            0.5,
+        );
         let inv_sqrt: Vec<f64> = kernel.row_sums().iter().map(|d| 1.0 / d.sqrt()).collect();
         kernel.scaled(&inv_sqrt)
     }

@@ -6,7 +6,7 @@
 //! `1 − μ` for `μ` of `S`), which is what is decomposed. The points are embedded in the `k`
 //! eigenvectors of the smallest eigenvalues and clustered there by k-means++.
 
-use super::{ClusterError, kmeans, lobpcg, sparse, sq_dist};
+use super::{ClusterError, kdtree, kmeans, lobpcg, sparse, sq_dist};
 use crate::stats::median_in_place;
 
 /// How many clusters.
@@ -26,8 +26,8 @@ pub enum Clusters {
 pub enum Affinity {
     /// Every pair: O(n²) memory; decomposed as [`SpectralParams::eigensolver`] says.
     Dense,
-    /// Each point with its `neighbours` nearest (symmetrised: `i ~ j` when either is among
-    /// the other's), stored sparse, and LOBPCG for the leading eigenvectors, preconditioned
+    /// Each point with its `neighbours` nearest ([`super::nearest_neighbours`]; symmetrised:
+    /// `i ~ j` when either is among the other's), stored sparse, and LOBPCG for the leading eigenvectors, preconditioned
     /// by a sparse Cholesky factor of `(1 + 10⁻⁶) I − S` where it holds at most 300 values
     /// per point (low-dimensional points): for 10⁴–10⁵ points.
     Knn {
@@ -339,7 +339,7 @@ impl SpectralParams {
     /// The sparse path: `k` nearest neighbours, LOBPCG.
     fn knn(&self, points: &[f64], dim: usize, k: usize, wanted: usize) -> Decomposition {
         let n = points.len() / dim;
-        let neighbours = sparse::nearest_neighbours(points, dim, k);
+        let neighbours = kdtree::nearest_neighbours(points, dim, k);
         let bandwidth = self.bandwidth.unwrap_or_else(|| {
             // The same rule as the dense path, from the neighbour lists (m ≤ 7).
             let m = bandwidth_rank(n);

@@ -392,7 +392,8 @@ fn hand_goes_on(
 pub const WIDTH_NEIGHBOUR_SHARE: f64 = 0.75;
 
 /// Largest share of the previous segment's travel that a segment going on the same way
-/// may travel and still be the tail of that motion ([`motion_tails_off`]).
+/// may travel and still be the tail of that motion (the tail merge of
+/// [`SkillGraphParams::stationary_travel`]).
 pub const TAIL_SHARE: f64 = 0.1;
 
 /// Least cosine between the travels of a motion and its tail (about 14°).
