@@ -71,6 +71,24 @@ fn recordings(dir: &Path, format: Option<RecordingFormat>) -> Result<Vec<(PathBu
     Ok(found)
 }
 
+/// How one recording is segmented: the segmenter options on the format's default settings.
+fn segmentation(
+    format: Format,
+    model: &ModelOptions,
+    min_segment: f64,
+    onset_window: f64,
+) -> DemoSegmentation {
+    let base = match format {
+        Format::Mcap | Format::CsvFolder => SegmentSettings::recording_default(),
+        Format::Hiro => SegmentSettings::timed_default(),
+    };
+    DemoSegmentation {
+        settings: model.settings(base),
+        min_segment,
+        onset_window,
+    }
+}
+
 fn segment_trial(
     trial: &Path,
     format: Format,
@@ -79,32 +97,27 @@ fn segment_trial(
     onset_window: f64,
 ) -> Result<DemoSegments> {
     let recording = recording::read(trial, Some(format))?;
-    let base = match format {
-        Format::Mcap | Format::CsvFolder => SegmentSettings::recording_default(),
-        Format::Hiro => SegmentSettings::timed_default(),
-    };
-    // A recording file's name without its extension, or a folder's name.
-    let id = if trial.is_file() {
+    segmentation(format, model, min_segment, onset_window)
+        .segment(&trial_id(trial), &recording)
+        .with_context(|| match format {
+            Format::Hiro => format!(
+                "{} (a HIRO trial's pose log is {})",
+                trial.display(),
+                manigraph::io::hiro::CART_POS
+            ),
+            _ => trial.display().to_string(),
+        })
+}
+
+/// A recording file's name without its extension, or a folder's name.
+fn trial_id(trial: &Path) -> String {
+    if trial.is_file() {
         trial.file_stem()
     } else {
         trial.file_name()
     }
     .map(|n| n.to_string_lossy().into_owned())
-    .unwrap_or_default();
-    DemoSegmentation {
-        settings: model.settings(base),
-        min_segment,
-        onset_window,
-    }
-    .segment(&id, &recording)
-    .with_context(|| match format {
-        Format::Hiro => format!(
-            "{} (a HIRO trial's pose log is {})",
-            trial.display(),
-            manigraph::io::hiro::CART_POS
-        ),
-        _ => trial.display().to_string(),
-    })
+    .unwrap_or_default()
 }
 
 pub(crate) fn run_learn(args: &LearnArgs) -> Result<()> {
@@ -150,7 +163,20 @@ pub(crate) fn run_learn(args: &LearnArgs) -> Result<()> {
     if let Some(k) = args.skills {
         params.clustering.clusters = manigraph::cluster::Clusters::Fixed(k);
     }
-    let graph = params.learn(&demos)?;
+    // Where a demonstration went without a step the others take, the boundary the
+    // detector missed: the best split of the segment that took the step in.
+    let mut restored = Vec::new();
+    let graph = params.learn(&demos)?.restore_skipped(|step| {
+        let (trial, format) = &trials[step.demo];
+        let recording = recording::read(trial, Some(*format))?;
+        let first = segmentation(*format, &args.model, args.min_segment, args.onset_window)
+            .split_stretch(&trial_id(trial), &recording, step.start, step.end)
+            .with_context(|| trial.display().to_string())?;
+        if first.is_some() {
+            restored.push(trial_id(trial));
+        }
+        Ok::<_, anyhow::Error>(first)
+    })?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("{}: cannot create", args.out.display()))?;
     let json = graph.to_json()?;
@@ -171,5 +197,11 @@ pub(crate) fn run_learn(args: &LearnArgs) -> Result<()> {
         segments as f64 / graph.demos.len() as f64,
         args.out.display()
     );
+    if !restored.is_empty() {
+        println!(
+            "restored a step skipped in {} (the best split of the segment that took it in)",
+            restored.join(", ")
+        );
+    }
     Ok(())
 }

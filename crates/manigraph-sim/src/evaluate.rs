@@ -601,7 +601,19 @@ pub fn evaluate_with_progress(
         .iter()
         .map(|e| DemoSegmentation::default().segment(&e.name, &e.recording))
         .collect::<Result<Vec<_>, _>>()?;
-    let graph = SkillGraphParams::default().learn(&segmented)?;
+    // A step a demonstration went without, where the others take it: the boundary the
+    // detector missed, as `manigraph learn` restores it.
+    let graph = SkillGraphParams::default()
+        .learn(&segmented)?
+        .restore_skipped(|step| {
+            let demo = &demos[step.demo];
+            DemoSegmentation::default().split_stretch(
+                &demo.name,
+                &demo.recording,
+                step.start,
+                step.end,
+            )
+        })?;
     // The most frequent traversal stands for the task; failures are injected into it.
     let chain = graph.sample_traversal(derive_seed(seed, &[2]), 30);
     let kinds = fault_kinds(scene, &graph, &chain, &skills_of_steps(&graph, &demos));

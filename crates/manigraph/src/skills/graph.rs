@@ -296,29 +296,37 @@ impl SkillGraphParams {
                 *l = relabel[*l];
             }
         }
-        let n = order.len();
-        let nodes = (0..n).map(|id| node(id, &merged)).collect();
-        // Edges and start distribution.
-        let mut counts: BTreeMap<(usize, usize), usize> = BTreeMap::new();
-        let mut starts: BTreeMap<usize, usize> = BTreeMap::new();
-        for (_, segs) in &merged {
-            *starts.entry(segs[0].1).or_default() += 1;
-            for w in segs.windows(2) {
-                *counts.entry((w[0].1, w[1].1)).or_default() += 1;
-            }
+        Ok(assembled(frame, order.len(), merged))
+    }
+}
+
+/// The graph of `n` skills over the demonstrations' labelled segments: nodes, successions
+/// and the start distribution.
+fn assembled(
+    frame: GoalFrame,
+    n: usize,
+    merged: Vec<(String, Vec<(Segment, usize)>)>,
+) -> SkillGraph {
+    let nodes = (0..n).map(|id| node(id, &merged)).collect();
+    let mut counts: BTreeMap<(usize, usize), usize> = BTreeMap::new();
+    let mut starts: BTreeMap<usize, usize> = BTreeMap::new();
+    for (_, segs) in &merged {
+        *starts.entry(segs[0].1).or_default() += 1;
+        for w in segs.windows(2) {
+            *counts.entry((w[0].1, w[1].1)).or_default() += 1;
         }
-        let edges = Edge::from_counts(&counts);
-        let start = starts
-            .into_iter()
-            .map(|(s, c)| (s, c as f64 / merged.len() as f64))
-            .collect();
-        Ok(SkillGraph {
-            frame,
-            nodes,
-            edges,
-            start,
-            demos: merged,
-        })
+    }
+    let edges = Edge::from_counts(&counts);
+    let start = starts
+        .into_iter()
+        .map(|(s, c)| (s, c as f64 / merged.len() as f64))
+        .collect();
+    SkillGraph {
+        frame,
+        nodes,
+        edges,
+        start,
+        demos: merged,
     }
 }
 
@@ -648,7 +656,147 @@ struct GraphJson<'a> {
 /// Version of the `skill_graph.json` layout (docs/skill_graph.md).
 pub const SCHEMA_VERSION: u32 = 1;
 
+/// A segment of one demonstration that took in a step the others take on their own
+/// ([`SkillGraph::skipped_steps`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SkippedStep {
+    /// Index of the demonstration in [`SkillGraph::demos`].
+    pub demo: usize,
+    /// Start of the segment (s).
+    pub start: f64,
+    /// End of the segment (s).
+    pub end: f64,
+    /// The skill it went without.
+    pub skipped: usize,
+}
+
 impl SkillGraph {
+    /// The segments that went straight into skill `c` where most demonstrations take a
+    /// step of their own first: from skill `a` where more than half of the successions out
+    /// of `a` go to a skill `b` and more than half out of `b` go on to `c`; or as a
+    /// demonstration's first segment where more than half of the demonstrations start with
+    /// `b` and go on from it to `c`. The detector missed the boundary between `b` and `c`
+    /// there, and the segment's goal, `c`'s, put the whole of it in `c`
+    /// ([`DemoSegmentation::split_stretch`](super::DemoSegmentation::split_stretch) looks
+    /// for it, [`Self::restore_skipped`] puts it back).
+    ///
+    /// ```
+    /// use manigraph::cluster::Clusters;
+    /// use manigraph::skills::{DemoSegments, GoalFrame, GoalPose, Segment, SkillGraphParams};
+    /// use nalgebra::UnitQuaternion;
+    /// let at = |x: f64, start: f64, end: f64| Segment {
+    ///     start,
+    ///     end,
+    ///     goal: GoalPose { position: [x, 0.0, 0.0], orientation: UnitQuaternion::identity() },
+    ///     goal_wrench: None,
+    ///     goal_pressure: Vec::new(),
+    ///     goal_aperture: None,
+    /// };
+    /// // Four demonstrations go to x = 0, 0.1 and 0.2; the last one misses the middle goal.
+    /// let mut demos: Vec<DemoSegments> = (0..4)
+    ///     .map(|i| DemoSegments {
+    ///         id: format!("d{i}"),
+    ///         segments: vec![at(0.0, 0.0, 1.0), at(0.1, 1.0, 2.0), at(0.2, 2.0, 3.0)],
+    ///         frame: GoalFrame::World,
+    ///     })
+    ///     .collect();
+    /// demos.push(DemoSegments {
+    ///     id: "d4".into(),
+    ///     segments: vec![at(0.0, 0.0, 1.0), at(0.2, 1.0, 3.0)],
+    ///     frame: GoalFrame::World,
+    /// });
+    /// let mut params = SkillGraphParams::default();
+    /// params.clustering.clusters = Clusters::Fixed(3);
+    /// let graph = params.learn(&demos)?;
+    /// let skipped = graph.skipped_steps();
+    /// assert_eq!(skipped.len(), 1);
+    /// assert_eq!((skipped[0].demo, skipped[0].start, skipped[0].end), (4, 1.0, 3.0));
+    /// assert_eq!(skipped[0].skipped, 1);
+    /// // Cut where the missed step ended: every demonstration goes 0 → 1 → 2.
+    /// let graph = graph.restore_step(&skipped[0], at(0.1, 1.0, 2.0));
+    /// let edges: Vec<_> = graph.edges.iter().map(|e| (e.from, e.to, e.count)).collect();
+    /// assert_eq!(edges, vec![(0, 1, 5), (1, 2, 5)]);
+    /// assert!(graph.skipped_steps().is_empty());
+    /// assert_eq!(graph.nodes[1].count, 5);
+    /// # Ok::<(), manigraph::skills::SkillError>(())
+    /// ```
+    pub fn skipped_steps(&self) -> Vec<SkippedStep> {
+        let most_likely = |from: usize| {
+            self.edges
+                .iter()
+                .find(|e| e.from == from && e.probability > 0.5)
+                .map(|e| e.to)
+        };
+        let first = self
+            .start
+            .iter()
+            .find(|&(_, &p)| p > 0.5)
+            .map(|(&skill, _)| skill);
+        let mut skipped = Vec::new();
+        for (d, (_, segments)) in self.demos.iter().enumerate() {
+            for (i, (segment, c)) in segments.iter().enumerate() {
+                let before = match i {
+                    0 => first,
+                    _ => most_likely(segments[i - 1].1),
+                };
+                if let Some(b) = before.filter(|&b| b != *c && most_likely(b) == Some(*c)) {
+                    skipped.push(SkippedStep {
+                        demo: d,
+                        start: segment.start,
+                        end: segment.end,
+                        skipped: b,
+                    });
+                }
+            }
+        }
+        skipped
+    }
+
+    /// The graph with every one of its [`Self::skipped_steps`] restored where `split`
+    /// finds the missed boundary (the first part of the step's segment, as
+    /// [`DemoSegmentation::split_stretch`](super::DemoSegmentation::split_stretch) gives
+    /// it; `None` leaves that segment whole): [`Self::restore_step`] for each, once.
+    pub fn restore_skipped<E>(
+        self,
+        mut split: impl FnMut(&SkippedStep) -> Result<Option<Segment>, E>,
+    ) -> Result<SkillGraph, E> {
+        let mut graph = self;
+        for step in graph.skipped_steps() {
+            if let Some(first) = split(&step)? {
+                graph = graph.restore_step(&step, first);
+            }
+        }
+        Ok(graph)
+    }
+
+    /// The graph with `step`'s segment cut in two at the end of `first`, a part of it from
+    /// its start with its goal
+    /// ([`DemoSegmentation::split_stretch`](super::DemoSegmentation::split_stretch)): the
+    /// first part in the skipped skill, the rest in the skill the segment had; the nodes'
+    /// goal statistics, the successions and the start distribution counted again. The goals
+    /// are not clustered again: the other demonstrations have said which skill the missing
+    /// step is. A step that matches no segment of its demonstration, or a `first` that does
+    /// not end inside it, leaves the graph as it is.
+    pub fn restore_step(self, step: &SkippedStep, first: Segment) -> SkillGraph {
+        let n = self.nodes.len();
+        let frame = self.frame;
+        let mut demos = self.demos;
+        if let Some((_, segments)) = demos.get_mut(step.demo) {
+            let at = segments
+                .iter()
+                .position(|(s, _)| s.start == step.start && s.end == step.end);
+            if let Some(i) = at.filter(|_| first.end > step.start && first.end < step.end) {
+                let rest = Segment {
+                    start: first.end,
+                    ..segments[i].0.clone()
+                };
+                let skill = segments[i].1;
+                segments.splice(i..=i, [(first, step.skipped), (rest, skill)]);
+            }
+        }
+        assembled(frame, n, demos)
+    }
+
     /// The graph as `skill_graph.json` (docs/skill_graph.md).
     pub fn to_json(&self) -> Result<String, serde_json::Error> {
         let doc = GraphJson {

@@ -10,16 +10,18 @@ mod goal;
 mod graph;
 
 use crate::segment::defaults::SegmentSettings;
-use crate::segment::{drop_short_segments, earliest_onsets, map_segmentation};
+use crate::segment::{
+    BocpdParams, best_split, drop_short_segments, earliest_onsets, map_segmentation,
+};
 use crate::signals::align::Alignment;
 use crate::signals::orientation::from_wxyz;
-use crate::signals::{Recording, Stream, StreamKind};
+use crate::signals::{Recording, Series, Stream, StreamKind};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
 pub use goal::{GoalPose, mean_orientation};
 pub use graph::{
-    AxisStats, Edge, SCHEMA_VERSION, SkillGraph, SkillGraphParams, SkillNode, TAIL_ALIGNMENT,
-    TAIL_SHARE, WIDTH_NEIGHBOUR_SHARE, WrenchStats,
+    AxisStats, Edge, SCHEMA_VERSION, SkillGraph, SkillGraphParams, SkillNode, SkippedStep,
+    TAIL_ALIGNMENT, TAIL_SHARE, WIDTH_NEIGHBOUR_SHARE, WrenchStats,
 };
 
 /// One segment of a demonstration, with what it ended in.
@@ -252,6 +254,39 @@ impl DemoSegmentation {
     /// [`Self::onset_window`] is set), short segments merged, goals taken
     /// ([`demo_segments`]).
     pub fn segment(&self, id: &str, recording: &Recording) -> Result<DemoSegments, SkillError> {
+        let (series, sources, params) = self.prepared(id, recording)?;
+        let changepoints = map_segmentation(&params, &series.values, series.dim())
+            .map_err(|e| SkillError::Recording(id.to_owned(), e.to_string()))?;
+        let times = series.times.as_deref().unwrap_or_default();
+        let changepoints = if self.onset_window > 0.0 {
+            let groups = contact_groups(recording, &sources);
+            earliest_onsets(
+                &self.settings,
+                &series,
+                &groups,
+                &changepoints,
+                self.onset_window,
+            )
+            .map_err(|e| SkillError::Recording(id.to_owned(), e.to_string()))?
+        } else {
+            changepoints
+        };
+        let changepoints = drop_short_segments(&changepoints, times, self.min_segment);
+        demo_segments(id, recording, times, &changepoints).ok_or_else(|| {
+            SkillError::Recording(
+                id.to_owned(),
+                "no end-effector pose stream (x y z w qx qy qz); goal poses need it".into(),
+            )
+        })
+    }
+
+    /// The recording aligned on the time base of its first non-vibration stream, z-scored,
+    /// each column's stream, and the detector's settings for it.
+    fn prepared(
+        &self,
+        id: &str,
+        recording: &Recording,
+    ) -> Result<(Series, Vec<usize>, BocpdParams), SkillError> {
         if !(self.min_segment.is_finite() && self.min_segment >= 0.0) {
             return Err(SkillError::Recording(
                 id.to_owned(),
@@ -277,29 +312,53 @@ impl DemoSegmentation {
             .settings
             .params_for(&series)
             .map_err(|e| SkillError::Recording(id.to_owned(), e.to_string()))?;
-        let changepoints = map_segmentation(&params, &series.values, series.dim())
-            .map_err(|e| SkillError::Recording(id.to_owned(), e.to_string()))?;
+        Ok((series, sources, params))
+    }
+
+    /// The first part of the stretch `start..end` (seconds on the recording's clock,
+    /// half-open) split where two segments explain its samples best ([`best_split`], under
+    /// the detector's own segment models and prior, neither part shorter than
+    /// [`Self::min_segment`]), with its goal: the boundary the detector missed where a
+    /// demonstration went without a step the others take ([`SkillGraph::skipped_steps`],
+    /// [`SkillGraph::restore_step`]). `None` when the stretch is too short for two parts
+    /// (or empty), or when one segment explains it better.
+    pub fn split_stretch(
+        &self,
+        id: &str,
+        recording: &Recording,
+        start: f64,
+        end: f64,
+    ) -> Result<Option<Segment>, SkillError> {
+        let (series, _, params) = self.prepared(id, recording)?;
         let times = series.times.as_deref().unwrap_or_default();
-        let changepoints = if self.onset_window > 0.0 {
-            let groups = contact_groups(recording, &sources);
-            earliest_onsets(
-                &self.settings,
-                &series,
-                &groups,
-                &changepoints,
-                self.onset_window,
-            )
-            .map_err(|e| SkillError::Recording(id.to_owned(), e.to_string()))?
-        } else {
-            changepoints
+        let d = series.dim();
+        let period = match times {
+            [.., a, b] => b - a,
+            _ => 0.0,
         };
-        let changepoints = drop_short_segments(&changepoints, times, self.min_segment);
-        demo_segments(id, recording, times, &changepoints).ok_or_else(|| {
+        let shortest = if period > 0.0 {
+            (self.min_segment / period).ceil() as usize
+        } else {
+            1
+        };
+        let from = times.partition_point(|&t| t < start);
+        let to = times.partition_point(|&t| t < end);
+        if to <= from {
+            return Ok(None);
+        }
+        let split = best_split(&params, &series.values[from * d..to * d], d, shortest)
+            .map_err(|e| SkillError::Recording(id.to_owned(), e.to_string()))?;
+        let Some(c) = split else { return Ok(None) };
+        let cut = demo_segments(id, recording, times, &[from + c]).ok_or_else(|| {
             SkillError::Recording(
                 id.to_owned(),
                 "no end-effector pose stream (x y z w qx qy qz); goal poses need it".into(),
             )
-        })
+        })?;
+        Ok(cut.segments.into_iter().next().map(|first| Segment {
+            start: times[from],
+            ..first
+        }))
     }
 }
 
