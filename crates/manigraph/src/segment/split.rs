@@ -4,37 +4,62 @@
 use super::SegmentError;
 use super::bocpd::{BocpdParams, Pruning};
 
-/// `ln p(rows[..t] as one segment)` for t = 1..=n under `params`' models and prior, with no
-/// changepoint allowed (entry t − 1 for the first t rows).
-fn one_segment_evidence<'a>(
-    params: &BocpdParams,
-    rows: impl Iterator<Item = &'a [f64]>,
-) -> Result<Vec<f64>, SegmentError> {
-    // A changepoint prior of e^-700 per sample: every hypothesis but "no change since the
-    // start" (one per segment model) weighs nothing, and the ratio pruning drops it as soon
-    // as it is made.
-    let single = BocpdParams {
-        expected_run: f64::exp(700.0),
-        pruning: Some(Pruning {
-            log_ratio: 30.0,
-            max_hypotheses: 2 * params.models.len() + 1,
-            min_age: 1,
-        }),
-        ..params.clone()
-    };
-    let mut detector = single.build()?;
-    let mut evidence = Vec::new();
-    for row in rows {
-        detector.observe(row)?;
-        evidence.push(detector.log_evidence());
+/// `ln p(rows[..t] as one segment)` for t = 1..=n under `params`' models (a mixture, with
+/// their weights) and prior, with no changepoint allowed (entry t − 1 for the first t
+/// rows). `rows` yields the rows in the order to take them.
+fn one_segment_evidence<'a, I>(params: &BocpdParams, rows: I) -> Result<Vec<f64>, SegmentError>
+where
+    I: Iterator<Item = &'a [f64]> + Clone,
+{
+    // The detector checks the models and their weights (each > 0).
+    params.build()?;
+    let total: f64 = params.models.iter().map(|(_, w)| w).sum();
+    let mut per_model: Vec<Vec<f64>> = Vec::with_capacity(params.models.len());
+    for (model, weight) in &params.models {
+        // One model at a time, so its "no change since the start" hypothesis is never
+        // pruned in favour of another model's. A changepoint prior of e^-700 per sample:
+        // every other hypothesis weighs nothing, and the ratio pruning drops it as soon as
+        // it is made.
+        let single = BocpdParams {
+            expected_run: f64::exp(700.0),
+            models: vec![(model.clone(), 1.0)],
+            pruning: Some(Pruning {
+                log_ratio: 30.0,
+                max_hypotheses: 3,
+                min_age: 1,
+            }),
+            decision_lag: params.decision_lag,
+        };
+        let mut detector = single.build()?;
+        let log_weight = (weight / total).ln();
+        let mut evidence = Vec::new();
+        for row in rows.clone() {
+            detector.observe(row)?;
+            evidence.push(log_weight + detector.log_evidence());
+        }
+        per_model.push(evidence);
     }
-    Ok(evidence)
+    let n = per_model.first().map_or(0, Vec::len);
+    Ok((0..n)
+        .map(|t| {
+            let top = per_model
+                .iter()
+                .map(|e| e[t])
+                .fold(f64::NEG_INFINITY, f64::max);
+            top + per_model
+                .iter()
+                .map(|e| (e[t] - top).exp())
+                .sum::<f64>()
+                .ln()
+        })
+        .collect())
 }
 
 /// The changepoint `c` in `shortest..=n − shortest` (an index into the `n` rows of `data`,
 /// `dim` values each) that makes `data[..c]` and `data[c..]` most probable as two segments
 /// under `params`' segment models (each segment's evidence with its parameters integrated
-/// out, as the detector scores one), if the two are more probable than one segment by more
+/// out, as the detector scores one; several models weigh in as a mixture with their
+/// weights, each integrated on its own), if the two are more probable than one segment by more
 /// than the prior odds against a changepoint, `ln(expected_run − 1)` nats. `None` when
 /// one segment explains the rows better, or they are too few for two of `shortest` rows.
 ///
