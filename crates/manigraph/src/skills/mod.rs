@@ -272,12 +272,7 @@ impl DemoSegmentation {
             changepoints
         };
         let changepoints = drop_short_segments(&changepoints, times, self.min_segment);
-        demo_segments(id, recording, times, &changepoints).ok_or_else(|| {
-            SkillError::Recording(
-                id.to_owned(),
-                "no end-effector pose stream (x y z w qx qy qz); goal poses need it".into(),
-            )
-        })
+        demo_segments(id, recording, times, &changepoints).ok_or_else(|| no_pose_stream(id))
     }
 
     /// The recording aligned on the time base of its first non-vibration stream, z-scored,
@@ -349,17 +344,21 @@ impl DemoSegmentation {
         let split = best_split(&params, &series.values[from * d..to * d], d, shortest)
             .map_err(|e| SkillError::Recording(id.to_owned(), e.to_string()))?;
         let Some(c) = split else { return Ok(None) };
-        let cut = demo_segments(id, recording, times, &[from + c]).ok_or_else(|| {
-            SkillError::Recording(
-                id.to_owned(),
-                "no end-effector pose stream (x y z w qx qy qz); goal poses need it".into(),
-            )
-        })?;
+        let cut =
+            demo_segments(id, recording, times, &[from + c]).ok_or_else(|| no_pose_stream(id))?;
         Ok(cut.segments.into_iter().next().map(|first| Segment {
             start: times[from],
             ..first
         }))
     }
+}
+
+/// The error for a recording without the end-effector pose that goals are taken from.
+fn no_pose_stream(id: &str) -> SkillError {
+    SkillError::Recording(
+        id.to_owned(),
+        "no end-effector pose stream (x y z w qx qy qz); goal poses need it".into(),
+    )
 }
 
 /// What can go wrong learning skills.
