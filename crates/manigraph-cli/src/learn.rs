@@ -49,6 +49,11 @@ pub(crate) struct LearnArgs {
     /// (`SkillGraphParams::min_support`).
     #[arg(long)]
     min_support: Option<f64>,
+    /// Leave a demonstration that went without a step the others take as it is, instead of
+    /// splitting the segment that took the step in (`SkillGraph::skipped_steps`,
+    /// `SkillGraph::restore_skipped`).
+    #[arg(long)]
+    keep_skipped_steps: bool,
     #[command(flatten)]
     model: ModelOptions,
 }
@@ -166,17 +171,22 @@ pub(crate) fn run_learn(args: &LearnArgs) -> Result<()> {
     // Where a demonstration went without a step the others take, the boundary the
     // detector missed: the best split of the segment that took the step in.
     let mut restored = Vec::new();
-    let graph = params.learn(&demos)?.restore_skipped(|step| {
-        let (trial, format) = &trials[step.demo];
-        let recording = recording::read(trial, Some(*format))?;
-        let first = segmentation(*format, &args.model, args.min_segment, args.onset_window)
-            .split_stretch(&trial_id(trial), &recording, step.start, step.end)
-            .with_context(|| trial.display().to_string())?;
-        if first.is_some() {
-            restored.push(trial_id(trial));
-        }
-        Ok::<_, anyhow::Error>(first)
-    })?;
+    let graph = params.learn(&demos)?;
+    let graph = if args.keep_skipped_steps {
+        graph
+    } else {
+        graph.restore_skipped(|step| {
+            let (trial, format) = &trials[step.demo];
+            let recording = recording::read(trial, Some(*format))?;
+            let first = segmentation(*format, &args.model, args.min_segment, args.onset_window)
+                .split_stretch(&trial_id(trial), &recording, step.start, step.end)
+                .with_context(|| trial.display().to_string())?;
+            if first.is_some() {
+                restored.push(trial_id(trial));
+            }
+            Ok::<_, anyhow::Error>(first)
+        })?
+    };
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("{}: cannot create", args.out.display()))?;
     let json = graph.to_json()?;
