@@ -56,3 +56,63 @@ fn a_stretch_too_short_for_two_parts_is_left_whole() {
         assert!(split.is_none());
     }
 }
+
+/// The repair end to end: one demonstration's boundary between two skills hidden, the
+/// graph learned again flags the step it went without, and the split puts it back where
+/// the detector had it.
+#[test]
+fn a_hidden_step_is_restored_where_it_was() {
+    use manigraph::skills::{Segment, SkillGraphParams};
+    let scene = Scene::load("grasp").expect("builtin");
+    let demos = simulate(&scene, 8, 0, 31).expect("demonstrations");
+    let segmentation = DemoSegmentation::default();
+    let mut segmented: Vec<_> = demos
+        .iter()
+        .map(|d| {
+            segmentation
+                .segment(&d.name, &d.recording)
+                .expect("segments")
+        })
+        .collect();
+    let params = SkillGraphParams::default();
+    let graph = params.learn(&segmented).expect("graph");
+    let sequence = |g: &manigraph::skills::SkillGraph, d: usize| -> Vec<usize> {
+        g.demos[d].1.iter().map(|(_, skill)| *skill).collect()
+    };
+    let path = sequence(&graph, 0);
+    assert!(path.len() >= 3, "{path:?}");
+    assert!((1..demos.len()).all(|d| sequence(&graph, d) == path));
+    assert!(graph.skipped_steps().is_empty());
+    // Hide the boundary where demonstration 0's last skill begins: the raw segments of the
+    // skill before it and of the last one joined into one, which ends at the last goal.
+    let last = path.len() - 1;
+    let (before, hidden) = (
+        graph.demos[0].1[last - 1].0.start,
+        graph.demos[0].1[last].0.start,
+    );
+    let raw = &mut segmented[0].segments;
+    let from = raw
+        .iter()
+        .position(|s| s.start == before)
+        .expect("raw start");
+    let joined = Segment {
+        start: before,
+        ..raw[raw.len() - 1].clone()
+    };
+    raw.splice(from.., [joined]);
+    let graph = params.learn(&segmented).expect("graph");
+    let skipped = graph.skipped_steps();
+    assert_eq!(skipped.len(), 1, "{skipped:?}");
+    assert_eq!((skipped[0].demo, skipped[0].skipped), (0, path[last - 1]));
+    let graph = graph
+        .restore_skipped(|step| {
+            let demo = &demos[step.demo];
+            segmentation.split_stretch(&demo.name, &demo.recording, step.start, step.end)
+        })
+        .expect("restored");
+    assert_eq!(sequence(&graph, 0), path);
+    // Within a quarter of a second of where the detector had it (0.15 s before it here:
+    // the lift eases into the place, a boundary inside one smooth motion).
+    let restored = graph.demos[0].1[last].0.start;
+    assert!((restored - hidden).abs() < 0.25, "{restored} vs {hidden}");
+}
