@@ -61,7 +61,9 @@ where
 /// out, as the detector scores one; several models weigh in as a mixture with their
 /// weights, each integrated on its own), if the two are more probable than one segment by more
 /// than the prior odds against a changepoint, `ln(expected_run − 1)` nats. `None` when
-/// one segment explains the rows better, or they are too few for two of `shortest` rows.
+/// one segment explains the rows better, when the best split is one of `shortest` rows from
+/// either end (a transient there, which a shorter piece would fit better still), or when
+/// the rows are too few for two of `shortest` rows.
 ///
 /// ```
 /// use manigraph::segment::{BocpdParams, ModelSpec, Prior, best_split};
@@ -104,7 +106,10 @@ pub fn best_split(
         .filter(|(_, score)| score.is_finite())
         .max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0)));
     let odds = (params.expected_run - 1.0).max(1.0).ln();
+    // At either end of the range the evidence would cut off a still shorter piece: a
+    // transient at that end, not a boundary between two segments.
+    let inside = |c: usize| n == 2 * shortest || (c > shortest && c < n - shortest);
     Ok(best
-        .filter(|&(_, two)| two - forward[n - 1] > odds)
+        .filter(|&(c, two)| two - forward[n - 1] > odds && inside(c))
         .map(|(c, _)| c))
 }
