@@ -310,10 +310,9 @@ mod tests {
         // A grid of integer points, each three times: many equal distances and whole
         // leaves of one point.
         let mut points = Vec::new();
-        for copy in 0..3 {
+        for _copy in 0..3 {
             for x in 0..12 {
                 for y in 0..9 {
-                    let _ = copy;
                     points.extend([x as f64, y as f64]);
                 }
             }

@@ -27,9 +27,9 @@ pub enum Affinity {
     /// Every pair: O(n²) memory; decomposed as [`SpectralParams::eigensolver`] says.
     Dense,
     /// Each point with its `neighbours` nearest ([`super::nearest_neighbours`]; symmetrised:
-    /// `i ~ j` when either is among the other's), stored sparse, and LOBPCG for the leading eigenvectors, preconditioned
-    /// by a sparse Cholesky factor of `(1 + 10⁻⁶) I − S` where it holds at most 300 values
-    /// per point (low-dimensional points): for 10⁴–10⁵ points.
+    /// `i ~ j` when either is among the other's), stored sparse, and LOBPCG for the leading
+    /// eigenvectors, preconditioned by a sparse Cholesky factor of `(1 + 10⁻⁶) I − S` where
+    /// it holds at most 300 values per point (low-dimensional points): for 10⁴–10⁵ points.
     Knn {
         /// Neighbours per point.
         neighbours: usize,

@@ -300,6 +300,26 @@ impl SkillGraphParams {
     }
 }
 
+/// `step`'s segment in `demos` cut in two at the end of `first`: `first` in the skipped
+/// skill, the rest in the segment's skill ([`SkillGraph::restore_step`]); nothing when no
+/// segment matches the step or `first` does not end inside it.
+fn cut(demos: &mut [(String, Vec<(Segment, usize)>)], step: &SkippedStep, first: Segment) {
+    let Some((_, segments)) = demos.get_mut(step.demo) else {
+        return;
+    };
+    let at = segments
+        .iter()
+        .position(|(s, _)| s.start == step.start && s.end == step.end);
+    if let Some(i) = at.filter(|_| first.end > step.start && first.end < step.end) {
+        let rest = Segment {
+            start: first.end,
+            ..segments[i].0.clone()
+        };
+        let skill = segments[i].1;
+        segments.splice(i..=i, [(first, step.skipped), (rest, skill)]);
+    }
+}
+
 /// The graph of `n` skills over the demonstrations' labelled segments: nodes, successions
 /// and the start distribution.
 fn assembled(
@@ -760,13 +780,15 @@ impl SkillGraph {
         self,
         mut split: impl FnMut(&SkippedStep) -> Result<Option<Segment>, E>,
     ) -> Result<SkillGraph, E> {
-        let mut graph = self;
-        for step in graph.skipped_steps() {
-            if let Some(first) = split(&step)? {
-                graph = graph.restore_step(&step, first);
+        let steps = self.skipped_steps();
+        let (n, frame, mut demos) = (self.nodes.len(), self.frame, self.demos);
+        for step in &steps {
+            if let Some(first) = split(step)? {
+                cut(&mut demos, step, first);
             }
         }
-        Ok(graph)
+        // The graph's statistics counted once, after every cut.
+        Ok(assembled(frame, n, demos))
     }
 
     /// The graph with `step`'s segment cut in two at the end of `first`, a part of it from
@@ -778,22 +800,8 @@ impl SkillGraph {
     /// step is. A step that matches no segment of its demonstration, or a `first` that does
     /// not end inside it, leaves the graph as it is.
     pub fn restore_step(self, step: &SkippedStep, first: Segment) -> SkillGraph {
-        let n = self.nodes.len();
-        let frame = self.frame;
-        let mut demos = self.demos;
-        if let Some((_, segments)) = demos.get_mut(step.demo) {
-            let at = segments
-                .iter()
-                .position(|(s, _)| s.start == step.start && s.end == step.end);
-            if let Some(i) = at.filter(|_| first.end > step.start && first.end < step.end) {
-                let rest = Segment {
-                    start: first.end,
-                    ..segments[i].0.clone()
-                };
-                let skill = segments[i].1;
-                segments.splice(i..=i, [(first, step.skipped), (rest, skill)]);
-            }
-        }
+        let (n, frame, mut demos) = (self.nodes.len(), self.frame, self.demos);
+        cut(&mut demos, step, first);
         assembled(frame, n, demos)
     }
 
