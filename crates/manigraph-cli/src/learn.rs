@@ -6,6 +6,7 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 use manigraph::io::recording::{self, RecordingFormat as Format};
 use manigraph::io::write_atomic;
+use manigraph::segment::RestSettings;
 use manigraph::segment::defaults::SegmentSettings;
 use manigraph::skills::{DemoSegmentation, DemoSegments, SkillGraphParams};
 use std::path::{Path, PathBuf};
@@ -38,6 +39,11 @@ pub(crate) struct LearnArgs {
     /// (`DemoSegmentation::onset_window`).
     #[arg(long, default_value_t = 0.0)]
     onset_window: f64,
+    /// Leave changepoints next to a rest of the arm and hand where the detector put them,
+    /// instead of moving them to where the motion after the rest begins
+    /// (`DemoSegmentation::rests`).
+    #[arg(long)]
+    no_motion_onsets: bool,
     /// A segment whose goal lies less than this many metres from the previous segment's
     /// goal (it only changed the force there), or that goes on with its hand motion, is
     /// merged into it; 0 keeps every segment. Default 0.0005
@@ -76,33 +82,24 @@ fn recordings(dir: &Path, format: Option<RecordingFormat>) -> Result<Vec<(PathBu
     Ok(found)
 }
 
-/// How one recording is segmented: the segmenter options on the format's default settings.
-fn segmentation(
-    format: Format,
-    model: &ModelOptions,
-    min_segment: f64,
-    onset_window: f64,
-) -> DemoSegmentation {
+/// How one recording is segmented: the segmenter options of `args` on the format's
+/// default settings.
+fn segmentation(format: Format, args: &LearnArgs) -> DemoSegmentation {
     let base = match format {
         Format::Mcap | Format::CsvFolder => SegmentSettings::recording_default(),
         Format::Hiro => SegmentSettings::timed_default(),
     };
     DemoSegmentation {
-        settings: model.settings(base),
-        min_segment,
-        onset_window,
+        settings: args.model.settings(base),
+        min_segment: args.min_segment,
+        onset_window: args.onset_window,
+        rests: (!args.no_motion_onsets).then(RestSettings::default),
     }
 }
 
-fn segment_trial(
-    trial: &Path,
-    format: Format,
-    model: &ModelOptions,
-    min_segment: f64,
-    onset_window: f64,
-) -> Result<DemoSegments> {
+fn segment_trial(trial: &Path, format: Format, args: &LearnArgs) -> Result<DemoSegments> {
     let recording = recording::read(trial, Some(format))?;
-    segmentation(format, model, min_segment, onset_window)
+    segmentation(format, args)
         .segment(&trial_id(trial), &recording)
         .with_context(|| match format {
             Format::Hiro => format!(
@@ -146,9 +143,7 @@ pub(crate) fn run_learn(args: &LearnArgs) -> Result<()> {
     }
     let demos = trials
         .iter()
-        .map(|(t, format)| {
-            segment_trial(t, *format, &args.model, args.min_segment, args.onset_window)
-        })
+        .map(|(t, format)| segment_trial(t, *format, args))
         .collect::<Result<Vec<_>>>()?;
     let mut params = SkillGraphParams::default();
     params.clustering.seed = args.seed;
@@ -178,7 +173,7 @@ pub(crate) fn run_learn(args: &LearnArgs) -> Result<()> {
         graph.restore_skipped(|step| {
             let (trial, format) = &trials[step.demo];
             let recording = recording::read(trial, Some(*format))?;
-            let first = segmentation(*format, &args.model, args.min_segment, args.onset_window)
+            let first = segmentation(*format, args)
                 .split_stretch(&trial_id(trial), &recording, step.start, step.end)
                 .with_context(|| trial.display().to_string())?;
             if first.is_some() {

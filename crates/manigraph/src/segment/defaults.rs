@@ -12,7 +12,7 @@
 
 use super::{BocpdParams, Covariance, ModelSpec, Prior, Pruning, SegmentError, Trend};
 use crate::signals::Series;
-use crate::stats::median_in_place;
+use crate::stats::{median_in_place, robust_sd_in_place};
 
 /// Expected segment length: the hazard is its inverse.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -290,10 +290,7 @@ pub fn noise_variance(series: &Series, estimate: NoiseEstimate) -> Vec<f64> {
                 return (diffs.iter().map(|x| x * x).sum::<f64>() / (2.0 * diffs.len() as f64))
                     .max(1e-4);
             }
-            let median = median_in_place(&mut diffs);
-            let mut dev: Vec<f64> = diffs.iter().map(|x| (x - median).abs()).collect();
-            let mad = median_in_place(&mut dev);
-            let sigma = 1.4826 * mad;
+            let sigma = robust_sd_in_place(&mut diffs);
             (sigma * sigma / per_noise).max(1e-4)
         })
         .collect()

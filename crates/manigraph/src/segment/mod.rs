@@ -4,7 +4,8 @@
 //! changepoints ([`Bocpd::online_changepoints`], decided a fixed lag after they happen) and
 //! the offline MAP segmentation ([`Bocpd::map_changepoints`], Viterbi over run lengths).
 //! [`earliest_onsets`] moves changepoints back to where one group of channels alone saw the
-//! change begin; [`best_split`] finds the one best changepoint inside a stretch.
+//! change begin; [`motion_onsets`] moves them to where the motion after a rest begins
+//! ([`rests`]); [`best_split`] finds the one best changepoint inside a stretch.
 //! [`defaults`] holds the documented default settings used by the command line.
 
 mod bocpd;
@@ -12,11 +13,13 @@ pub mod defaults;
 mod model;
 mod onsets;
 mod prior;
+mod rests;
 mod split;
 
 pub use bocpd::{Bocpd, BocpdParams, Pruning, RunLengthPosterior, map_segmentation};
 pub use onsets::earliest_onsets;
 pub use prior::{Covariance, ModelSpec, Prior, Trend};
+pub use rests::{RestSettings, motion_onsets, rests};
 pub use split::best_split;
 
 /// What can go wrong in segmentation.

@@ -11,7 +11,8 @@ mod graph;
 
 use crate::segment::defaults::SegmentSettings;
 use crate::segment::{
-    BocpdParams, best_split, drop_short_segments, earliest_onsets, map_segmentation,
+    BocpdParams, RestSettings, best_split, drop_short_segments, earliest_onsets, map_segmentation,
+    motion_onsets,
 };
 use crate::signals::align::Alignment;
 use crate::signals::orientation::from_wxyz;
@@ -212,6 +213,32 @@ pub struct DemoSegmentation {
     /// the skills match the teacher's steps better; the monitor built on them did worse on
     /// the unscrew (docs/skill_graph.md).
     pub onset_window: f64,
+    /// Each changepoint next to a rest of the arm, the hand and the wrist force (the
+    /// tool and object poses, the wrench and the hand's joints all still) moves to where
+    /// the motion after the rest begins ([`motion_onsets`]), so that a pause belongs to
+    /// the step before it. `None` leaves changepoints where the detector (and the onsets)
+    /// put them. Default [`RestSettings::default`].
+    pub rests: Option<RestSettings>,
+}
+
+/// Columns of an aligned recording (`sources`: each column's stream index) that stand
+/// still in a rest ([`DemoSegmentation::rests`]): the tool and object poses, the wrench
+/// and any stream with an `aperture` channel (the hand's joints). Not the tactile
+/// streams, whose vibration band powers change all the time.
+fn rest_columns(recording: &Recording, sources: &[usize]) -> Vec<usize> {
+    sources
+        .iter()
+        .enumerate()
+        .filter(|&(_, &stream)| {
+            recording.streams.get(stream).is_some_and(|s| {
+                matches!(
+                    s.kind,
+                    StreamKind::Pose | StreamKind::ObjectPose | StreamKind::Wrench
+                ) || s.channels.iter().any(|c| c == "aperture")
+            })
+        })
+        .map(|(column, _)| column)
+        .collect()
 }
 
 /// Column groups of an aligned recording (`sources`: each column's stream index) whose
@@ -243,6 +270,7 @@ impl Default for DemoSegmentation {
             settings: SegmentSettings::recording_default(),
             min_segment: 0.2,
             onset_window: 0.0,
+            rests: Some(RestSettings::default()),
         }
     }
 }
@@ -251,8 +279,8 @@ impl DemoSegmentation {
     /// Segments one demonstration: its streams on the time base of the first
     /// non-vibration stream ([`Alignment`] at the default settings, no resampling),
     /// z-scored, MAP changepoints (moved back to the onset a force or touch stream saw, if
-    /// [`Self::onset_window`] is set), short segments merged, goals taken
-    /// ([`demo_segments`]).
+    /// [`Self::onset_window`] is set, then to where the motion after a rest begins, if
+    /// [`Self::rests`] is set), short segments merged, goals taken ([`demo_segments`]).
     pub fn segment(&self, id: &str, recording: &Recording) -> Result<DemoSegments, SkillError> {
         let (series, sources, params) = self.prepared(id, recording)?;
         let changepoints = map_segmentation(&params, &series.values, series.dim())
@@ -270,6 +298,16 @@ impl DemoSegmentation {
             .map_err(|e| SkillError::Recording(id.to_owned(), e.to_string()))?
         } else {
             changepoints
+        };
+        let changepoints = match &self.rests {
+            Some(rests) => motion_onsets(
+                &series,
+                &rest_columns(recording, &sources),
+                &changepoints,
+                rests,
+            )
+            .map_err(|e| SkillError::Recording(id.to_owned(), e.to_string()))?,
+            None => changepoints,
         };
         let changepoints = drop_short_segments(&changepoints, times, self.min_segment);
         demo_segments(id, recording, times, &changepoints).ok_or_else(|| no_pose_stream(id))
