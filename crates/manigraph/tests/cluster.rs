@@ -230,3 +230,52 @@ fn lobpcg_on_the_dense_affinity_equals_the_full_decomposition() {
         }
     }
 }
+
+/// With more clusters asked than the affinity has components, k-means must split a loose
+/// component, not join two tight ones: tight components sit near the origin of the
+/// random-walk embedding (at 1/√vol), on the unit sphere of the row-normalised one.
+#[test]
+fn row_normalised_embedding_keeps_tight_components_apart() {
+    use manigraph::cluster::Embedding;
+    // Two tight groups of 40 (at 0 and 5, within 0.004) and two loose ones of 15 (spread
+    // over 3 units), far apart at a kernel width of 0.3.
+    let mut points = Vec::new();
+    let mut component = Vec::new();
+    for i in 0..40 {
+        let wiggle = 0.001 * ((i * 7) % 5) as f64;
+        points.extend([wiggle, 5.0 + wiggle]);
+        component.extend([0, 1]);
+    }
+    for i in 0..15 {
+        points.extend([10.0 + 0.2 * i as f64, 20.0 + 0.2 * i as f64]);
+        component.extend([2, 3]);
+    }
+    let spans_components = |labels: &[usize]| {
+        let k = labels.iter().max().map_or(0, |m| m + 1);
+        (0..k).any(|l| {
+            let mut seen = labels
+                .iter()
+                .zip(&component)
+                .filter(|(x, _)| **x == l)
+                .map(|(_, c)| *c);
+            let first = seen.next();
+            seen.any(|c| Some(c) != first)
+        })
+    };
+    let params = SpectralParams {
+        clusters: Clusters::Fixed(6),
+        bandwidth: Some(0.3),
+        embedding: Embedding::RowNormalised,
+        ..SpectralParams::default()
+    };
+    let fit = params.fit(&points, 1).expect("fits");
+    assert!(!spans_components(fit.labels()), "{:?}", fit.labels());
+    let random_walk = SpectralParams {
+        embedding: Embedding::RandomWalk,
+        ..params
+    };
+    // The failure the row normalisation is for: the random-walk embedding joins the two
+    // tight groups (at this seed; it shows that the case is a real one).
+    let fit = random_walk.fit(&points, 1).expect("fits");
+    assert!(spans_components(fit.labels()), "{:?}", fit.labels());
+}

@@ -12,7 +12,9 @@ mod spectral;
 
 pub use kdtree::{NeighbourSearch, TREE_MAX_DIM, nearest_neighbours, nearest_neighbours_by};
 pub use kmeans::{KMeans, kmeans};
-pub use spectral::{Affinity, Clusters, Eigensolver, Spectral, SpectralParams, neighbour_scale};
+pub use spectral::{
+    Affinity, Clusters, Eigensolver, Embedding, Spectral, SpectralParams, neighbour_scale,
+};
 
 /// Squared Euclidean distance.
 pub(crate) fn sq_dist(a: &[f64], b: &[f64]) -> f64 {

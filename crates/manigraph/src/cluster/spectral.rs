@@ -69,6 +69,21 @@ pub enum Eigensolver {
     },
 }
 
+/// Where k-means runs: the rows of the leading eigenvectors, scaled.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Embedding {
+    /// `u = D^-½ v`: the random-walk Laplacian's eigenvectors, as scikit-learn's
+    /// `SpectralClustering` clusters them. A component of the affinity graph sits at
+    /// `1/√vol` along its own axis, so tight, well-connected components lie close to the
+    /// origin and to each other.
+    RandomWalk,
+    /// Each row of the eigenvectors `v` scaled to unit length (Ng, Jordan & Weiss 2002):
+    /// every component sits on the unit sphere along its own axis, however tight it is, so
+    /// that k-means with more clusters than components splits a loose component before it
+    /// joins two tight ones.
+    RowNormalised,
+}
+
 /// Settings of spectral clustering.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SpectralParams {
@@ -90,6 +105,8 @@ pub struct SpectralParams {
     /// one grows as n³: 1.3 s at 2000 against LOBPCG's 0.14 s; `cargo bench -p
     /// manigraph-bench --bench spectral`).
     pub eigensolver: Eigensolver,
+    /// Where k-means clusters (default [`Embedding::RandomWalk`], as scikit-learn).
+    pub embedding: Embedding,
 }
 
 impl Default for SpectralParams {
@@ -104,6 +121,7 @@ impl Default for SpectralParams {
                 neighbours: 15,
             },
             eigensolver: Eigensolver::Auto { full_up_to: 1000 },
+            embedding: Embedding::RandomWalk,
         }
     }
 }
@@ -251,8 +269,8 @@ impl SpectralParams {
                     .unwrap_or(1)
             }
         };
-        // Embedding: u = D^-½ v for the k leading eigenvectors of S, signs fixed so that the
-        // largest entry of each is positive.
+        // Embedding: the k leading eigenvectors of S, signs fixed so that the largest entry
+        // of each is positive, each row scaled as `self.embedding` says.
         let mut embedding = vec![0.0; n * k];
         for (c, v) in vectors.iter().take(k).enumerate() {
             let peak = v
@@ -261,8 +279,18 @@ impl SpectralParams {
                 .fold(0.0f64, |a, x| if x.abs() > a.abs() { x } else { a });
             let sign = if peak < 0.0 { -1.0 } else { 1.0 };
             for i in 0..n {
-                embedding[i * k + c] = sign * v[i] * inv_sqrt[i];
+                embedding[i * k + c] = sign * v[i];
             }
+        }
+        for (row, &scale) in embedding.chunks_mut(k).zip(&inv_sqrt) {
+            let scale = match self.embedding {
+                Embedding::RandomWalk => scale,
+                Embedding::RowNormalised => {
+                    let norm = row.iter().map(|x| x * x).sum::<f64>().sqrt();
+                    if norm > 0.0 { 1.0 / norm } else { 1.0 }
+                }
+            };
+            row.iter_mut().for_each(|x| *x *= scale);
         }
         let fit = kmeans(&embedding, k, k, self.restarts, self.seed);
         let (labels, n_clusters) = canonical(&fit.labels);

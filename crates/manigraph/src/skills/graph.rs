@@ -2,7 +2,7 @@
 
 use super::goal::{GoalPose, mean_orientation, pose_features};
 use super::{DemoSegments, GoalFrame, Segment, SkillError};
-use crate::cluster::{Clusters, SpectralParams, neighbour_scale};
+use crate::cluster::{Clusters, Embedding, SpectralParams, neighbour_scale};
 use nalgebra::SVector;
 use rand::{RngExt, SeedableRng, rngs::StdRng};
 use serde::Serialize;
@@ -30,7 +30,12 @@ pub struct SkillGraphParams {
     /// Spectral clustering of the goal features (default: number of skills from the
     /// eigengap, at most 12; when no bandwidth is given, the median distance of a goal to
     /// its ⌈[`WIDTH_NEIGHBOUR_SHARE`]·D⌉-th nearest goal, D the number of demonstrations —
-    /// a skill has a goal in about every demonstration).
+    /// a skill has a goal in about every demonstration; k-means in the row-normalised
+    /// embedding, [`Embedding::RowNormalised`]: the eigengap often asks for more clusters
+    /// than there are skills, clusters seen in too few demonstrations dissolve
+    /// ([`Self::min_support`]), and in the random-walk embedding k-means then joined two
+    /// tight, distant skills — the peg's slide to the corner and its insertion — rather
+    /// than split a loose one).
     pub clustering: SpectralParams,
     /// Smallest share of the demonstrations a skill must occur in (default 0.5). The
     /// segments of a cluster seen in fewer — a stray over-segmentation's goal somewhere
@@ -66,7 +71,10 @@ impl Default for SkillGraphParams {
             metres_per_newton: Some(0.001),
             metres_per_newton_metre: 0.01,
             metres_per_count: Some(2e-5),
-            clustering: SpectralParams::default(),
+            clustering: SpectralParams {
+                embedding: Embedding::RowNormalised,
+                ..SpectralParams::default()
+            },
             min_support: 0.5,
             stationary_travel: Some(5e-4),
         }
@@ -234,7 +242,8 @@ impl SkillGraphParams {
         let mut clustering = self.clustering.clone();
         if clustering.bandwidth.is_none() {
             // A skill has a goal in about every demonstration: the kernel width is the scale
-            // at which a goal sees three quarters of the demonstrations' goals of its skill.
+            // at which a goal sees most (WIDTH_NEIGHBOUR_SHARE) of the demonstrations' goals
+            // of its skill.
             let m = (demos.len() as f64 * WIDTH_NEIGHBOUR_SHARE).ceil() as usize;
             let width = neighbour_scale(&points, dim, m);
             clustering.bandwidth = (width > 0.0).then_some(width);
@@ -416,8 +425,12 @@ fn hand_goes_on(
 /// than the spread of one step's goals where the detector's boundaries catch a motion at
 /// different points, and a step became two skills (the HIRO rotation, split where the
 /// torque loads); at 1 neighbouring steps merge (the simulated unscrew had 2 skills at four
-/// of eight seeds, the peg 7 at all eight).
-pub const WIDTH_NEIGHBOUR_SHARE: f64 = 0.75;
+/// of eight seeds, the peg 7 at all eight). With the row-normalised embedding
+/// ([`Embedding::RowNormalised`]) 0.75 merged the HIRO insertion into its neighbour (4
+/// skills) and 0.6 split the rotation again (6); at 0.65 the HIRO chain has its 5 skills
+/// and the simulated peg's slide into the groove and its drop to the bottom, 4–5 mm apart,
+/// stay two (docs/skill_graph.md).
+pub const WIDTH_NEIGHBOUR_SHARE: f64 = 0.65;
 
 /// Largest share of the previous segment's travel that a segment going on the same way
 /// may travel and still be the tail of that motion (the tail merge of
