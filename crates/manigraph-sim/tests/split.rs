@@ -31,11 +31,12 @@ fn the_split_of_two_joined_segments_mostly_finds_their_boundary() {
             }
         }
     }
-    // One split where the joint detector saw one change among many: at this seed 38 of
-    // the 44 boundaries come back within 0.1 s (most to the sample); of the rest, 4
-    // stretches get none (one segment explains them better, or the best split lies at an
-    // end: a transient) and 2 splits fall 0.4–0.5 s away, inside a minimum-jerk motion
-    // that no single segment of the detector's models fits.
+    // One split where the joint detector saw one change among many, moved to the motion
+    // onset next to a rest as the segmentation's boundaries are: at this seed 30 of the 31
+    // boundaries come back within 0.1 s. (Before the move to motion onsets, 38 of 44: 4
+    // stretches got none — one segment explains them better, or the best split lies at an
+    // end, a transient — and 2 splits fell 0.4–0.5 s away, inside a minimum-jerk motion
+    // that no single segment of the detector's models fits.)
     assert!(pairs >= 30, "{pairs} boundaries");
     assert!(4 * found >= 3 * pairs, "{found} of {pairs}");
 }

@@ -70,16 +70,7 @@ pub fn earliest_onsets(
                 "group column {bad} is beyond the series' {d} channels"
             )));
         }
-        let group = Series {
-            channels: columns
-                .iter()
-                .map(|&j| series.channels[j].clone())
-                .collect(),
-            values: (0..n)
-                .flat_map(|i| columns.iter().map(move |&j| series.values[i * d + j]))
-                .collect(),
-            times: series.times.clone(),
-        };
+        let group = series.select(columns);
         let params = settings.params_for(&group)?;
         onsets.extend(map_segmentation(&params, &group.values, group.dim())?);
     }

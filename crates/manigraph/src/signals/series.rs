@@ -43,6 +43,27 @@ impl Series {
         &self.values[i * d..(i + 1) * d]
     }
 
+    /// The channels `columns` (indices, each below [`Self::dim`]) in that order, with the
+    /// same times.
+    ///
+    /// ```
+    /// use manigraph::signals::Series;
+    /// let channels = vec!["a".into(), "b".into()];
+    /// let s = Series { channels, values: vec![1.0, 2.0, 3.0, 4.0], times: None };
+    /// let b = s.select(&[1]);
+    /// assert_eq!((b.channels, b.values), (vec!["b".to_string()], vec![2.0, 4.0]));
+    /// ```
+    pub fn select(&self, columns: &[usize]) -> Series {
+        let d = self.dim();
+        Series {
+            channels: columns.iter().map(|&j| self.channels[j].clone()).collect(),
+            values: (0..self.n_obs())
+                .flat_map(|i| columns.iter().map(move |&j| self.values[i * d + j]))
+                .collect(),
+            times: self.times.clone(),
+        }
+    }
+
     /// Per-channel mean and standard deviation over non-missing values.
     ///
     /// ```

@@ -353,8 +353,9 @@ impl DemoSegmentation {
     /// the detector's own segment models and prior, neither part shorter than
     /// [`Self::min_segment`]), with its goal: the boundary the detector missed where a
     /// demonstration went without a step the others take ([`SkillGraph::skipped_steps`],
-    /// [`SkillGraph::restore_step`]). `None` when the stretch is too short for two parts
-    /// (or empty), or when one segment explains it better.
+    /// [`SkillGraph::restore_step`]). Next to a rest the split moves to the motion onset
+    /// as [`Self::segment`]'s changepoints do ([`Self::rests`]). `None` when the stretch is
+    /// too short for two parts (or empty), or when one segment explains it better.
     pub fn split_stretch(
         &self,
         id: &str,
@@ -362,7 +363,7 @@ impl DemoSegmentation {
         start: f64,
         end: f64,
     ) -> Result<Option<Segment>, SkillError> {
-        let (series, _, params) = self.prepared(id, recording)?;
+        let (series, sources, params) = self.prepared(id, recording)?;
         let times = series.times.as_deref().unwrap_or_default();
         let d = series.dim();
         let period = match times {
@@ -382,8 +383,26 @@ impl DemoSegmentation {
         let split = best_split(&params, &series.values[from * d..to * d], d, shortest)
             .map_err(|e| SkillError::Recording(id.to_owned(), e.to_string()))?;
         let Some(c) = split else { return Ok(None) };
+        // Next to a rest, the split moves to where the motion after it begins, as
+        // `segment`'s changepoints do — if it stays a minimum segment inside the stretch.
+        let mut cut_at = from + c;
+        if let Some(rests) = &self.rests {
+            let moved = motion_onsets(
+                &series,
+                &rest_columns(recording, &sources),
+                &[cut_at],
+                rests,
+            )
+            .map_err(|e| SkillError::Recording(id.to_owned(), e.to_string()))?;
+            if let Some(&m) = moved
+                .first()
+                .filter(|&&m| m >= from + shortest && m + shortest <= to)
+            {
+                cut_at = m;
+            }
+        }
         let cut =
-            demo_segments(id, recording, times, &[from + c]).ok_or_else(|| no_pose_stream(id))?;
+            demo_segments(id, recording, times, &[cut_at]).ok_or_else(|| no_pose_stream(id))?;
         Ok(cut.segments.into_iter().next().map(|first| Segment {
             start: times[from],
             ..first
