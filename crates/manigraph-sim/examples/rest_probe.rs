@@ -5,9 +5,8 @@
 //!
 //! `cargo run --release -p manigraph-sim --example rest_probe -- TASK [N] [SEED]`
 use manigraph::segment::{RestSettings, rests};
-use manigraph::signals::StreamKind;
 use manigraph::signals::align::Alignment;
-use manigraph::skills::DemoSegmentation;
+use manigraph::skills::{DemoSegmentation, rest_columns};
 use manigraph_sim::execution::simulate;
 use manigraph_sim::scene::Scene;
 
@@ -32,18 +31,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .align_by_stream(&demo.recording)
         .ok_or("no common time span")?;
         let series = series.standardized();
-        let columns: Vec<usize> = sources
-            .iter()
-            .enumerate()
-            .filter(|&(_, &s)| {
-                let stream = &demo.recording.streams[s];
-                matches!(
-                    stream.kind,
-                    StreamKind::Pose | StreamKind::ObjectPose | StreamKind::Wrench
-                ) || stream.channels.iter().any(|c| c == "aperture")
-            })
-            .map(|(c, _)| c)
-            .collect();
+        let columns = rest_columns(&demo.recording, &sources);
         let times = series.times.clone().unwrap_or_default();
         let at = |i: usize| times.get(i).or(times.last()).copied().unwrap_or(0.0);
 

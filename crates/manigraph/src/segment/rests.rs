@@ -175,7 +175,7 @@ pub fn rests(
             (true, None) => run = Some(i),
             (false, Some(first)) => {
                 let start = first.saturating_sub(half);
-                let end = if i + half >= n { n } else { i - 1 + half + 1 };
+                let end = (i + half).min(n);
                 // Windows of two runs that overlap or touch are one rest.
                 match found.last_mut() {
                     Some(last) if last.end >= start => last.end = end,

@@ -225,7 +225,7 @@ pub struct DemoSegmentation {
 /// still in a rest ([`DemoSegmentation::rests`]): the tool and object poses, the wrench
 /// and any stream with an `aperture` channel (the hand's joints). Not the tactile
 /// streams, whose vibration band powers change all the time.
-fn rest_columns(recording: &Recording, sources: &[usize]) -> Vec<usize> {
+pub fn rest_columns(recording: &Recording, sources: &[usize]) -> Vec<usize> {
     sources
         .iter()
         .enumerate()
