@@ -399,9 +399,9 @@ const END_TOLERANCE: f64 = 0.1;
 
 /// The learned skills standing for each teacher step, from the demonstrations' ground
 /// truth (learning never sees it): the skills whose segments end in the step (by majority
-/// per skill; the end taken [`END_TOLERANCE`] early), and the skill whose segment is under way when the step ends (by majority
-/// per step) — the one that finishes what the step does, or the longer skill it ends
-/// inside.
+/// per skill; the end taken [`END_TOLERANCE`] early, at most half the segment), and the
+/// skill whose segment is under way when the step ends (by majority per step) — the one
+/// that finishes what the step does, or the longer skill it ends inside.
 fn skills_of_steps(graph: &SkillGraph, demos: &[Execution]) -> BTreeMap<String, BTreeSet<usize>> {
     fn majority<K: Ord + Clone, V: Ord + Clone>(
         votes: BTreeMap<K, BTreeMap<V, usize>>,
@@ -436,9 +436,6 @@ fn skills_of_steps(graph: &SkillGraph, demos: &[Execution]) -> BTreeMap<String, 
                 .map(|(_, k)| *k)
         };
         for (segment, skill) in segments {
-            // Where it ends, short of a boundary just after the step's start: a boundary
-            // lies where the next motion shows, up to a tenth of a second after the
-            // teacher began it.
             let back = END_TOLERANCE.min(0.5 * (segment.end - segment.start));
             if let Some(step) = step_at(segment.end - back.max(1e-6)) {
                 *ends_in.entry(*skill).or_default().entry(step).or_default() += 1;
