@@ -11,8 +11,7 @@ use std::ops::Range;
 pub struct RestSettings {
     /// Length (s) of the window a sample is judged in: the sample stands still when, over
     /// the window centred on it, every channel's range stays within [`Self::tolerance`]
-    /// and its slope within [`Self::slope_tolerance`]. Default 0.1 s: pauses that short are
-    /// found.
+    /// and its slope within [`Self::slope_tolerance`]. Default 0.1 s.
     pub window: f64,
     /// The range allowed in a window, in each channel's noise standard deviations (from its
     /// successive differences, `1.4826 · MAD(Δx) / √2`, and not below what quantising to
@@ -24,7 +23,9 @@ pub struct RestSettings {
     /// the time): where the range sees a jump, the slope sees a slow, steady motion — at
     /// 0.1 s, 1 cm/s is 6 standard errors for a position known to 0.17 mm.
     pub slope_tolerance: f64,
-    /// Shortest rest (s). Default 0.1 s.
+    /// Shortest rest (s). Default 0.15 s, longer than one window: at 1 cm/s the noise now
+    /// and then lets a single window of a steady motion pass as still (a "rest" of 0.11 to
+    /// 0.13 s inside the motion).
     pub min_rest: f64,
     /// A changepoint inside a rest, or at most this long (s) before it begins — in the
     /// motion slowing down into it — moves to the rest's end. Default 0.3 s.
