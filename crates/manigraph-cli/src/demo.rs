@@ -363,7 +363,7 @@ pub(crate) fn run_demo(args: &DemoArgs) -> Result<()> {
         order.sort_by_key(|&i| labels[i]);
         let sorted: Vec<_> = order
             .iter()
-            .map(|&i| models.signatures[i].clone())
+            .map(|&i| models.training[i].signature.clone())
             .collect();
         let groups: Vec<usize> = order.iter().map(|&i| labels[i]).collect();
         write(

@@ -21,7 +21,8 @@
 //! The ground truth of each executed skill is the simulator's contact state at its end
 //! ([`ContactState`]), as an experimenter would label it: a skill of a faulty execution
 //! failed when its contact state is not one the same skill ended in during the successful
-//! training replays. The first skill that failed is labelled with the contact state it
+//! replays, training and test (a skill's successes end in several states — a slide into a
+//! groove with the peg touching its wall or not — and ten replays miss some). The first skill that failed is labelled with the contact state it
 //! ended in — the failure class, whatever fault led there — and the execution stops being
 //! monitored there; the skills before it are successes. A faulty execution whose task
 //! failed although every skill ended in a contact state seen in successes has no skill to
@@ -212,8 +213,13 @@ pub struct Models {
     pub skills: SkillGraph,
     /// The manipulation graph (every kind trained).
     pub manipulation: ManipulationGraph,
-    /// The training signatures, in the order of the manipulation graph's mode labels.
-    pub signatures: Vec<TactileSignature>,
+    /// The training observations, in the order of the manipulation graph's mode labels.
+    pub training: Vec<Observation>,
+    /// The monitored test observations (successful and failed, every kind trained).
+    pub tested: Vec<Observation>,
+    /// The failed executions drawn for the novelty test only: the last observation of each
+    /// ([`Protocol::novelty_executions`]).
+    pub drawn: Vec<Observation>,
 }
 
 /// What can go wrong.
@@ -643,8 +649,26 @@ pub fn evaluate_with_progress(
             "no training replay of the learned skill graph succeeded".into(),
         ));
     }
+    // The successful test executions, replayed now so that what success looks like is
+    // known from every successful replay before any failure is labelled.
+    let test_successes = successful_replays(
+        scene,
+        &graph,
+        protocol.test_successes,
+        derive_seed(seed, &[5]),
+        &mut |k| {
+            progress(&format!(
+                "successful test {k} of {}",
+                protocol.test_successes
+            ))
+        },
+    )?;
     let mut nominal: SuccessStates = BTreeMap::new();
-    for (skill, _, state) in successes.iter().flat_map(|r| &r.skills) {
+    for (skill, _, state) in successes
+        .iter()
+        .chain(&test_successes)
+        .flat_map(|r| &r.skills)
+    {
         if let Some(state) = state {
             nominal.entry(*skill).or_default().insert(*state);
         }
@@ -729,21 +753,7 @@ pub fn evaluate_with_progress(
     let manipulation = params.learn(&training)?;
     // Test executions: successes, then faults spread over the kinds that did harm in
     // training (round robin over the kinds, then over their sites).
-    let mut tested: Vec<Observation> = successful_replays(
-        scene,
-        &graph,
-        protocol.test_successes,
-        derive_seed(seed, &[5]),
-        &mut |k| {
-            progress(&format!(
-                "successful test {k} of {}",
-                protocol.test_successes
-            ))
-        },
-    )?
-    .iter()
-    .flat_map(all_successes)
-    .collect();
+    let mut tested: Vec<Observation> = test_successes.iter().flat_map(all_successes).collect();
     let harmful_kinds: Vec<usize> = harmful_sites
         .iter()
         .map(|&(ki, _)| ki)
@@ -912,11 +922,9 @@ pub fn evaluate_with_progress(
         Models {
             skills: graph,
             manipulation,
-            signatures: training
-                .iter()
-                .flatten()
-                .map(|o| o.signature.clone())
-                .collect(),
+            training: training.into_iter().flatten().collect(),
+            tested,
+            drawn,
         },
     ))
 }

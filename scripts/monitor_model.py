@@ -1,0 +1,175 @@
+#!/usr/bin/env python3
+"""A numpy model of the monitor's novelty test, for trying other metrics offline.
+
+It reads the observations the evaluation trained and tested on, as the `signature_dump`
+example writes them:
+
+    for s in 2018 9071; do for t in grasp unscrew peg; do
+      cargo run --release -q -p manigraph-sim --example signature_dump -- $t $s dumps/$s-$t.json
+    done; done
+    python3 scripts/monitor_model.py global dumps/*-peg.json
+
+and scores them the way `manigraph evaluate` does (every class with at least 5 test
+executions recognised at >= 0.9, false alarms at most 10 %, each held-out failure class
+found novel in >= 80 % of its executions), with the monitor replaced by this model.
+
+The model (variant `global`) is the Rust monitor without its contact modes: signatures
+standardised over all training signatures (spread floored at 0.1), the nearest training
+signature after the same skill gives the label, and a signature is novel when that
+distance exceeds the skill's novelty distance (`manipulation::novelty_distances`: the
+pooled distance, the skill's spread, its successes' spread, a floor at a tenth of the
+kernel width). It leaves out the unseen-mode test and labels by the nearest signature's own
+outcome instead of its (skill, mode) state's majority. Other variants change one thing:
+
+    skill      standardise each skill's signatures over that skill's training signatures
+    within     scale by the pooled within-class spread (class: skill and outcome)
+    successes  the pooled distance from the successes' nearest-neighbour distances only
+    class      the novelty distance of the nearest signature's class, not of its skill
+"""
+import collections
+import json
+import math
+import os
+import sys
+
+import numpy as np
+
+FALSE_ALARM = 0.05
+FLOOR = 0.1
+
+
+def calibrated(scores, false_alarm=FALSE_ALARM):
+    """The score `false_alarm` of `scores` exceed (modes::calibrated_threshold)."""
+    s = sorted(scores)
+    if not s:
+        return 1.0
+    t = s[min(max(math.ceil((1 - false_alarm) * (len(s) + 1)), 1), len(s)) - 1]
+    return t if math.isfinite(t) else max([1.0] + [x for x in s if math.isfinite(x)])
+
+
+def scaling(X, skills, keys, variant):
+    """Per skill, the (mean, scale) its signatures are standardised with."""
+    if variant == "skill":
+        out = {}
+        for s in set(skills):
+            g = X[skills == s]
+            out[s] = (g.mean(0), np.maximum(g.std(0), FLOOR))
+        return out
+    mean = X.mean(0)
+    if variant == "within":
+        ss, dof = np.zeros(X.shape[1]), 0
+        for k in set(keys):
+            g = X[[kk == k for kk in keys]]
+            ss += ((g - g.mean(0)) ** 2).sum(0)
+            dof += len(g) - 1
+        scale = np.maximum(np.sqrt(ss / max(dof, 1)), FLOOR)
+    else:
+        scale = np.maximum(X.std(0), FLOOR)
+    return {s: (mean, scale) for s in set(skills)}
+
+
+def learn(training, variant):
+    """The monitor: a function (skill, values) -> label ("novel", "success" or a kind)."""
+    X = np.array([r["values"] for r in training])
+    skills = np.array([r["skill"] for r in training])
+    success = np.array([r["truth"] == "success" for r in training])
+    keys = [(r["skill"], r["truth"]) for r in training]
+    scale = scaling(X, skills, keys, variant)
+    Z = np.array([(x - scale[s][0]) / scale[s][1] for x, s in zip(X, skills)])
+    D = np.sqrt(((Z[:, None, :] - Z[None, :, :]) ** 2).sum(-1))
+    n = len(X)
+    bandwidth = np.median(np.sort(D, 1)[:, min(math.ceil(math.sqrt(n)), n - 1)])
+
+    def nearest_other(i, same):
+        c = [j for j in range(n) if same(j) and j != i]
+        return D[i, c].min() if c else math.inf
+
+    nn = np.array([nearest_other(i, lambda j, i=i: skills[j] == skills[i]) for i in range(n)])
+    pooled = calibrated(nn[success] if variant == "successes" else nn)
+    median = {}
+    for s in set(skills):
+        f = nn[(skills == s) & np.isfinite(nn)]
+        median[s] = np.median(f) if len(f) else None
+    factor = calibrated([d / median[s] if median[s] else math.inf for d, s in zip(nn, skills)])
+    limit = {}
+    for s in set(skills):
+        f = nn[(skills == s) & success & np.isfinite(nn)]
+        own = factor * np.median(f) if len(f) >= 5 else 0.0
+        spread = factor * median[s] if median[s] else 0.0
+        limit[s] = max(spread, own, pooled, 0.1 * bandwidth)
+    if variant == "class":
+        nnc = np.array([nearest_other(i, lambda j, i=i: keys[j] == keys[i]) for i in range(n)])
+        med = {}
+        for k in set(keys):
+            f = [d for d, kk in zip(nnc, keys) if kk == k and math.isfinite(d)]
+            med[k] = np.median(f) if f else None
+        factor_c = calibrated([d / med[k] if med[k] else math.inf for d, k in zip(nnc, keys)])
+        class_limit = {k: max(factor_c * m if m else 0.0, 0.1 * bandwidth) for k, m in med.items()}
+
+    def monitor(skill, values):
+        if skill not in limit:
+            return "novel"
+        z = (np.array(values) - scale[skill][0]) / scale[skill][1]
+        c = np.where(skills == skill)[0]
+        d = np.sqrt(((Z[c] - z) ** 2).sum(1))
+        j = c[d.argmin()]
+        reach = class_limit[keys[j]] if variant == "class" else limit[skill]
+        return "novel" if d.min() > reach else training[j]["truth"]
+
+    return monitor
+
+
+def score(path, variant):
+    """(overall rate, false alarm rate, held-out class -> (novel, executions), bars missed)."""
+    dump = json.load(open(path))
+    training, tested, drawn = dump["training"], dump["tested"], dump.get("drawn", [])
+    monitor = learn(training, variant)
+    right, total = collections.Counter(), collections.Counter()
+    for r in tested:
+        key = (r["skill"], r["truth"])
+        total[key] += 1
+        right[key] += monitor(r["skill"], r["values"]) == r["truth"]
+    missed = [f"skill {k[0]} {k[1]} {right[k]}/{total[k]}" for k in sorted(total)
+              if total[k] >= 5 and right[k] / total[k] < 0.9]
+    ok = [k for k in total if k[1] == "success"]
+    false_alarm = 1 - sum(right[k] for k in ok) / max(1, sum(total[k] for k in ok))
+    if false_alarm > 0.1:
+        missed.append(f"false alarms {false_alarm:.3f}")
+    novel = {}
+    for kind in sorted({r["truth"] for r in training} - {"success"}):
+        runs = [r for r in tested + drawn if r["truth"] == kind]
+        if not runs:
+            continue
+        without = learn([r for r in training if r["truth"] != kind], variant)
+        found = sum(without(r["skill"], r["values"]) == "novel" for r in runs)
+        novel[kind] = (found, len(runs))
+        if found / len(runs) < 0.8:
+            missed.append(f"novel {kind} {found}/{len(runs)}")
+    overall = float(np.mean([right[k] / total[k] for k in total]))
+    return overall, false_alarm, novel, missed
+
+
+def main():
+    if len(sys.argv) < 3:
+        sys.exit(__doc__)
+    variant = sys.argv[1]
+    if variant not in ("global", "skill", "within", "successes", "class"):
+        sys.exit(f"unknown variant {variant!r}")
+    by_task = collections.defaultdict(list)
+    for path in sys.argv[2:]:
+        seed, task = os.path.basename(path)[: -len(".json")].rsplit("-", 1)
+        by_task[task].append((seed, *score(path, variant)))
+    for task, rows in by_task.items():
+        found = sum(a for r in rows for a, _ in r[3].values())
+        runs = sum(b for r in rows for _, b in r[3].values())
+        print(f"{task} [{variant}]: bars met at {sum(not r[4] for r in rows)} of {len(rows)} seeds, "
+              f"mean overall {np.mean([r[1] for r in rows]):.3f}, false alarms "
+              f"{np.mean([r[2] for r in rows]):.3f}, held-out failures novel {found}/{runs}"
+              f" = {found / max(1, runs):.3f}")
+        for seed, _, _, _, missed in rows:
+            if missed:
+                print(f"   {seed}: " + "; ".join(missed))
+
+
+if __name__ == "__main__":
+    main()
