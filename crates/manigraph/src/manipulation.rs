@@ -9,7 +9,8 @@
 //! majority of its observations, and counts successions. [`ManipulationGraph::monitor`]
 //! judges one new signature after a skill by the training signature nearest to it among
 //! those measured after the same skill: its state — the success of the skill or a known
-//! failure — or, when even that nearest one lies farther than a calibrated distance, a
+//! failure; in a state whose observations had more than one outcome, that signature's own
+//! outcome — or, when even that nearest one lies farther than a calibrated distance, a
 //! failure never seen; also when the nearest of all training signatures lies in a mode
 //! never seen after that skill and far nearer ([`UNSEEN_MODE_SHARE`]). A mode is a set of
 //! contact responses, not a ball around a centre:
@@ -65,6 +66,14 @@ pub struct State {
     pub kind: String,
     /// Training observations in this state.
     pub count: usize,
+    /// Whether they had more than one outcome: the monitor then goes by the nearest one's.
+    /// Why: the modes are found without the outcomes, and a mode can hold a skill's
+    /// successes and some of its failures alike; by the majority, those failures were all
+    /// called successes (the peg's missed groove, pressing on the board's surface instead of
+    /// the groove's floor, 0 of 12 at seed 1618; measured with `bash
+    /// scripts/evaluate_seeds.sh`, sixteen seeds: the peg's known failures recognised 277 →
+    /// 289 of 317, the grasp's and the unscrew's scores unchanged).
+    pub mixed: bool,
 }
 
 /// Settings of manipulation-graph learning.
@@ -85,6 +94,9 @@ pub struct ManipulationGraph {
     pub transitions: Vec<Edge>,
     /// The training signatures (indices as in `modes.labels()`) measured after each skill.
     pub observed_after: BTreeMap<usize, Vec<usize>>,
+    /// What each training signature's skill did ([`SUCCESS`] or a failure kind; indices as
+    /// in `modes.labels()`).
+    pub outcomes: Vec<String>,
     /// Per skill, the distance (standardised units) to the nearest training signature of
     /// that skill beyond which a signature is novel: calibrated so that `false_alarm` of
     /// the training signatures, each measured without itself, would be, larger for a
@@ -163,6 +175,7 @@ impl ManipulationGraphParams {
                     mode,
                     kind: kind.to_owned(),
                     count: outcomes.values().sum(),
+                    mixed: outcomes.len() > 1,
                 }
             })
             .collect();
@@ -204,6 +217,7 @@ impl ManipulationGraphParams {
             states,
             transitions,
             observed_after,
+            outcomes: all.iter().map(|o| o.outcome.clone()).collect(),
             novelty_distance,
         })
     }
@@ -330,7 +344,7 @@ fn finite_median(ds: Vec<f64>) -> Option<f64> {
 }
 
 /// Version of the `manipulation_graph.json` layout.
-pub const SCHEMA_VERSION: u32 = 3;
+pub const SCHEMA_VERSION: u32 = 4;
 
 #[derive(Serialize)]
 struct ModeJson {
@@ -409,27 +423,37 @@ impl ManipulationGraph {
                 };
             }
         }
-        match self
+        let Some(state) = self
             .states
             .iter()
             .find(|s| s.skill == skill && s.mode == mode)
-        {
-            Some(s) if s.kind == SUCCESS => Assessment::Success { mode },
-            Some(s) => Assessment::KnownFailure {
-                mode,
-                kind: s.kind.clone(),
-            },
+        else {
             // Every training signature after `skill` is in one of its states.
-            None => Assessment::Novel {
+            return Assessment::Novel {
                 mode: Some(mode),
                 score,
-            },
+            };
+        };
+        // A state whose training observations disagree (a mode that holds successes and
+        // failures of the skill alike) is decided by the nearest one's own outcome.
+        let kind = if state.mixed {
+            self.outcomes.get(j).unwrap_or(&state.kind)
+        } else {
+            &state.kind
+        };
+        if kind == SUCCESS {
+            Assessment::Success { mode }
+        } else {
+            Assessment::KnownFailure {
+                mode,
+                kind: kind.clone(),
+            }
         }
     }
 
     /// The graph as `manipulation_graph.json`: `schema_version`, `modes` (`id`, `count` of
     /// training signatures), `novelty_distance`, `states` (`skill`, `mode`, `kind`,
-    /// `count`), `edges` (`from`, `to` state indices, `count`, `probability`).
+    /// `count`, `mixed`), `edges` (`from`, `to` state indices, `count`, `probability`).
     pub fn to_json(&self) -> Result<String, serde_json::Error> {
         let modes = (0..self.modes.n_modes())
             .map(|id| ModeJson {

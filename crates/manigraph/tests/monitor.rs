@@ -171,3 +171,28 @@ fn a_skill_whose_successes_spread_keeps_them_among_tight_failures() {
     assert_eq!(graph.monitor(1, &at(0.002, 35.0)).label(), "drop");
     assert_eq!(graph.monitor(1, &at(4.5, 26.0)).label(), "novel");
 }
+
+/// Skill 0 succeeds in a tight group and fails ("jammed") in another group beside it, too
+/// near for the contact modes to part them (they split the two along the first value
+/// instead); a third group, far off, fails otherwise.
+fn failures_inside_a_success_mode() -> Vec<Vec<Observation>> {
+    let mut executions: Vec<Vec<Observation>> = (0..14)
+        .map(|i| vec![obs(0, [0.01 * (i % 7) as f64, 0.0], "success")])
+        .collect();
+    executions.extend((0..8).map(|i| vec![obs(0, [0.01 * (i % 4) as f64, 0.3], "jammed")]));
+    executions.extend((0..10).map(|i| vec![obs(0, [0.01 * (i % 5) as f64, 20.0], "slip")]));
+    executions
+}
+
+#[test]
+fn a_mode_holding_successes_and_failures_of_a_skill_goes_by_the_nearest_response() {
+    let graph = ManipulationGraphParams::default()
+        .learn(&failures_inside_a_success_mode())
+        .expect("learns");
+    // The premise: the modes mix the two outcomes of the skill.
+    assert!(graph.states.iter().any(|s| s.mixed), "{:?}", graph.states);
+    let at = |x: f64, y: f64| TactileSignature { values: vec![x, y] };
+    assert_eq!(graph.monitor(0, &at(0.02, 0.3)).label(), "jammed");
+    assert_eq!(graph.monitor(0, &at(0.02, 0.0)).label(), "success");
+    assert_eq!(graph.monitor(0, &at(0.02, 20.0)).label(), "slip");
+}
