@@ -1,5 +1,5 @@
 //! Prints, for simulated demonstrations, each segment the skill segmentation finds — its end,
-//! the teacher's step there, its goal position (mm, task frame), goal force (N) and DC
+//! the teacher's step there, its goal position (mm, task frame), goal force (N) and torque (N·m) and DC
 //! pressures — so that the goals the skill clustering sees can be compared step by step.
 //!
 //! `cargo run --release -p manigraph-sim --example goal_probe -- TASK [N] [SEED]`
@@ -23,17 +23,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 .find(|p| p.start <= s.end - 0.05 && s.end - 0.05 < p.end)
                 .map_or("?", |p| p.name.as_str());
             let p = s.goal.position.map(|x| x * 1000.0);
-            let f = s.goal_wrench.map_or([f64::NAN; 3], |w| [w[0], w[1], w[2]]);
+            let w = s.goal_wrench.unwrap_or([f64::NAN; 6]);
             println!(
-                "  end {:6.2} {:10} pos {:7.1} {:7.1} {:7.1}  F {:5.1} {:5.1} {:5.1}  pdc {:?}",
+                "  end {:6.2} {:10} pos {:7.1} {:7.1} {:7.1}  F {:5.1} {:5.1} {:5.1}  M {:6.3} {:6.3} {:6.3}  pdc {:?}",
                 s.end,
                 step,
                 p[0],
                 p[1],
                 p[2],
-                f[0],
-                f[1],
-                f[2],
+                w[0],
+                w[1],
+                w[2],
+                w[3],
+                w[4],
+                w[5],
                 s.goal_pressure
                     .iter()
                     .map(|v| v.round())
