@@ -22,11 +22,12 @@
 //! ([`ContactState`]), as an experimenter would label it: a skill of a faulty execution
 //! failed when its contact state is not one the same skill ended in during the successful
 //! replays, training and test (a skill's successes end in several states — a slide into a
-//! groove with the peg touching its wall or not — and ten replays miss some). The first skill that failed is labelled with the contact state it
-//! ended in — the failure class, whatever fault led there — and the execution stops being
-//! monitored there; the skills before it are successes. A faulty execution whose task
-//! failed although every skill ended in a contact state seen in successes has no skill to
-//! blame: it is counted ([`FaultSummary::unobserved`]), not scored.
+//! groove with the peg touching its wall or not — and ten replays miss some). The first
+//! skill that failed is labelled with the contact state it ended in — the failure class,
+//! whatever fault led there — and the execution stops being monitored there; the skills
+//! before it are successes. A faulty execution whose task failed although every skill ended
+//! in a contact state seen in successes has no skill to blame: it is counted
+//! ([`FaultSummary::unobserved`]), not scored.
 //!
 //! Each failure class is held out of training in turn and its failed test executions are
 //! monitored without it; a class they reached fewer than
