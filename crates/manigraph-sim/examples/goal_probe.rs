@@ -1,6 +1,7 @@
 //! Prints, for simulated demonstrations, each segment the skill segmentation finds — its end,
-//! the teacher's step there, its goal position (mm, task frame), goal force (N) and torque (N·m) and DC
-//! pressures — so that the goals the skill clustering sees can be compared step by step.
+//! the teacher's step 0.05 s before it, its goal position (mm, task frame), force (N), torque
+//! (N·m) and DC pressures — so that the goals the skill clustering sees can be compared step
+//! by step.
 //!
 //! `cargo run --release -p manigraph-sim --example goal_probe -- TASK [N] [SEED]`
 use manigraph::skills::DemoSegmentation;
