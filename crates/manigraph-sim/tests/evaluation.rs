@@ -107,6 +107,22 @@ fn a_small_grasp_evaluation_scores_every_class_and_repeats() {
     let drawn: usize = evaluation.novel.iter().map(|n| n.drawn).sum();
     assert!(drawn > 0, "{:?}", evaluation.novel);
     assert!(evaluation.faults.iter().map(|f| f.novelty).sum::<usize>() >= drawn);
+    // The models keep what was trained and tested: one training observation per mode
+    // label, one test observation per scored execution, one draw per execution drawn.
+    assert_eq!(
+        models.training.len(),
+        models.manipulation.modes.labels().len()
+    );
+    assert_eq!(models.tested.len(), total);
+    for c in &evaluation.classes {
+        let n = models
+            .tested
+            .iter()
+            .filter(|o| o.skill == c.skill && o.outcome == c.truth)
+            .count();
+        assert_eq!(n, c.executions, "{c:?}");
+    }
+    assert_eq!(models.drawn.len(), drawn);
     // Determinism.
     let (again, _) = evaluate(&scene, &protocol).expect("evaluates");
     assert_eq!(again, evaluation);
