@@ -27,6 +27,17 @@ pub(crate) struct EvaluateArgs {
     /// Keep the learned models here (skill_graph.json/.dot, manipulation_graph.json/.dot).
     #[arg(long)]
     model_dir: Option<PathBuf>,
+    /// Demonstrations; by default the paper's count (grasp 15, unscrew 10, peg 20; 10 for
+    /// a scene file).
+    #[arg(long)]
+    demos: Option<usize>,
+    /// Successful training traversals of the skill graph (the paper: 10).
+    #[arg(long, default_value_t = 10)]
+    training_traversals: usize,
+    /// Failed training executions per fault kind and site where failures occur (the
+    /// paper: 10).
+    #[arg(long, default_value_t = 10)]
+    training_failures: usize,
 }
 
 /// Writes `skill_graph.json`, `skill_graph.dot`, `manipulation_graph.json` and
@@ -49,7 +60,13 @@ pub(crate) fn write_models(dir: &Path, models: &Models) -> Result<()> {
 
 pub(crate) fn run_evaluate(args: &EvaluateArgs) -> Result<()> {
     let scene = Scene::load(&args.task).context("--task")?;
-    let protocol = Protocol::for_task(&scene.name, args.successes, args.failures, args.seed);
+    let mut protocol = Protocol::for_task(&scene.name, args.successes, args.failures, args.seed);
+    if let Some(demos) = args.demos {
+        anyhow::ensure!(demos > 0, "--demos: at least 1 demonstration is needed");
+        protocol.demos = demos;
+    }
+    protocol.training_traversals = args.training_traversals;
+    protocol.training_failures = args.training_failures;
     let (evaluation, models) = evaluate(&scene, &protocol)?;
     if let Some(dir) = &args.model_dir {
         write_models(dir, &models)?;

@@ -334,6 +334,17 @@ fn evaluate_and_learn_name_what_is_wrong_and_write_nothing() {
         "{stderr}"
     );
     assert!(!out.exists());
+    let (ok, _, stderr) = manigraph(&[
+        "evaluate",
+        "--task",
+        "grasp",
+        "--demos",
+        "0",
+        "--out",
+        out.to_str().expect("utf-8"),
+    ]);
+    assert!(!ok && stderr.contains("--demos"), "{stderr}");
+    assert!(!out.exists());
     let model = scratch("bad-min-segment");
     let (ok, _, stderr) = manigraph(&[
         "learn",
