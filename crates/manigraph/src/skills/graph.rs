@@ -428,8 +428,8 @@ fn hand_goes_on(
 /// of eight seeds, the peg 7 at all eight). With the row-normalised embedding
 /// ([`Embedding::RowNormalised`]) 0.75 merged the HIRO insertion into its neighbour (4
 /// skills) and 0.6 split the rotation again (6); at 0.65 the HIRO chain has its 5 skills
-/// and the simulated peg's slide into the groove and its drop to the bottom, 4.6–6.1 mm
-/// apart in the goal features, stay two at 63 of 64 seeds (at 3040 they share a cluster;
+/// and the simulated peg's slide into the groove and its drop to the bottom stay two at 63
+/// of 64 seeds (at 3040, 4.6–6.1 mm apart in the goal features, they share a cluster;
 /// docs/skill_graph.md).
 pub const WIDTH_NEIGHBOUR_SHARE: f64 = 0.65;
 
