@@ -21,10 +21,12 @@ fn fixtures() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures")
 }
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("manigraph-cli-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("dir");
-    dir
+/// A fresh folder, removed with everything in it when the test ends.
+fn scratch(name: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("manigraph-cli-{name}-"))
+        .tempdir()
+        .expect("temp dir")
 }
 
 fn changepoints(json: &str) -> (serde_json::Value, Vec<usize>) {
@@ -60,7 +62,8 @@ fn segment_finds_mean_shifts_in_a_32_channel_csv() {
             .collect();
         text += &(row.join(",") + "\n");
     }
-    let path = scratch("shifts").join("shifts.csv");
+    let dir = scratch("shifts");
+    let path = dir.path().join("shifts.csv");
     std::fs::write(&path, text).expect("write");
     let (ok, stdout, stderr) = manigraph(&["segment", path.to_str().expect("utf-8")]);
     assert!(ok, "{stderr}");
@@ -76,7 +79,8 @@ fn segment_finds_mean_shifts_in_a_32_channel_csv() {
 #[test]
 fn segment_reads_a_hiro_trial_and_reports_times() {
     let trial = fixtures().join("hiro_snap/success/S-02");
-    let out = scratch("hiro").join("seg.json");
+    let dir = scratch("hiro");
+    let out = dir.path().join("seg.json");
     let (ok, stdout, stderr) = manigraph(&[
         "segment",
         trial.to_str().expect("utf-8"),
@@ -98,7 +102,8 @@ fn segment_reads_a_hiro_trial_and_reports_times() {
 
 #[test]
 fn segment_online_and_offline_agree_on_a_clear_change() {
-    let path = scratch("online").join("step.csv");
+    let dir = scratch("online");
+    let path = dir.path().join("step.csv");
     let mut text = String::from("t,a\n");
     for i in 0..300 {
         let v = if i < 150 { 0.0 } else { 5.0 } + 0.1 * ((i * 7919) % 13) as f64 / 13.0;
@@ -118,7 +123,7 @@ fn segment_online_and_offline_agree_on_a_clear_change() {
 #[test]
 fn bad_input_is_a_clear_error_naming_the_place() {
     let dir = scratch("bad");
-    let path = dir.join("bad.csv");
+    let path = dir.path().join("bad.csv");
     std::fs::write(&path, "t,a\n0,1\n1,oops\n").expect("write");
     let (ok, _, stderr) = manigraph(&["segment", path.to_str().expect("utf-8")]);
     assert!(!ok);
@@ -126,7 +131,10 @@ fn bad_input_is_a_clear_error_naming_the_place() {
         stderr.contains("bad.csv") && stderr.contains("line 3") && stderr.contains("column 2 (a)"),
         "{stderr}"
     );
-    let (ok, _, stderr) = manigraph(&["segment", dir.join("missing.csv").to_str().expect("utf-8")]);
+    let (ok, _, stderr) = manigraph(&[
+        "segment",
+        dir.path().join("missing.csv").to_str().expect("utf-8"),
+    ]);
     assert!(!ok && stderr.contains("missing.csv"), "{stderr}");
     let (ok, _, stderr) =
         manigraph(&["segment", path.to_str().expect("utf-8"), "--hazard", "soon"]);
@@ -135,7 +143,7 @@ fn bad_input_is_a_clear_error_naming_the_place() {
     let (ok, _, stderr) = manigraph(&["segment", tcpd.to_str().expect("utf-8"), "--hazard", "2s"]);
     assert!(!ok && stderr.contains("time base"), "{stderr}");
     // A failed --out leaves nothing behind.
-    let out = dir.join("no-such-dir").join("out.json");
+    let out = dir.path().join("no-such-dir").join("out.json");
     let (ok, _, _) = manigraph(&[
         "segment",
         tcpd.to_str().expect("utf-8"),
@@ -174,7 +182,8 @@ fn score_tcpd_meets_the_quality_bar_on_the_fixtures() {
 
 #[test]
 fn learn_writes_the_skill_graph_files() {
-    let out = scratch("learn").join("model");
+    let dir = scratch("learn");
+    let out = dir.path().join("model");
     let dir = fixtures().join("hiro_snap/success");
     let (ok, stdout, stderr) = manigraph(&[
         "learn",
@@ -229,7 +238,7 @@ fn simulate_writes_demos_and_failures_with_their_truth_and_repeats_byte_for_byte
             "--seed",
             "9",
             "--out",
-            out.to_str().expect("utf-8 path"),
+            out.path().to_str().expect("utf-8 path"),
         ]);
         assert!(ok, "{stderr}");
         assert_eq!(stdout.lines().count(), 3, "{stdout}");
@@ -243,12 +252,12 @@ fn simulate_writes_demos_and_failures_with_their_truth_and_repeats_byte_for_byte
         "failures/grasp-failure-000.mcap",
         "failures/grasp-failure-000.truth.json",
     ] {
-        let x = std::fs::read(a.join(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
-        let y = std::fs::read(b.join(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
+        let x = std::fs::read(a.path().join(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
+        let y = std::fs::read(b.path().join(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
         assert!(x == y, "{file} differs between two runs with the same seed");
     }
     let truth: serde_json::Value = serde_json::from_slice(
-        &std::fs::read(a.join("failures/grasp-failure-000.truth.json")).expect("truth"),
+        &std::fs::read(a.path().join("failures/grasp-failure-000.truth.json")).expect("truth"),
     )
     .expect("json");
     assert_ne!(truth["outcome"], "success");
@@ -257,7 +266,7 @@ fn simulate_writes_demos_and_failures_with_their_truth_and_repeats_byte_for_byte
 #[test]
 fn simulate_rejects_a_bad_scene_naming_the_line() {
     let dir = scratch("simulate_bad_scene");
-    let scene = dir.join("scene.json");
+    let scene = dir.path().join("scene.json");
     std::fs::write(&scene, "{\n  \"name\": \"x\",\n  \"tool\": 5\n}\n").expect("write");
     let (ok, _, stderr) = manigraph(&[
         "simulate",
@@ -268,7 +277,7 @@ fn simulate_rejects_a_bad_scene_naming_the_line() {
         "--seed",
         "1",
         "--out",
-        dir.join("out").to_str().expect("utf-8 path"),
+        dir.path().join("out").to_str().expect("utf-8 path"),
     ]);
     assert!(!ok);
     assert!(stderr.contains("scene.json, line 3"), "{stderr}");
@@ -277,7 +286,8 @@ fn simulate_rejects_a_bad_scene_naming_the_line() {
 #[test]
 fn learn_reads_simulated_mcap_and_csv_recordings_and_ignores_the_truth() {
     for format in ["mcap", "csv"] {
-        let dir = scratch(&format!("learn_sim_{format}"));
+        let scratch_dir = scratch(&format!("learn_sim_{format}"));
+        let dir = scratch_dir.path();
         let (ok, _, stderr) = manigraph(&[
             "simulate",
             "--task",
@@ -321,7 +331,8 @@ fn learn_reads_simulated_mcap_and_csv_recordings_and_ignores_the_truth() {
 
 #[test]
 fn evaluate_and_learn_name_what_is_wrong_and_write_nothing() {
-    let out = scratch("bad-evaluate").join("eval.json");
+    let dir = scratch("bad-evaluate");
+    let out = dir.path().join("eval.json");
     let (ok, _, stderr) = manigraph(&[
         "evaluate",
         "--task",
@@ -345,7 +356,8 @@ fn evaluate_and_learn_name_what_is_wrong_and_write_nothing() {
     ]);
     assert!(!ok && stderr.contains("--demos"), "{stderr}");
     assert!(!out.exists());
-    let model = scratch("bad-min-segment");
+    let scratch_dir = scratch("bad-min-segment");
+    let model = scratch_dir.path();
     let (ok, _, stderr) = manigraph(&[
         "learn",
         fixtures()

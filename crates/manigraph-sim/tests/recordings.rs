@@ -72,11 +72,12 @@ fn mcap_round_trip_keeps_every_stream() {
 
 #[test]
 fn csv_round_trip_is_exact_and_the_layout_is_as_documented() {
-    let dir = tempdir("csv_round_trip");
+    let scratch = tempfile::tempdir().expect("temp dir");
+    let dir = scratch.path();
     let s = scene("peg");
     let executions = simulate(&s, 1, 1, 21).expect("simulate");
     for e in &executions {
-        let path = write_execution(&dir, e, OutputFormat::Csv).expect("write");
+        let path = write_execution(dir, e, OutputFormat::Csv).expect("write");
         let back = csv_recording::read_dir(&path).expect("read");
         assert_same(&e.recording, &back, 0.0);
         assert!(path.join("tool/pose.csv").is_file());
@@ -90,7 +91,6 @@ fn csv_round_trip_is_exact_and_the_layout_is_as_documented() {
     .expect("json");
     assert_eq!(truth["outcome"], "success");
     assert_eq!(truth["primitives"].as_array().map(Vec::len), Some(8));
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
@@ -147,10 +147,4 @@ fn each_shipped_task_has_the_papers_primitive_count_and_its_failures_fail() {
             assert!(w[0].end == w[1].start && w[0].start < w[0].end);
         }
     }
-}
-
-fn tempdir(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("manigraph-sim-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    dir
 }

@@ -9,12 +9,12 @@ fn fixtures() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures")
 }
 
-fn temp_file(name: &str, text: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("manigraph-readers-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    let path = dir.join(name);
+/// `text` written to `name` in a fresh folder, removed when the returned guard drops.
+fn temp_file(name: &str, text: &str) -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = dir.path().join(name);
     std::fs::write(&path, text).expect("write");
-    path
+    (dir, path)
 }
 
 #[test]
@@ -86,7 +86,7 @@ fn assert_points_at(err: &ReadError, path: &Path, line: Option<usize>, column: O
 
 #[test]
 fn csv_bad_number_names_line_and_column() {
-    let path = temp_file("bad_number.csv", "t,a,b\n0,1,2\n1,1,2x\n");
+    let (_dir, path) = temp_file("bad_number.csv", "t,a,b\n0,1,2\n1,1,2x\n");
     let err = csv::read(&path).expect_err("bad number");
     assert_points_at(&err, &path, Some(3), Some(3));
     assert!(err.to_string().contains("(b)"));
@@ -94,7 +94,7 @@ fn csv_bad_number_names_line_and_column() {
 
 #[test]
 fn csv_ragged_row_names_line() {
-    let path = temp_file("ragged.csv", "a,b\n1,2\n3\n");
+    let (_dir, path) = temp_file("ragged.csv", "a,b\n1,2\n3\n");
     let err = csv::read(&path).expect_err("ragged");
     assert_points_at(&err, &path, Some(3), None);
     assert!(err.message.contains("ragged"));
@@ -102,10 +102,10 @@ fn csv_ragged_row_names_line() {
 
 #[test]
 fn csv_empty_file_is_an_error() {
-    let path = temp_file("empty.csv", "");
+    let (_dir, path) = temp_file("empty.csv", "");
     let err = csv::read(&path).expect_err("empty");
     assert!(err.message.contains("empty"), "{err}");
-    let path = temp_file("header_only.csv", "t,a\n");
+    let (_dir, path) = temp_file("header_only.csv", "t,a\n");
     assert!(
         csv::read(&path)
             .expect_err("no rows")
@@ -116,28 +116,28 @@ fn csv_empty_file_is_an_error() {
 
 #[test]
 fn csv_non_increasing_time_names_line_and_time_column() {
-    let path = temp_file("time.csv", "time,a\n0.0,1\n0.1,1\n0.1,2\n");
+    let (_dir, path) = temp_file("time.csv", "time,a\n0.0,1\n0.1,1\n0.1,2\n");
     let err = csv::read(&path).expect_err("time");
     assert_points_at(&err, &path, Some(4), Some(1));
 }
 
 #[test]
 fn tcpd_bad_number_names_line_and_column() {
-    let path = temp_file(
+    let (_dir, path) = temp_file(
         "bad.json",
         "{\"n_obs\": 2, \"n_dim\": 1,\n \"series\": [{\"label\": \"v\",\n \"raw\": [1.0, 1.0.5]}]}",
     );
     let err = tcpd::read(&path).expect_err("bad");
     assert_eq!(err.line, Some(3), "{err}");
     assert!(err.column.is_some());
-    let path = temp_file("empty.json", "");
+    let (_dir, path) = temp_file("empty.json", "");
     assert!(
         tcpd::read(&path)
             .expect_err("empty")
             .message
             .contains("empty")
     );
-    let path = temp_file(
+    let (_dir, path) = temp_file(
         "short.json",
         r#"{"n_obs": 3, "n_dim": 1, "series": [{"label": "v", "raw": [1.0]}]}"#,
     );
@@ -151,34 +151,34 @@ fn tcpd_bad_number_names_line_and_column() {
 
 #[test]
 fn hiro_malformed_files_name_line_and_column() {
-    let dir = std::env::temp_dir().join(format!("manigraph-hiro-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("dir");
+    let scratch = tempfile::tempdir().expect("temp dir");
+    let dir = scratch.path();
     let torques = dir.join(hiro::TORQUES);
     std::fs::write(&torques, "0\t1 2 3 4 5 6\n0.005 1 2 3 4 5 abc\n").expect("write");
-    let err = hiro::read_trial(&dir).expect_err("bad number");
+    let err = hiro::read_trial(dir).expect_err("bad number");
     assert_points_at(&err, &torques, Some(2), Some(7));
     std::fs::write(&torques, "0 1 2 3 4 5 6\n0.005 1 2 3\n").expect("write");
     assert_points_at(
-        &hiro::read_trial(&dir).expect_err("ragged"),
+        &hiro::read_trial(dir).expect_err("ragged"),
         &torques,
         Some(2),
         None,
     );
     std::fs::write(&torques, "0 1 2 3 4 5 6\n0 1 2 3 4 5 6").expect("write");
     assert_points_at(
-        &hiro::read_trial(&dir).expect_err("time"),
+        &hiro::read_trial(dir).expect_err("time"),
         &torques,
         Some(2),
         Some(1),
     );
     std::fs::write(&torques, "").expect("write");
     assert!(
-        hiro::read_trial(&dir)
+        hiro::read_trial(dir)
             .expect_err("empty")
             .message
             .contains("empty")
     );
-    let missing = std::env::temp_dir().join("manigraph-no-such-trial");
+    let missing = dir.join("no-such-trial");
     assert!(
         hiro::read_trial(&missing)
             .expect_err("missing")
