@@ -25,6 +25,17 @@ outcome instead of its (skill, mode) state's majority. Other variants change one
     within     scale by the pooled within-class spread (class: skill and outcome)
     successes  the pooled distance from the successes' nearest-neighbour distances only
     class      the novelty distance of the nearest signature's class, not of its skill
+    quantile   each skill's novelty distance the one `false_alarm` of its own training
+               signatures' nearest-neighbour distances exceed, nothing pooled
+    reach      as global, but a signature the global test calls novel is a known failure
+               when it lies within half the distance from a training failure of that
+               skill to the nearest other one of its class (between two observations
+               of one failure lies that failure)
+    gauss      a Gaussian per (skill, outcome) class instead of nearest neighbours: the
+               class's scatter shrunk towards the pooled within-class covariance with
+               the weight of 5 observations, the label the class nearest in Mahalanobis
+               distance, novel beyond the distance `false_alarm` of the training
+               signatures exceed, each with its class fitted without it
 """
 import collections
 import json
@@ -68,8 +79,59 @@ def scaling(X, skills, keys, variant):
     return {s: (mean, scale) for s in set(skills)}
 
 
+def learn_gauss(training, prior_weight=5.0):
+    """Variant `gauss`: a Gaussian per (skill, outcome) class, Mahalanobis distances."""
+    X = np.array([r["values"] for r in training])
+    keys = [(r["skill"], r["truth"]) for r in training]
+    mean, scale = X.mean(0), np.maximum(X.std(0), FLOOR)
+    Z = (X - mean) / scale
+    d = Z.shape[1]
+    groups = collections.defaultdict(list)
+    for i, k in enumerate(keys):
+        groups[k].append(i)
+    ss, dof = np.zeros((d, d)), 0
+    for idx in groups.values():
+        g = Z[idx] - Z[idx].mean(0)
+        ss += g.T @ g
+        dof += len(idx) - 1
+    pooled = ss / max(dof, 1) + 0.01 * np.eye(d)
+
+    def fit(rows):
+        g = Z[rows]
+        c = (g - g.mean(0)).T @ (g - g.mean(0))
+        cov = (c + prior_weight * pooled) / (len(rows) - 1 + prior_weight)
+        return g.mean(0), np.linalg.cholesky(cov * (1 + 1 / len(rows)))
+
+    fits = {k: fit(idx) for k, idx in groups.items()}
+
+    def nearest(z, skill, fits):
+        best = (math.inf, None)
+        for k, (m, chol) in fits.items():
+            if k[0] == skill:
+                y = np.linalg.solve(chol, z - m)
+                best = min(best, (float(y @ y), k), key=lambda b: b[0])
+        return best
+
+    loo = []
+    for i, k in enumerate(keys):
+        rest = [j for j in groups[k] if j != i]
+        without = {kk: v for kk, v in fits.items() if kk != k}
+        if rest:
+            without[k] = fit(rest)
+        loo.append(nearest(Z[i], k[0], without)[0])
+    limit = calibrated(loo)
+
+    def monitor(skill, values):
+        dist, k = nearest((np.array(values) - mean) / scale, skill, fits)
+        return "novel" if k is None or dist > limit else k[1]
+
+    return monitor
+
+
 def learn(training, variant):
     """The monitor: a function (skill, values) -> label ("novel", "success" or a kind)."""
+    if variant == "gauss":
+        return learn_gauss(training)
     X = np.array([r["values"] for r in training])
     skills = np.array([r["skill"] for r in training])
     success = np.array([r["truth"] == "success" for r in training])
@@ -97,6 +159,8 @@ def learn(training, variant):
         own = factor * np.median(f) if len(f) >= 5 else 0.0
         spread = factor * median[s] if median[s] else 0.0
         limit[s] = max(spread, own, pooled, 0.1 * bandwidth)
+        if variant == "quantile":
+            limit[s] = max(calibrated(list(nn[skills == s])), 0.1 * bandwidth)
     if variant == "class":
         nnc = np.array([nearest_other(i, lambda j, i=i: keys[j] == keys[i]) for i in range(n)])
         med = {}
@@ -106,6 +170,13 @@ def learn(training, variant):
         factor_c = calibrated([d / med[k] if med[k] else math.inf for d, k in zip(nnc, keys)])
         class_limit = {k: max(factor_c * m if m else 0.0, 0.1 * bandwidth) for k, m in med.items()}
 
+    failure_reach = np.zeros(n)
+    if variant == "reach":
+        for i in range(n):
+            mates = [j for j in range(n) if keys[j] == keys[i] and j != i]
+            if not success[i] and mates:
+                failure_reach[i] = 0.5 * D[i, mates].min()
+
     def monitor(skill, values):
         if skill not in limit:
             return "novel"
@@ -114,7 +185,13 @@ def learn(training, variant):
         d = np.sqrt(((Z[c] - z) ** 2).sum(1))
         j = c[d.argmin()]
         reach = class_limit[keys[j]] if variant == "class" else limit[skill]
-        return "novel" if d.min() > reach else training[j]["truth"]
+        if d.min() <= reach:
+            return training[j]["truth"]
+        if variant == "reach":
+            inside = [(dk, k) for dk, k in zip(d, c) if dk <= failure_reach[k]]
+            if inside:
+                return training[min(inside)[1]]["truth"]
+        return "novel"
 
     return monitor
 
@@ -153,7 +230,8 @@ def main():
     if len(sys.argv) < 3:
         sys.exit(__doc__)
     variant = sys.argv[1]
-    if variant not in ("global", "skill", "within", "successes", "class"):
+    if variant not in ("global", "skill", "within", "successes", "class", "quantile", "reach",
+                       "gauss"):
         sys.exit(f"unknown variant {variant!r}")
     by_task = collections.defaultdict(list)
     for path in sys.argv[2:]:
