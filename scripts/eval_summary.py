@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Prints the scores of `manigraph evaluate` outputs (EVAL.json files) as a table:
-per class the rate, then false alarms, novelty per held-out class and the injected faults.
+per class the rate, then false alarms, novelty per held-out class and per held-out fault
+kind, and the injected faults.
 
     python3 scripts/eval_summary.py EVAL.json [EVAL.json ...]
 """
@@ -23,6 +24,10 @@ for path in sys.argv[1:]:
         others = ", ".join(f"{k} {v}" for k, v in n.get("labels", {}).items() if k != "novel")
         drawn = f", {n['drawn']} drawn for this test" if n.get("drawn") else ""
         print(f"  held out '{n['held_out']}': novel {n['detected']}/{n['executions']}{drawn}"
+              + (f" (otherwise called: {others})" if others else ""))
+    for n in e.get("novel_kinds", []):
+        others = ", ".join(f"{k} {v}" for k, v in n["labels"].items() if k != "novel")
+        print(f"  fault kind '{n['held_out']}' held out: novel {n['detected']}/{n['executions']}"
               + (f" (otherwise called: {others})" if others else ""))
     for f in e["faults"]:
         print(f"  fault {f['kind']}: steps {f['steps']}, harmful training {f['training']}, "

@@ -11,7 +11,7 @@ use manigraph_report::rates::{self, Bar};
 use manigraph_report::recording::{self, Annotations};
 use manigraph_report::timeline;
 use manigraph_report::{graph, heatmap};
-use manigraph_sim::evaluate::{Evaluation, Models, Protocol, evaluate_with_progress};
+use manigraph_sim::evaluate::{Evaluation, Models, NoveltyScore, Protocol, evaluate_with_progress};
 use manigraph_sim::execution::simulate;
 use manigraph_sim::scene::Scene;
 use std::fmt::Write as _;
@@ -36,6 +36,22 @@ pub(crate) struct DemoArgs {
 
 fn write(path: &Path, text: &str) -> Result<()> {
     write_atomic(path, text.as_bytes()).with_context(|| format!("{}: cannot write", path.display()))
+}
+
+/// What the monitor called a held-out failure's executions besides novel: `label × count`,
+/// or `–`.
+fn otherwise_called(n: &NoveltyScore) -> String {
+    let others: Vec<String> = n
+        .labels
+        .iter()
+        .filter(|(label, _)| label.as_str() != NOVEL)
+        .map(|(label, k)| format!("{} × {k}", escape(label)))
+        .collect();
+    if others.is_empty() {
+        "–".to_owned()
+    } else {
+        others.join(", ")
+    }
 }
 
 /// Edges as arrows labelled with their probability.
@@ -143,12 +159,6 @@ fn section(task: &str, evaluation: &Evaluation, models: &Models, seconds: f64) -
     html.push_str("</table>\n");
     html.push_str("<p>Each failure class held out of training in turn: how many of its test executions the monitor then called novel (the bar: 0.8). A class that fewer than 10 failed test executions reached gets more, drawn from the faults that led to it in training, for this test only.</p>\n<table><tr><th>held-out failure</th><th>executions (drawn for this test)</th><th>novel</th><th>rate</th><th>otherwise called</th></tr>\n");
     for n in &evaluation.novel {
-        let others: Vec<String> = n
-            .labels
-            .iter()
-            .filter(|(label, _)| label.as_str() != NOVEL)
-            .map(|(label, k)| format!("{} × {k}", escape(label)))
-            .collect();
         let _ = writeln!(
             html,
             "<tr><td>{}</td><td>{} ({})</td><td>{}</td><td>{:.3}</td><td style=\"text-align:left\">{}</td></tr>",
@@ -157,11 +167,19 @@ fn section(task: &str, evaluation: &Evaluation, models: &Models, seconds: f64) -
             n.drawn,
             n.detected,
             n.rate,
-            if others.is_empty() {
-                "–".to_owned()
-            } else {
-                others.join(", ")
-            }
+            otherwise_called(n)
+        );
+    }
+    html.push_str("</table>\n<p>Each fault kind of the scene held out of training in turn (every training execution with it left out): what the monitor then called the skill its failed test executions first went wrong in. Touch tells contact states, not their causes: a kind that ends where another kind's faults end is that known failure, not novel.</p>\n<table><tr><th>held-out fault kind</th><th>executions</th><th>novel</th><th>rate</th><th>otherwise called</th></tr>\n");
+    for n in &evaluation.novel_kinds {
+        let _ = writeln!(
+            html,
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{:.3}</td><td style=\"text-align:left\">{}</td></tr>",
+            escape(&n.held_out),
+            n.executions,
+            n.detected,
+            n.rate,
+            otherwise_called(n)
         );
     }
     html.push_str("</table>\n<p>The scene's failure kinds, injected into replays of the chain (harmful: the task failed), and the skill and contact state each first went wrong in.</p>\n<table><tr><th>kind</th><th>chain steps</th><th>harmful training / test / drawn for the novelty test</th><th>no skill to blame</th><th>first failure</th></tr>\n");

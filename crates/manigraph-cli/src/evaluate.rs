@@ -75,7 +75,7 @@ pub(crate) fn run_evaluate(args: &EvaluateArgs) -> Result<()> {
     write_atomic(&args.out, text.as_bytes())
         .with_context(|| format!("{}: cannot write", args.out.display()))?;
     println!(
-        "{}: {} skills, {} modes; overall rate {:.3} over {} classes, false alarms {:.3}, held-out failure classes found novel {}; wrote {}",
+        "{}: {} skills, {} modes; overall rate {:.3} over {} classes, false alarms {:.3}, held-out failure classes found novel {}, held-out fault kinds {}; wrote {}",
         evaluation.task,
         evaluation.skills,
         evaluation.modes,
@@ -88,6 +88,12 @@ pub(crate) fn run_evaluate(args: &EvaluateArgs) -> Result<()> {
             .map(|n| format!("{}/{}", n.detected, n.executions))
             .collect::<Vec<_>>()
             .join(" "),
+        evaluation
+            .novel_kinds
+            .iter()
+            .map(|n| format!("{} {}/{}", n.held_out, n.detected, n.executions))
+            .collect::<Vec<_>>()
+            .join(", "),
         args.out.display()
     );
     Ok(())

@@ -33,6 +33,11 @@
 //! monitored without it; a class they reached fewer than
 //! [`Protocol::novelty_executions`] times gets more, drawn for that test only, so that its
 //! novelty rate is not a rate over one or two executions.
+//!
+//! Each fault kind of the scene is held out too ([`Evaluation::novel_kinds`]): every
+//! training execution with it left out, its failed test executions monitored. Touch tells
+//! contact states, not their causes, so a kind whose executions end where another kind's
+//! do is recognised as that known failure there, not found novel.
 
 use manigraph::explore::{TactileSignature, TipRest};
 use manigraph::manipulation::{
@@ -195,8 +200,12 @@ pub struct Evaluation {
     pub confusion: BTreeMap<String, BTreeMap<String, usize>>,
     /// Share of successful skills the monitor called anything but a success.
     pub false_alarm_rate: f64,
-    /// Per failure held out of training.
+    /// Per failure class (contact state) held out of training.
     pub novel: Vec<NoveltyScore>,
+    /// Per fault kind of the scene held out of training: every training execution with
+    /// that fault left out, its failed test executions monitored ([`NoveltyScore::drawn`]
+    /// is 0). A kind whose executions end where another kind's do is not novel there.
+    pub novel_kinds: Vec<NoveltyScore>,
     /// Mean rate over the classes.
     pub overall_rate: f64,
     /// How each failure kind of the scene was injected and what came of it.
@@ -689,6 +698,8 @@ pub fn evaluate_with_progress(
         .collect();
     // The labelled training executions of every kind, and the sites where each did harm.
     let mut failures: Vec<Vec<Observation>> = Vec::new();
+    // The fault kind (index into `kinds`) of each of `failures`.
+    let mut failure_kinds: Vec<usize> = Vec::new();
     let mut harmful_sites: Vec<(usize, Option<usize>)> = Vec::new();
     // Failure class → the (kind, site) of each training execution that ended in it.
     let mut sources: BTreeMap<String, Vec<(usize, Option<usize>)>> = BTreeMap::new();
@@ -717,6 +728,7 @@ pub fn evaluate_with_progress(
                                 .push((ki, site));
                         }
                         summaries[ki].record(observed, &mut failures);
+                        failure_kinds.resize(failures.len(), ki);
                     }
                     None if found == 0 && k == 0 => break,
                     None => {}
@@ -762,6 +774,8 @@ pub fn evaluate_with_progress(
         .into_iter()
         .collect();
     let mut turns = vec![0usize; kinds.len()];
+    // The failed skill of each failed test execution, with its fault kind.
+    let mut failed_by_kind: Vec<(usize, Observation)> = Vec::new();
     for k in 0..protocol.test_failures {
         let Some(&ki) = harmful_kinds.get(k % harmful_kinds.len().max(1)) else {
             break;
@@ -784,6 +798,9 @@ pub fn evaluate_with_progress(
             summaries[ki].test += 1;
             let mut observed = Vec::new();
             summaries[ki].record(up_to_failure(&r, &nominal), &mut observed);
+            if let Some(last) = observed.last().and_then(|o| o.last()) {
+                failed_by_kind.push((ki, last.clone()));
+            }
             tested.extend(observed.into_iter().flatten());
         }
     }
@@ -903,6 +920,46 @@ pub fn evaluate_with_progress(
             }
         })
         .collect();
+    // Each fault kind held out of training in turn: its executions left out whole.
+    progress("novelty: training without each fault kind");
+    let mut novel_kinds = Vec::new();
+    for (ki, kind) in kinds.iter().enumerate() {
+        let tests: Vec<&Observation> = failed_by_kind
+            .iter()
+            .filter(|(k, _)| *k == ki)
+            .map(|(_, o)| o)
+            .collect();
+        if tests.is_empty() || !failure_kinds.contains(&ki) {
+            continue;
+        }
+        let without: Vec<Vec<Observation>> = successes
+            .iter()
+            .chain(
+                failures
+                    .iter()
+                    .zip(&failure_kinds)
+                    .filter(|(_, k)| **k != ki)
+                    .map(|(e, _)| e),
+            )
+            .cloned()
+            .collect();
+        let graph = params.learn(&without)?;
+        let mut labels: BTreeMap<String, usize> = BTreeMap::new();
+        for o in &tests {
+            *labels
+                .entry(graph.monitor(o.skill, &o.signature).label().to_owned())
+                .or_default() += 1;
+        }
+        let detected = labels.get(NOVEL).copied().unwrap_or(0);
+        novel_kinds.push(NoveltyScore {
+            held_out: kind.kind.clone(),
+            executions: tests.len(),
+            drawn: 0,
+            detected,
+            rate: detected as f64 / tests.len() as f64,
+            labels,
+        });
+    }
     let evaluation = Evaluation {
         task: scene.name.clone(),
         classes,
@@ -913,6 +970,7 @@ pub fn evaluate_with_progress(
             0.0
         },
         novel,
+        novel_kinds,
         overall_rate,
         faults: summaries,
         skills: graph.nodes.len(),

@@ -107,6 +107,32 @@ fn a_small_grasp_evaluation_scores_every_class_and_repeats() {
     let drawn: usize = evaluation.novel.iter().map(|n| n.drawn).sum();
     assert!(drawn > 0, "{:?}", evaluation.novel);
     assert!(evaluation.faults.iter().map(|f| f.novelty).sum::<usize>() >= drawn);
+    // Each fault kind held out in turn is scored on its failed test executions only: at
+    // most one per failed test observation, every kind a scene kind, each once.
+    let failed_tests: usize = evaluation
+        .classes
+        .iter()
+        .filter(|c| c.truth != "success")
+        .map(|c| c.executions)
+        .sum();
+    let by_kind: usize = evaluation.novel_kinds.iter().map(|n| n.executions).sum();
+    assert!(
+        by_kind > 0 && by_kind <= failed_tests,
+        "{:?}",
+        evaluation.novel_kinds
+    );
+    let mut held: Vec<&str> = Vec::new();
+    for n in &evaluation.novel_kinds {
+        assert!(scene_kinds.contains(&n.held_out.as_str()), "{n:?}");
+        assert!(!held.contains(&n.held_out.as_str()), "{n:?}");
+        held.push(&n.held_out);
+        assert_eq!(n.drawn, 0);
+        assert!(n.detected <= n.executions && n.executions > 0);
+        assert_eq!(n.labels.values().sum::<usize>(), n.executions, "{n:?}");
+        assert_eq!(n.labels.get("novel").copied().unwrap_or(0), n.detected);
+        let test = evaluation.faults.iter().find(|f| f.kind == n.held_out);
+        assert!(test.is_some_and(|f| n.executions <= f.test), "{n:?}");
+    }
     // The models keep what was trained and tested: one training observation per mode
     // label, one test observation per scored execution, one draw per execution drawn.
     assert_eq!(
