@@ -8,7 +8,8 @@ The bars: every class with at least 5 test executions recognised at >= 0.9, succ
 flagged as failures at most 10 % of the time, each held-out failure class found novel in
 >= 80 % of its executions. Per task it prints how many seeds meet all three, the mean
 overall rate, the held-out failures found novel, the known failures recognised and the
-false alarms (mean and worst), then each seed that misses a bar with what it misses.
+false alarms (mean and worst), then each seed that misses a bar with what it misses, and
+the fault kinds held out of training (`novel_kinds`): found novel over all the seeds.
 """
 import collections
 import json
@@ -51,6 +52,14 @@ def main():
         for seed, e in runs:
             if misses(e):
                 print(f"   {seed}: " + "; ".join(misses(e)))
+        kinds = collections.defaultdict(lambda: [0, 0])
+        for _, e in runs:
+            for n in e.get("novel_kinds", []):
+                kinds[n["held_out"]][0] += n["detected"]
+                kinds[n["held_out"]][1] += n["executions"]
+        if kinds:
+            print("   fault kinds held out, found novel: "
+                  + ", ".join(f"{k} {d}/{x}" for k, (d, x) in kinds.items()))
 
 
 if __name__ == "__main__":
