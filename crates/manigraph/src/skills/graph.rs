@@ -21,6 +21,21 @@ pub struct SkillGraphParams {
     pub metres_per_newton: Option<f64>,
     /// Metres that weigh as much as one newton-metre of torque (default 0.01).
     pub metres_per_newton_metre: f64,
+    /// Metres that weigh as much as a goal in contact against one in free space (default
+    /// 0.005), joining the features with the wrench: the goal's force magnitude over
+    /// [`CONTACT_FORCE`], at most 1, times this. The force enters linearly too, but a
+    /// force-position controller that presses on something and one that holds the tool in
+    /// the air are different targets even where they lie a few millimetres and a few
+    /// newtons apart: the peg's slide into the groove ends falling off the edge, touching
+    /// nothing, and the drop after it on the groove's floor with 4 N, 4.6–6.1 mm apart in
+    /// position and force at seed 3040, where the two shared a cluster. (Measured with
+    /// `bash scripts/sim_skills.sh` on the 24 seeds of the README and 40 more peg seeds,
+    /// 3001–3040, and `scripts/score_hiro_skills.py`: at 5 mm the peg learns its 8 skills
+    /// at all 40, least ARI 0.894 → 0.933; grasp and peg at the 24 seeds unchanged,
+    /// unscrew least ARI 0.950 → 0.937; the HIRO chain, its boundaries and segments
+    /// unchanged. 4 and 6 mm gave the same skill counts; at 3 mm 3040 keeps 7 skills, at
+    /// 8 mm the unscrew at 3003 learns 2.) `None` leaves it out.
+    pub metres_per_contact: Option<f64>,
     /// Metres that weigh as much as one count of tactile DC pressure above rest (default
     /// 2·10⁻⁵: 1000 counts ≙ 2 cm; a BioTac's PDC rises by about 150 counts per newton).
     /// The pressure joins the features when every segment has the same number of pressure
@@ -70,6 +85,7 @@ impl Default for SkillGraphParams {
             metres_per_radian: 0.1,
             metres_per_newton: Some(0.001),
             metres_per_newton_metre: 0.01,
+            metres_per_contact: Some(0.005),
             metres_per_count: Some(2e-5),
             clustering: SpectralParams {
                 embedding: Embedding::RowNormalised,
@@ -225,8 +241,10 @@ impl SkillGraphParams {
         let pressure_scale = self
             .metres_per_count
             .filter(|_| tips > 0 && all.iter().all(|s| s.goal_pressure.len() == tips));
+        let contact_scale = self.metres_per_contact.filter(|_| wrench_scale.is_some());
         let dim = 6
             + if wrench_scale.is_some() { 6 } else { 0 }
+            + usize::from(contact_scale.is_some())
             + if pressure_scale.is_some() { tips } else { 0 };
         let mut points: Vec<f64> = Vec::with_capacity(all.len() * dim);
         for s in &all {
@@ -234,6 +252,9 @@ impl SkillGraphParams {
             if let (Some(per_newton), Some(w)) = (wrench_scale, s.goal_wrench) {
                 points.extend(w[..3].iter().map(|f| f * per_newton));
                 points.extend(w[3..].iter().map(|m| m * self.metres_per_newton_metre));
+                if let Some(per_contact) = contact_scale {
+                    points.push(per_contact * contact_share(&w));
+                }
             }
             if let Some(per_count) = pressure_scale {
                 points.extend(s.goal_pressure.iter().map(|p| p * per_count));
@@ -429,9 +450,24 @@ fn hand_goes_on(
 /// ([`Embedding::RowNormalised`]) 0.75 merged the HIRO insertion into its neighbour (4
 /// skills) and 0.6 split the rotation again (6); at 0.65 the HIRO chain has its 5 skills
 /// and the simulated peg's slide into the groove and its drop to the bottom stay two at 63
-/// of 64 seeds (at 3040, 4.6–6.1 mm apart in the goal features, they share a cluster;
+/// of 64 seeds (at 3040, 4.6–6.1 mm apart in pose and force, they shared a cluster until
+/// the goal's contact joined the features, [`SkillGraphParams::metres_per_contact`];
 /// docs/skill_graph.md).
 pub const WIDTH_NEIGHBOUR_SHARE: f64 = 0.65;
+
+/// Force (N) from which a goal counts as fully in contact in the goal features
+/// ([`SkillGraphParams::metres_per_contact`]): above the force sensor's noise at rest (the
+/// simulator's 0.1–0.3 N), below the 2–4 N the scenes' touches stop at.
+pub const CONTACT_FORCE: f64 = 1.0;
+
+/// How much a goal with wrench `w` (Fx Fy Fz N, then torques) is in contact: its force
+/// magnitude over [`CONTACT_FORCE`], at most 1.
+fn contact_share(w: &[f64; 6]) -> f64 {
+    (w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
+        .sqrt()
+        .min(CONTACT_FORCE)
+        / CONTACT_FORCE
+}
 
 /// Largest share of the previous segment's travel that a segment going on the same way
 /// may travel and still be the tail of that motion (the tail merge of

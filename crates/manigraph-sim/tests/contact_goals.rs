@@ -1,0 +1,32 @@
+//! The peg's slide into the groove ends falling off the edge, touching nothing, a few
+//! millimetres above the drop's goal on the groove's floor, which presses with 4 N: by pose
+//! and force alone the two can share a cluster (they do at seed 3040); whether the goal is
+//! in contact keeps them two skills.
+
+use manigraph::skills::{DemoSegmentation, SkillGraphParams};
+use manigraph_sim::execution::simulate;
+use manigraph_sim::scene::Scene;
+
+#[test]
+fn the_slide_off_the_edge_and_the_drop_to_the_floor_stay_two_skills() {
+    let scene = Scene::load("peg").expect("builtin");
+    let segmented: Vec<_> = simulate(&scene, 20, 0, 3040)
+        .expect("demonstrations")
+        .iter()
+        .map(|e| {
+            DemoSegmentation::default()
+                .segment(&e.name, &e.recording)
+                .expect("segments")
+        })
+        .collect();
+    let graph = SkillGraphParams::default()
+        .learn(&segmented)
+        .expect("learns");
+    assert_eq!(graph.nodes.len(), 8);
+    // Without the contact term the two goals join.
+    let without = SkillGraphParams {
+        metres_per_contact: None,
+        ..SkillGraphParams::default()
+    };
+    assert_eq!(without.learn(&segmented).expect("learns").nodes.len(), 7);
+}
