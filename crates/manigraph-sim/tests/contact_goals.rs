@@ -3,22 +3,15 @@
 //! and force alone the two can share a cluster (they do at seed 3040); whether the goal is
 //! in contact keeps them two skills.
 
-use manigraph::skills::{DemoSegmentation, SkillGraphParams};
-use manigraph_sim::execution::simulate;
+mod common;
+
+use manigraph::skills::SkillGraphParams;
 use manigraph_sim::scene::Scene;
 
 #[test]
 fn the_slide_off_the_edge_and_the_drop_to_the_floor_stay_two_skills() {
     let scene = Scene::load("peg").expect("builtin");
-    let segmented: Vec<_> = simulate(&scene, 20, 0, 3040)
-        .expect("demonstrations")
-        .iter()
-        .map(|e| {
-            DemoSegmentation::default()
-                .segment(&e.name, &e.recording)
-                .expect("segments")
-        })
-        .collect();
+    let segmented = common::segmented_demonstrations(&scene, 20, 3040);
     let graph = SkillGraphParams::default()
         .learn(&segmented)
         .expect("learns");

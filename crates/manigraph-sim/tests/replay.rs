@@ -2,23 +2,16 @@
 //! scene: the learned grasp lifts and places the cylinder, and the same chain without its
 //! lifting skill does not.
 
+mod common;
+
 use manigraph::replay::Replay;
-use manigraph::skills::{DemoSegmentation, SkillGraph, SkillGraphParams};
-use manigraph_sim::execution::{judge, run_steps, simulate};
+use manigraph::skills::{SkillGraph, SkillGraphParams};
+use manigraph_sim::execution::{judge, run_steps};
 use manigraph_sim::scene::Scene;
 
 fn learned(scene: &Scene, demos: usize, seed: u64) -> SkillGraph {
-    let segmented: Vec<_> = simulate(scene, demos, 0, seed)
-        .expect("demonstrations")
-        .iter()
-        .map(|e| {
-            DemoSegmentation::default()
-                .segment(&e.name, &e.recording)
-                .expect("segments")
-        })
-        .collect();
     SkillGraphParams::default()
-        .learn(&segmented)
+        .learn(&common::segmented_demonstrations(scene, demos, seed))
         .expect("skills")
 }
 
