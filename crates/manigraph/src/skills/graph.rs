@@ -449,9 +449,9 @@ fn hand_goes_on(
 /// of eight seeds, the peg 7 at all eight). With the row-normalised embedding
 /// ([`Embedding::RowNormalised`]) 0.75 merged the HIRO insertion into its neighbour (4
 /// skills) and 0.6 split the rotation again (6); at 0.65 the HIRO chain has its 5 skills
-/// and the simulated peg's slide into the groove and its drop to the bottom stay two at 63
-/// of 64 seeds (at 3040, 4.6–6.1 mm apart in pose and force, they shared a cluster until
-/// the goal's contact joined the features, [`SkillGraphParams::metres_per_contact`];
+/// and the simulated peg's slide into the groove and its drop to the bottom stay two at all
+/// 64 seeds (at 3040, 4.6–6.1 mm apart in pose and force, they shared a cluster until the
+/// goal's contact joined the features, [`SkillGraphParams::metres_per_contact`];
 /// docs/skill_graph.md).
 pub const WIDTH_NEIGHBOUR_SHARE: f64 = 0.65;
 
