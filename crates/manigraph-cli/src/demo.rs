@@ -38,6 +38,27 @@ fn write(path: &Path, text: &str) -> Result<()> {
     write_atomic(path, text.as_bytes()).with_context(|| format!("{}: cannot write", path.display()))
 }
 
+/// One table row per held-out failure: what was held out, its executions (with those drawn
+/// for the test in brackets if `with_drawn`), how many were found novel, the rate, and what
+/// the rest were called.
+fn novelty_rows(html: &mut String, scores: &[NoveltyScore], with_drawn: bool) {
+    for n in scores {
+        let executions = if with_drawn {
+            format!("{} ({})", n.executions, n.drawn)
+        } else {
+            n.executions.to_string()
+        };
+        let _ = writeln!(
+            html,
+            "<tr><td>{}</td><td>{executions}</td><td>{}</td><td>{:.3}</td><td style=\"text-align:left\">{}</td></tr>",
+            escape(&n.held_out),
+            n.detected,
+            n.rate,
+            otherwise_called(n)
+        );
+    }
+}
+
 /// What the monitor called a held-out failure's executions besides novel: `label × count`,
 /// or `–`.
 fn otherwise_called(n: &NoveltyScore) -> String {
@@ -158,30 +179,9 @@ fn section(task: &str, evaluation: &Evaluation, models: &Models, seconds: f64) -
     }
     html.push_str("</table>\n");
     html.push_str("<p>Each failure class held out of training in turn: how many of its test executions the monitor then called novel (the bar: 0.8). A class that fewer than 10 failed test executions reached gets more, drawn from the faults that led to it in training, for this test only.</p>\n<table><tr><th>held-out failure</th><th>executions (drawn for this test)</th><th>novel</th><th>rate</th><th>otherwise called</th></tr>\n");
-    for n in &evaluation.novel {
-        let _ = writeln!(
-            html,
-            "<tr><td>{}</td><td>{} ({})</td><td>{}</td><td>{:.3}</td><td style=\"text-align:left\">{}</td></tr>",
-            escape(&n.held_out),
-            n.executions,
-            n.drawn,
-            n.detected,
-            n.rate,
-            otherwise_called(n)
-        );
-    }
+    novelty_rows(&mut html, &evaluation.novel, true);
     html.push_str("</table>\n<p>Each fault kind of the scene held out of training in turn (every training execution with it left out): what the monitor then called the skill its failed test executions first went wrong in. Touch tells contact states, not their causes: a kind that ends where another kind's faults end is that known failure, not novel.</p>\n<table><tr><th>held-out fault kind</th><th>executions</th><th>novel</th><th>rate</th><th>otherwise called</th></tr>\n");
-    for n in &evaluation.novel_kinds {
-        let _ = writeln!(
-            html,
-            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{:.3}</td><td style=\"text-align:left\">{}</td></tr>",
-            escape(&n.held_out),
-            n.executions,
-            n.detected,
-            n.rate,
-            otherwise_called(n)
-        );
-    }
+    novelty_rows(&mut html, &evaluation.novel_kinds, false);
     html.push_str("</table>\n<p>The scene's failure kinds, injected into replays of the chain (harmful: the task failed), and the skill and contact state each first went wrong in.</p>\n<table><tr><th>kind</th><th>chain steps</th><th>harmful training / test / drawn for the novelty test</th><th>no skill to blame</th><th>first failure</th></tr>\n");
     for f in &evaluation.faults {
         let outcomes: Vec<String> = f
