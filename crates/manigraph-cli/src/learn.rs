@@ -25,7 +25,9 @@ pub(crate) struct LearnArgs {
     /// Seed of the clustering.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Number of skills; by default chosen from the data (eigengap).
+    /// Number of skills (clusters, before those seen in too few demonstrations dissolve);
+    /// by default chosen from the data (eigengap), and a cluster that repeats at once in
+    /// most demonstrations is split in two.
     #[arg(long)]
     skills: Option<usize>,
     /// Kernel width of the goal clustering in feature units (m); by default from the data.

@@ -606,6 +606,19 @@ pub fn evaluate(scene: &Scene, protocol: &Protocol) -> Result<(Evaluation, Model
     evaluate_with_progress(scene, protocol, &mut |_| {})
 }
 
+/// The seed of the demonstrations an evaluation with `seed` learns from: `manigraph
+/// simulate --seed` with it gives the same demonstrations (`examples/demo_seed.rs` prints
+/// it).
+///
+/// ```
+/// use manigraph_sim::evaluate::demonstration_seed;
+/// assert_ne!(demonstration_seed(5772), 5772);
+/// assert_eq!(demonstration_seed(5772), demonstration_seed(5772));
+/// ```
+pub fn demonstration_seed(seed: u64) -> u64 {
+    derive_seed(seed, &[1])
+}
+
 /// [`evaluate`], telling `progress` what it is doing before each stage and replay.
 pub fn evaluate_with_progress(
     scene: &Scene,
@@ -618,7 +631,7 @@ pub fn evaluate_with_progress(
         protocol.demos
     ));
     // Demonstrations → skills.
-    let demos = simulate(scene, protocol.demos, 0, derive_seed(seed, &[1]))?;
+    let demos = simulate(scene, protocol.demos, 0, demonstration_seed(seed))?;
     let segmented = demos
         .iter()
         .map(|e| DemoSegmentation::default().segment(&e.name, &e.recording))

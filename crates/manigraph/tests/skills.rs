@@ -392,3 +392,62 @@ fn the_fingers_closing_and_then_squeezing_are_one_segment() {
         assert_eq!(segments[1].0.start, 2.0, "{segments:?}");
     }
 }
+
+/// Demonstrations of four steps down a line, 2 cm apart: reach, approach, touch (3 N),
+/// press (8 N); in demonstrations `pieced` the reach is also cut at a stray point 5 mm
+/// past its goal.
+fn four_steps(n: usize, pieced: &[usize], seed: u64) -> Vec<DemoSegments> {
+    let goals = [
+        ([0.40, 0.0, 0.30], 0.0),
+        ([0.40, 0.0, 0.28], 0.0),
+        ([0.40, 0.0, 0.26], 3.0),
+        ([0.40, 0.0, 0.24], 8.0),
+    ];
+    let mut demos = demonstrations(n, seed, &goals, |k, (p, force), noise, rng| Segment {
+        goal_wrench: Some([0.0, 0.0, force + noise.sample(rng), 0.0, 0.0, 0.0]),
+        ..second_at(k, *p, noise, rng)
+    });
+    for &d in pieced {
+        let mut piece = demos[d].segments[0].clone();
+        piece.goal.position[2] = 0.295;
+        demos[d].segments.insert(1, piece);
+    }
+    demos
+}
+
+/// With the eigengap allowed fewer clusters than the task has steps, k-means joins two
+/// steps that follow each other; a cluster that repeats at once in (about) every
+/// demonstration holds two steps and is split. One that repeats in some demonstrations only
+/// is a step the detector sometimes cut, and stays one. A number of skills given is not
+/// raised.
+#[test]
+fn a_cluster_repeating_in_every_demonstration_is_two_skills() {
+    use manigraph::cluster::Clusters;
+    let mut params = SkillGraphParams::default();
+    params.clustering.clusters = Clusters::Eigengap { max: 3 };
+    let graph = params.learn(&four_steps(10, &[], 7)).expect("learns");
+    assert_eq!(graph.nodes.len(), 4);
+    assert!(graph.demos.iter().all(|(_, s)| s.len() == 4));
+    params.clustering.clusters = Clusters::Fixed(3);
+    assert_eq!(
+        params
+            .learn(&four_steps(10, &[], 7))
+            .expect("learns")
+            .nodes
+            .len(),
+        3
+    );
+    // The reach cut in 6 of 10 demonstrations, the piece in the reach's cluster: no split.
+    params.clustering.clusters = Clusters::Eigengap { max: 4 };
+    let pieced = params
+        .learn(&four_steps(10, &[0, 2, 3, 5, 7, 8], 7))
+        .expect("learns");
+    assert_eq!(pieced.nodes.len(), 4);
+    assert!(pieced.demos.iter().all(|(_, s)| s.len() == 4));
+    // Cut in all ten, the piece is a step of its own.
+    let everywhere: Vec<usize> = (0..10).collect();
+    let graph = params
+        .learn(&four_steps(10, &everywhere, 7))
+        .expect("learns");
+    assert_eq!(graph.nodes.len(), 5);
+}

@@ -50,7 +50,8 @@ pub struct SkillGraphParams {
     /// than there are skills, clusters seen in too few demonstrations dissolve
     /// ([`Self::min_support`]), and in the random-walk embedding k-means then joined two
     /// tight, distant skills — the peg's slide to the corner and its insertion — rather
-    /// than split a loose one).
+    /// than split a loose one; with the number from the eigengap, a cluster that repeats at
+    /// once in most demonstrations is split in two, [`REPEAT_SHARE`]).
     pub clustering: SpectralParams,
     /// Smallest share of the demonstrations a skill must occur in (default 0.5). The
     /// segments of a cluster seen in fewer — a stray over-segmentation's goal somewhere
@@ -280,7 +281,7 @@ impl SkillGraphParams {
             .enumerate()
             .flat_map(|(d, demo)| std::iter::repeat_n(d, demo.segments.len()))
             .collect();
-        let labels = &dissolve_unsupported(
+        let supported = dissolve_unsupported(
             fit.labels(),
             &demo_of,
             demos.len(),
@@ -288,6 +289,13 @@ impl SkillGraphParams {
             &points,
             dim,
         );
+        // Only where the data chose the number of skills: a number given is not raised.
+        let labels = &match clustering.clusters {
+            Clusters::Eigengap { .. } => {
+                split_repeated(&supported, &demo_of, demos.len(), &points, dim)
+            }
+            Clusters::Fixed(_) => supported,
+        };
         // Merge consecutive same-cluster segments per demonstration.
         let mut merged: Vec<(String, Vec<(Segment, usize)>)> = Vec::new();
         let mut k = 0;
@@ -598,6 +606,156 @@ fn dissolve_unsupported(
             map[l]
         })
         .collect()
+}
+
+/// Demonstrations (as a per-demonstration flag) in which cluster `c` labels two
+/// consecutive segments.
+fn repeats(labels: &[usize], demo_of: &[usize], n_demos: usize, c: usize) -> Vec<bool> {
+    let mut seen = vec![false; n_demos];
+    for i in 1..labels.len() {
+        if labels[i] == c && labels[i - 1] == c && demo_of[i] == demo_of[i - 1] {
+            seen[demo_of[i]] = true;
+        }
+    }
+    seen
+}
+
+/// Least share of the demonstrations in which a cluster must label two consecutive
+/// segments, and in which each of its halves must then be seen, for the cluster to be
+/// split in two (`split_repeated`). A step of the task is taken once in every
+/// demonstration, so two steps that share a cluster repeat in about all of them: the peg's
+/// slide into the groove and its drop in 20 of 20 at the evaluation seed 5772 (there five
+/// stray goals took five of the eigengap's at most 12 clusters). A step the detector splits
+/// often but not always repeats in fewer, and its pieces are not each in almost every
+/// demonstration: the HIRO rotation in 10 of 15 trials, its halves in 10 and 14; the peg's
+/// insertion at seed 5 in 12 of 20, its halves in 20 and 10.
+pub const REPEAT_SHARE: f64 = 0.8;
+
+/// Least distance between the centres of a split cluster's halves, in units of the RMS
+/// distance of its goals from their half's centre (`split_repeated`): two steps lie apart,
+/// while a motion split where only the hand or the force changed — the fingers' free
+/// travel to the object after the arm's descent, at the descent's pose — gives two
+/// halves of one blob of goals.
+pub const SPLIT_SEPARATION: f64 = 2.0;
+
+/// `labels` with each cluster that labels two consecutive segments of one demonstration
+/// in at least [`REPEAT_SHARE`] of the demonstrations split in two: a step of the task is
+/// taken once in a demonstration, and such a cluster holds two steps that follow each
+/// other. The split is 2-means over the cluster's goal features, started from the mean
+/// goal of the first and of the last segments of its repeats; it is kept when both halves
+/// are seen in that share of the demonstrations, repeat in fewer than before and lie
+/// [`SPLIT_SEPARATION`] apart.
+fn split_repeated(
+    labels: &[usize],
+    demo_of: &[usize],
+    n_demos: usize,
+    points: &[f64],
+    dim: usize,
+) -> Vec<usize> {
+    let needed = (REPEAT_SHARE * n_demos as f64).ceil().max(1.0) as usize;
+    let count = |flags: Vec<bool>| flags.into_iter().filter(|&f| f).count();
+    let row = |i: usize| &points[i * dim..(i + 1) * dim];
+    let mut labels = labels.to_vec();
+    let mut tried = vec![false; labels.iter().max().map_or(0, |m| m + 1)];
+    while let Some(c) = (0..tried.len())
+        .filter(|&c| !tried[c] && count(repeats(&labels, demo_of, n_demos, c)) >= needed)
+        .max_by_key(|&c| count(repeats(&labels, demo_of, n_demos, c)))
+    {
+        tried[c] = true;
+        let before = count(repeats(&labels, demo_of, n_demos, c));
+        // The first and the last segment of each run of `c` within a demonstration.
+        let (mut first, mut last) = (Vec::new(), Vec::new());
+        let mut i = 0;
+        while i < labels.len() {
+            let mut j = i;
+            while labels[i] == c
+                && j + 1 < labels.len()
+                && labels[j + 1] == c
+                && demo_of[j + 1] == demo_of[i]
+            {
+                j += 1;
+            }
+            if j > i {
+                first.push(i);
+                last.push(j);
+            }
+            i = j + 1;
+        }
+        let members: Vec<usize> = (0..labels.len()).filter(|&i| labels[i] == c).collect();
+        let mean = |idx: &[usize]| {
+            let mut m = vec![0.0; dim];
+            for &i in idx {
+                for (a, b) in m.iter_mut().zip(row(i)) {
+                    *a += b / idx.len() as f64;
+                }
+            }
+            m
+        };
+        let mut centres = [mean(&first), mean(&last)];
+        let mut late: Vec<bool> = vec![false; members.len()];
+        for _ in 0..100 {
+            let next: Vec<bool> = members
+                .iter()
+                .map(|&i| {
+                    crate::cluster::sq_dist(row(i), &centres[1])
+                        < crate::cluster::sq_dist(row(i), &centres[0])
+                })
+                .collect();
+            let changed = next != late;
+            late = next;
+            let halves: [Vec<usize>; 2] = [false, true].map(|side| {
+                members
+                    .iter()
+                    .zip(&late)
+                    .filter(|(_, l)| **l == side)
+                    .map(|(&i, _)| i)
+                    .collect()
+            });
+            if halves.iter().any(|h| h.is_empty()) {
+                break;
+            }
+            centres = [mean(&halves[0]), mean(&halves[1])];
+            if !changed {
+                break;
+            }
+        }
+        let new = tried.len();
+        let mut split = labels.clone();
+        for (&i, &l) in members.iter().zip(&late) {
+            if l {
+                split[i] = new;
+            }
+        }
+        let support = |c: usize| {
+            let mut seen = vec![false; n_demos];
+            for (&l, &d) in split.iter().zip(demo_of) {
+                seen[d] |= l == c;
+            }
+            count(seen)
+        };
+        let after = repeats(&split, demo_of, n_demos, c)
+            .into_iter()
+            .zip(repeats(&split, demo_of, n_demos, new))
+            .filter(|(a, b)| *a || *b)
+            .count();
+        let spread = (members
+            .iter()
+            .zip(&late)
+            .map(|(&i, &l)| crate::cluster::sq_dist(row(i), &centres[usize::from(l)]))
+            .sum::<f64>()
+            / members.len() as f64)
+            .sqrt();
+        let apart = crate::cluster::sq_dist(&centres[0], &centres[1]).sqrt();
+        if support(c) >= needed
+            && support(new) >= needed
+            && after < before
+            && apart >= SPLIT_SEPARATION * spread
+        {
+            labels = split;
+            tried.push(false);
+        }
+    }
+    labels
 }
 
 fn node(id: usize, merged: &[(String, Vec<(Segment, usize)>)]) -> SkillNode {

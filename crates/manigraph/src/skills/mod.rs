@@ -21,8 +21,9 @@ use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
 pub use goal::{GoalPose, mean_orientation};
 pub use graph::{
-    AxisStats, CONTACT_FORCE, Edge, SCHEMA_VERSION, SkillGraph, SkillGraphParams, SkillNode,
-    SkippedStep, TAIL_ALIGNMENT, TAIL_SHARE, WIDTH_NEIGHBOUR_SHARE, WrenchStats,
+    AxisStats, CONTACT_FORCE, Edge, REPEAT_SHARE, SCHEMA_VERSION, SPLIT_SEPARATION, SkillGraph,
+    SkillGraphParams, SkillNode, SkippedStep, TAIL_ALIGNMENT, TAIL_SHARE, WIDTH_NEIGHBOUR_SHARE,
+    WrenchStats,
 };
 
 /// One segment of a demonstration, with what it ended in.
