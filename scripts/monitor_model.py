@@ -31,6 +31,10 @@ outcome instead of its (skill, mode) state's majority. Other variants change one
                when it lies within half the distance from a training failure of that
                skill to the nearest other one of its class (between two observations
                of one failure lies that failure)
+    own        as global, but when the nearest training signature is a success, the
+               skill's own-successes distance alone (its successes' median
+               nearest-neighbour distance times the factor, at least the floor) instead
+               of the skill's novelty distance (`manipulation::success_distances`)
     gauss      a Gaussian per (skill, outcome) class instead of nearest neighbours: the
                class's scatter shrunk towards the pooled within-class covariance with
                the weight of 5 observations, the label the class nearest in Mahalanobis
@@ -153,12 +157,13 @@ def learn(training, variant):
         f = nn[(skills == s) & np.isfinite(nn)]
         median[s] = np.median(f) if len(f) else None
     factor = calibrated([d / median[s] if median[s] else math.inf for d, s in zip(nn, skills)])
-    limit = {}
+    limit, success_limit = {}, {}
     for s in set(skills):
         f = nn[(skills == s) & success & np.isfinite(nn)]
         own = factor * np.median(f) if len(f) >= 5 else 0.0
         spread = factor * median[s] if median[s] else 0.0
         limit[s] = max(spread, own, pooled, 0.1 * bandwidth)
+        success_limit[s] = max(own, 0.1 * bandwidth) if len(f) >= 5 else limit[s]
         if variant == "quantile":
             limit[s] = max(calibrated(list(nn[skills == s])), 0.1 * bandwidth)
     if variant == "class":
@@ -185,6 +190,8 @@ def learn(training, variant):
         d = np.sqrt(((Z[c] - z) ** 2).sum(1))
         j = c[d.argmin()]
         reach = class_limit[keys[j]] if variant == "class" else limit[skill]
+        if variant == "own" and success[j]:
+            reach = success_limit[skill]
         if d.min() <= reach:
             return training[j]["truth"]
         if variant == "reach":
@@ -231,7 +238,7 @@ def main():
         sys.exit(__doc__)
     variant = sys.argv[1]
     if variant not in ("global", "skill", "within", "successes", "class", "quantile", "reach",
-                       "gauss"):
+                       "gauss", "own"):
         sys.exit(f"unknown variant {variant!r}")
     by_task = collections.defaultdict(list)
     for path in sys.argv[2:]:

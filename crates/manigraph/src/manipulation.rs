@@ -10,8 +10,9 @@
 //! judges one new signature after a skill by the training signature nearest to it among
 //! those measured after the same skill: its state — the success of the skill or a known
 //! failure; in a state whose observations had more than one outcome, that signature's own
-//! outcome — or, when even that nearest one lies farther than a calibrated distance, a
-//! failure never seen; also when the nearest of all training signatures lies in a mode
+//! outcome — or, when even that nearest one lies farther than a calibrated distance (the
+//! skill's, or where that one is a success, its successes' own), a failure never seen;
+//! also when the nearest of all training signatures lies in a mode
 //! never seen after that skill and far nearer ([`UNSEEN_MODE_SHARE`]). A mode is a set of
 //! contact responses, not a ball around a centre:
 //! one contact state answers the exploration in ways that vary from one execution to the
@@ -103,6 +104,10 @@ pub struct ManipulationGraph {
     /// skill whose signatures lie farther apart ([`novelty_distances`]), and never less
     /// than a tenth of the modes' kernel width.
     pub novelty_distance: BTreeMap<usize, f64>,
+    /// Per skill with [`OWN_SUCCESSES`] or more successful training signatures, the
+    /// distance that replaces `novelty_distance` when the nearest training signature is a
+    /// success: as far as the successes' own spread reaches ([`success_distances`]).
+    pub success_distance: BTreeMap<usize, f64>,
 }
 
 /// The monitor's verdict on one executed skill.
@@ -121,7 +126,8 @@ pub enum Assessment {
         kind: String,
     },
     /// A contact state never seen after this skill: farther from every training signature
-    /// measured after it than the novelty distance.
+    /// measured after it than the novelty distance (the success distance where the
+    /// nearest one is a success).
     Novel {
         /// The mode of the nearest training signature after this skill, if there is one.
         mode: Option<usize>,
@@ -210,8 +216,9 @@ impl ManipulationGraphParams {
                 success: o.outcome == SUCCESS,
             })
             .collect();
-        let novelty_distance =
-            novelty_distances(&nearest, self.modes.false_alarm, 0.1 * modes.bandwidth());
+        let floor = 0.1 * modes.bandwidth();
+        let novelty_distance = novelty_distances(&nearest, self.modes.false_alarm, floor);
+        let success_distance = success_distances(&nearest, self.modes.false_alarm, floor);
         Ok(ManipulationGraph {
             modes,
             states,
@@ -219,6 +226,7 @@ impl ManipulationGraphParams {
             observed_after,
             outcomes: all.iter().map(|o| o.outcome.clone()).collect(),
             novelty_distance,
+            success_distance,
         })
     }
 }
@@ -305,36 +313,109 @@ pub fn novelty_distances(
     false_alarm: f64,
     floor: f64,
 ) -> BTreeMap<usize, f64> {
-    let mut per_skill: BTreeMap<usize, Vec<f64>> = BTreeMap::new();
-    let mut successes: BTreeMap<usize, Vec<f64>> = BTreeMap::new();
-    for n in nearest {
-        per_skill.entry(n.skill).or_default().push(n.distance);
-        if n.success {
-            successes.entry(n.skill).or_default().push(n.distance);
-        }
-    }
-    let median: BTreeMap<usize, Option<f64>> = per_skill
-        .into_iter()
-        .map(|(skill, ds)| (skill, finite_median(ds).filter(|&m| m > 0.0)))
-        .collect();
+    let spreads = Spreads::of(nearest, false_alarm);
     let pooled = calibrated_threshold(nearest.iter().map(|n| n.distance).collect(), false_alarm);
-    let ratios: Vec<f64> = nearest
+    spreads
+        .median
         .iter()
-        .map(|n| median[&n.skill].map_or(f64::INFINITY, |m| n.distance / m))
-        .collect();
-    let factor = calibrated_threshold(ratios, false_alarm);
-    median
-        .into_iter()
-        .map(|(skill, m)| {
-            let spread = m.map_or(0.0, |m| factor * m);
-            let own = successes
-                .remove(&skill)
-                .filter(|ds| ds.len() >= OWN_SUCCESSES)
-                .and_then(finite_median)
-                .map_or(0.0, |m| factor * m);
+        .map(|(&skill, m)| {
+            let spread = m.map_or(0.0, |m| spreads.factor * m);
+            let own = spreads.own(skill).unwrap_or(0.0);
             (skill, spread.max(own).max(pooled).max(floor))
         })
         .collect()
+}
+
+/// The distance of each skill with [`OWN_SUCCESSES`] or more successful training
+/// signatures within which a signature whose nearest training signature is one of those
+/// successes is that success: their median nearest-neighbour distance times the factor of
+/// [`novelty_distances`], never less than `floor`: the distance [`novelty_distances`] gives
+/// the skill without the pooled distance and the spread of all the skill's signatures.
+///
+/// Why: a skill's successes end in one contact state and answer the exploration alike,
+/// while failures spread (how hard a slide ends against a wall), and the pooled
+/// distance, set by all signatures, reaches from a success over a failure beside it that
+/// was never seen: held out of training, the peg resting on the board's top surface after
+/// the drop, where the groove's floor was its goal, passed for the drop's success 76 of
+/// 213 times over the sixteen seeds of the README. Beside a training failure the skill's
+/// whole distance still holds. (Measured with `bash scripts/evaluate_seeds.sh`, sixteen
+/// seeds: the peg's held-out failures found novel 67.5 → 76.0 %, that one 108 → 173 of
+/// 213; false alarms 0.6 → 1.1 % on average, at most 1.8 %; the grasp's and the unscrew's
+/// scores unchanged. What it costs: one skill's successes fall below 0.9 at three seeds,
+/// at worst 16 of 20; see the README.)
+///
+/// ```
+/// use manigraph::manipulation::{NearestOther, novelty_distances, success_distances};
+/// let at = |skill, distance, success| NearestOther { skill, distance, success };
+/// // After skill 0, 20 successes about 0.1 apart; after skill 1, 20 failures about 1
+/// // apart: the pooled distance, and so skill 0's novelty distance, is about 1.
+/// let nearest: Vec<NearestOther> = (0..20)
+///     .map(|i| at(0, 0.1 + 0.001 * i as f64, true))
+///     .chain((0..20).map(|i| at(1, 1.0 + 0.01 * i as f64, false)))
+///     .collect();
+/// assert!(novelty_distances(&nearest, 0.05, 0.0)[&0] > 1.0);
+/// let within_successes = success_distances(&nearest, 0.05, 0.0);
+/// assert!(within_successes[&0] > 0.1 && within_successes[&0] < 0.15);
+/// // Skill 1 has no successes, and 4 are too few for a distance of their own.
+/// assert!(!within_successes.contains_key(&1));
+/// assert!(success_distances(&nearest[16..], 0.05, 0.0).is_empty());
+/// ```
+pub fn success_distances(
+    nearest: &[NearestOther],
+    false_alarm: f64,
+    floor: f64,
+) -> BTreeMap<usize, f64> {
+    let spreads = Spreads::of(nearest, false_alarm);
+    spreads
+        .median
+        .keys()
+        .filter_map(|&skill| Some((skill, spreads.own(skill)?.max(floor))))
+        .collect()
+}
+
+/// Each skill's median nearest-neighbour distance, its successes' (from
+/// [`OWN_SUCCESSES`] of them) and the factor that `false_alarm` of all distances exceed,
+/// each in units of its own skill's median.
+struct Spreads {
+    median: BTreeMap<usize, Option<f64>>,
+    success_median: BTreeMap<usize, f64>,
+    factor: f64,
+}
+
+impl Spreads {
+    fn of(nearest: &[NearestOther], false_alarm: f64) -> Self {
+        let mut per_skill: BTreeMap<usize, Vec<f64>> = BTreeMap::new();
+        let mut successes: BTreeMap<usize, Vec<f64>> = BTreeMap::new();
+        for n in nearest {
+            per_skill.entry(n.skill).or_default().push(n.distance);
+            if n.success {
+                successes.entry(n.skill).or_default().push(n.distance);
+            }
+        }
+        let median: BTreeMap<usize, Option<f64>> = per_skill
+            .into_iter()
+            .map(|(skill, ds)| (skill, finite_median(ds).filter(|&m| m > 0.0)))
+            .collect();
+        let ratios: Vec<f64> = nearest
+            .iter()
+            .map(|n| median[&n.skill].map_or(f64::INFINITY, |m| n.distance / m))
+            .collect();
+        let success_median = successes
+            .into_iter()
+            .filter(|(_, ds)| ds.len() >= OWN_SUCCESSES)
+            .filter_map(|(skill, ds)| Some((skill, finite_median(ds)?)))
+            .collect();
+        Self {
+            median,
+            success_median,
+            factor: calibrated_threshold(ratios, false_alarm),
+        }
+    }
+
+    /// The distance the successes of `skill` call for, if it has enough of them.
+    fn own(&self, skill: usize) -> Option<f64> {
+        self.success_median.get(&skill).map(|m| self.factor * m)
+    }
 }
 
 /// The median of the finite distances among `ds`, if there is one.
@@ -344,7 +425,7 @@ fn finite_median(ds: Vec<f64>) -> Option<f64> {
 }
 
 /// Version of the `manipulation_graph.json` layout.
-pub const SCHEMA_VERSION: u32 = 4;
+pub const SCHEMA_VERSION: u32 = 5;
 
 #[derive(Serialize)]
 struct ModeJson {
@@ -357,6 +438,7 @@ struct GraphJson<'a> {
     schema_version: u32,
     modes: Vec<ModeJson>,
     novelty_distance: &'a BTreeMap<usize, f64>,
+    success_distance: &'a BTreeMap<usize, f64>,
     states: &'a [State],
     edges: &'a [Edge],
 }
@@ -398,10 +480,12 @@ impl ManipulationGraph {
             };
         };
         let mode = self.modes.labels()[j];
-        let score = self
-            .novelty_distance
-            .get(&skill)
-            .map_or(f64::INFINITY, |limit| distance / limit);
+        let nearest_succeeded = self.outcomes.get(j).is_some_and(|o| o == SUCCESS);
+        let limit = match self.success_distance.get(&skill) {
+            Some(within) if nearest_succeeded => Some(within),
+            _ => self.novelty_distance.get(&skill),
+        };
+        let score = limit.map_or(f64::INFINITY, |limit| distance / limit);
         if score > 1.0 || score.is_nan() {
             return Assessment::Novel {
                 mode: Some(mode),
@@ -452,7 +536,7 @@ impl ManipulationGraph {
     }
 
     /// The graph as `manipulation_graph.json`: `schema_version`, `modes` (`id`, `count` of
-    /// training signatures), `novelty_distance`, `states` (`skill`, `mode`, `kind`,
+    /// training signatures), `novelty_distance`, `success_distance`, `states` (`skill`, `mode`, `kind`,
     /// `count`, `mixed`), `edges` (`from`, `to` state indices, `count`, `probability`).
     pub fn to_json(&self) -> Result<String, serde_json::Error> {
         let modes = (0..self.modes.n_modes())
@@ -465,6 +549,7 @@ impl ManipulationGraph {
             schema_version: SCHEMA_VERSION,
             modes,
             novelty_distance: &self.novelty_distance,
+            success_distance: &self.success_distance,
             states: &self.states,
             edges: &self.transitions,
         })

@@ -196,3 +196,33 @@ fn a_mode_holding_successes_and_failures_of_a_skill_goes_by_the_nearest_response
     assert_eq!(graph.monitor(0, &at(0.02, 0.0)).label(), "success");
     assert_eq!(graph.monitor(0, &at(0.02, 20.0)).label(), "slip");
 }
+
+/// Skill 0 succeeds in one contact state, its responses 0.1 apart along a short line, and
+/// fails ("jammed") in responses that spread, 3 apart along a long one.
+fn tight_successes_spread_failures() -> Vec<Vec<Observation>> {
+    let mut executions: Vec<Vec<Observation>> = (0..20)
+        .map(|i| vec![obs(0, [0.1 * i as f64, 0.0], "success")])
+        .collect();
+    executions.extend((0..20).map(|i| vec![obs(0, [3.0 * i as f64, 30.0], "jammed")]));
+    executions
+}
+
+/// Beside the successes, a response is judged by how far their own spread reaches, not by
+/// the distance the spread failures call for.
+#[test]
+fn beside_tight_successes_the_successes_spread_decides() {
+    let graph = ManipulationGraphParams::default()
+        .learn(&tight_successes_spread_failures())
+        .expect("learns");
+    let at = |x: f64, y: f64| TactileSignature { values: vec![x, y] };
+    assert!(matches!(
+        graph.monitor(0, &at(0.95, 0.0)),
+        Assessment::Success { .. }
+    ));
+    // 2 beside the successes' line: within the failures' spacing, beyond the successes'.
+    let beside = graph.monitor(0, &at(0.95, 2.0));
+    assert!(matches!(beside, Assessment::Novel { .. }), "{beside:?}");
+    // 2 beside a failure it is that failure.
+    assert_eq!(graph.monitor(0, &at(31.5, 32.0)).label(), "jammed");
+    assert!(graph.success_distance[&0] < 0.5 * graph.novelty_distance[&0]);
+}
