@@ -62,6 +62,10 @@ pub(crate) struct LearnArgs {
     /// `SkillGraph::restore_skipped`).
     #[arg(long)]
     keep_skipped_steps: bool,
+    /// Keep a cluster that repeats at once in almost every demonstration as one skill
+    /// instead of splitting it in two (`SkillGraphParams::split_repeats`).
+    #[arg(long)]
+    no_split_repeats: bool,
     #[command(flatten)]
     model: ModelOptions,
 }
@@ -162,6 +166,7 @@ pub(crate) fn run_learn(args: &LearnArgs) -> Result<()> {
         }
         params.min_support = share;
     }
+    params.split_repeats = !args.no_split_repeats;
     if let Some(k) = args.skills {
         params.clustering.clusters = manigraph::cluster::Clusters::Fixed(k);
     }

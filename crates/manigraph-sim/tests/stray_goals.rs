@@ -22,4 +22,9 @@ fn stray_goals_leave_the_peg_its_eight_skills() {
         .expect("learns");
     assert_eq!(graph.nodes.len(), 8);
     assert!(graph.demos.iter().all(|(_, s)| s.len() >= 8));
+    let no_split = SkillGraphParams {
+        split_repeats: false,
+        ..SkillGraphParams::default()
+    };
+    assert_eq!(no_split.learn(&segmented).expect("learns").nodes.len(), 7);
 }

@@ -78,6 +78,10 @@ pub struct SkillGraphParams {
     /// of it ([`TAIL_SHARE`], [`TAIL_ALIGNMENT`]), like the last degrees of a twist after a
     /// boundary where the turn eased off. `None` keeps every segment.
     pub stationary_travel: Option<f64>,
+    /// Whether a cluster that labels two consecutive segments in at least
+    /// [`REPEAT_SHARE`] of the demonstrations is split in two (default true; only with the
+    /// number of skills from the eigengap).
+    pub split_repeats: bool,
 }
 
 impl Default for SkillGraphParams {
@@ -94,6 +98,7 @@ impl Default for SkillGraphParams {
             },
             min_support: 0.5,
             stationary_travel: Some(5e-4),
+            split_repeats: true,
         }
     }
 }
@@ -291,10 +296,10 @@ impl SkillGraphParams {
         );
         // Only where the data chose the number of skills: a number given is not raised.
         let labels = &match clustering.clusters {
-            Clusters::Eigengap { .. } => {
+            Clusters::Eigengap { .. } if self.split_repeats => {
                 split_repeated(&supported, &demo_of, demos.len(), &points, dim)
             }
-            Clusters::Fixed(_) => supported,
+            _ => supported,
         };
         // Merge consecutive same-cluster segments per demonstration.
         let mut merged: Vec<(String, Vec<(Segment, usize)>)> = Vec::new();
