@@ -35,6 +35,13 @@ outcome instead of its (skill, mode) state's majority. Other variants change one
                skill's own-successes distance alone (its successes' median
                nearest-neighbour distance times the factor, at least the floor) instead
                of the skill's novelty distance (`manipulation::success_distances`)
+    own_reach  own and reach together: the monitor as it is now (without its modes)
+    own_s=R    as own, the factor calibrated on the successes alone (each distance in
+               units of its skill's successes' median) at the rate R (default 0.05)
+    own2       as own, and novel too when the second-nearest success of the skill lies
+               beyond the own-successes distance (a lone training success decides nothing)
+    own_between  as own_reach, but the known failure's region the ball whose diameter
+               joins a training failure and its nearest classmate
     gauss      a Gaussian per (skill, outcome) class instead of nearest neighbours: the
                class's scatter shrunk towards the pooled within-class covariance with
                the weight of 5 observations, the label the class nearest in Mahalanobis
@@ -157,6 +164,14 @@ def learn(training, variant):
         f = nn[(skills == s) & np.isfinite(nn)]
         median[s] = np.median(f) if len(f) else None
     factor = calibrated([d / median[s] if median[s] else math.inf for d, s in zip(nn, skills)])
+    if variant.startswith("own_s"):
+        rate = float(variant.split("=")[1]) if "=" in variant else FALSE_ALARM
+        own_median = {}
+        for s in set(skills):
+            f = nn[(skills == s) & success & np.isfinite(nn)]
+            own_median[s] = np.median(f) if len(f) >= 5 else None
+        factor_s = calibrated([d / own_median[s] for d, s, ok in zip(nn, skills, success)
+                               if ok and own_median[s]], rate)
     limit, success_limit = {}, {}
     for s in set(skills):
         f = nn[(skills == s) & success & np.isfinite(nn)]
@@ -164,6 +179,8 @@ def learn(training, variant):
         spread = factor * median[s] if median[s] else 0.0
         limit[s] = max(spread, own, pooled, 0.1 * bandwidth)
         success_limit[s] = max(own, 0.1 * bandwidth) if len(f) >= 5 else limit[s]
+        if variant.startswith("own_s") and len(f) >= 5:
+            success_limit[s] = max(factor_s * np.median(f), 0.1 * bandwidth)
         if variant == "quantile":
             limit[s] = max(calibrated(list(nn[skills == s])), 0.1 * bandwidth)
     if variant == "class":
@@ -176,7 +193,14 @@ def learn(training, variant):
         class_limit = {k: max(factor_c * m if m else 0.0, 0.1 * bandwidth) for k, m in med.items()}
 
     failure_reach = np.zeros(n)
-    if variant == "reach":
+    pairs = []
+    if variant == "own_between":
+        for i in range(n):
+            mates = [j for j in range(n) if keys[j] == keys[i] and j != i]
+            if not success[i] and mates:
+                j = mates[int(np.argmin(D[i, mates]))]
+                pairs.append((i, (Z[i] + Z[j]) / 2, D[i, j] / 2))
+    if variant in ("reach", "own_reach"):
         for i in range(n):
             mates = [j for j in range(n) if keys[j] == keys[i] and j != i]
             if not success[i] and mates:
@@ -190,11 +214,20 @@ def learn(training, variant):
         d = np.sqrt(((Z[c] - z) ** 2).sum(1))
         j = c[d.argmin()]
         reach = class_limit[keys[j]] if variant == "class" else limit[skill]
-        if variant == "own" and success[j]:
+        if variant.startswith("own") and success[j]:
             reach = success_limit[skill]
+        if variant == "own2" and success[j]:
+            near = sorted(dk for dk, k in zip(d, c) if success[k])
+            if len(near) < 2 or near[1] > success_limit[skill]:
+                return "novel"
         if d.min() <= reach:
             return training[j]["truth"]
-        if variant == "reach":
+        if variant == "own_between":
+            inside = [(np.sqrt(((z - m) ** 2).sum()), i) for i, m, r in pairs
+                      if skills[i] == skill and np.sqrt(((z - m) ** 2).sum()) <= r]
+            if inside:
+                return training[min(inside)[1]]["truth"]
+        if variant in ("reach", "own_reach"):
             inside = [(dk, k) for dk, k in zip(d, c) if dk <= failure_reach[k]]
             if inside:
                 return training[min(inside)[1]]["truth"]
@@ -238,7 +271,8 @@ def main():
         sys.exit(__doc__)
     variant = sys.argv[1]
     if variant not in ("global", "skill", "within", "successes", "class", "quantile", "reach",
-                       "gauss", "own"):
+                       "gauss", "own", "own_reach", "own2", "own_between") \
+            and not variant.startswith("own_s"):
         sys.exit(f"unknown variant {variant!r}")
     by_task = collections.defaultdict(list)
     for path in sys.argv[2:]:

@@ -11,8 +11,9 @@
 //! those measured after the same skill: its state — the success of the skill or a known
 //! failure; in a state whose observations had more than one outcome, that signature's own
 //! outcome — or, when even that nearest one lies farther than a calibrated distance (the
-//! skill's, or where that one is a success, its successes' own), a failure never seen;
-//! also when the nearest of all training signatures lies in a mode
+//! skill's, or where that one is a success, its successes' own) and from every training
+//! failure farther than half the way to the nearest other of its kind
+//! ([`FAILURE_REACH`]), a failure never seen; also when the nearest of all training signatures lies in a mode
 //! never seen after that skill and far nearer ([`UNSEEN_MODE_SHARE`]). A mode is a set of
 //! contact responses, not a ball around a centre:
 //! one contact state answers the exploration in ways that vary from one execution to the
@@ -108,7 +109,25 @@ pub struct ManipulationGraph {
     /// distance that replaces `novelty_distance` when the nearest training signature is a
     /// success: as far as the successes' own spread reaches ([`success_distances`]).
     pub success_distance: BTreeMap<usize, f64>,
+    /// Per training signature (indices as in `modes.labels()`) of a failed skill, half its
+    /// distance to the nearest other one of the same skill and failure kind (0 for a
+    /// success or a kind seen once): a new signature that far from it is that failure even
+    /// beyond the novelty distance ([`FAILURE_REACH`]).
+    pub failure_reach: Vec<f64>,
 }
+
+/// Share of the distance from a training failure to the nearest other one of its skill
+/// and kind within which a new signature beyond the novelty distance is still that
+/// failure (0.5, `ManipulationGraph::failure_reach`): between two observations of one
+/// failure lies that failure. A failure's responses can spread in a few directions —
+/// the unscrew's blade resting unseated on the head presses one fingertip or the other —
+/// and where training saw one or two of a direction, their neighbours were found novel.
+/// (Measured with `bash scripts/evaluate_seeds.sh`, sixteen seeds: the unscrew's bar met at
+/// 13 instead of 10, its known failures recognised 285 instead of 279 of 298; but the
+/// peg's held-out failures found novel 70.8 instead of 76.0 %, the top surface after the
+/// drop taken for the drop against a groove wall, whose training responses lie far apart;
+/// the grasp's scores unchanged. See the README.)
+pub const FAILURE_REACH: f64 = 0.5;
 
 /// The monitor's verdict on one executed skill.
 #[derive(Debug, Clone, PartialEq)]
@@ -127,7 +146,7 @@ pub enum Assessment {
     },
     /// A contact state never seen after this skill: farther from every training signature
     /// measured after it than the novelty distance (the success distance where the
-    /// nearest one is a success).
+    /// nearest one is a success), and outside every training failure's reach.
     Novel {
         /// The mode of the nearest training signature after this skill, if there is one.
         mode: Option<usize>,
@@ -216,6 +235,23 @@ impl ManipulationGraphParams {
                 success: o.outcome == SUCCESS,
             })
             .collect();
+        let failure_reach: Vec<f64> = all
+            .iter()
+            .enumerate()
+            .map(|(i, o)| {
+                if o.outcome == SUCCESS {
+                    return 0.0;
+                }
+                let mates: Vec<usize> = observed_after[&o.skill]
+                    .iter()
+                    .copied()
+                    .filter(|&j| all[j].outcome == o.outcome)
+                    .collect();
+                modes
+                    .nearest_other(i, &mates)
+                    .map_or(0.0, |d| FAILURE_REACH * d)
+            })
+            .collect();
         let floor = 0.1 * modes.bandwidth();
         let novelty_distance = novelty_distances(&nearest, self.modes.false_alarm, floor);
         let success_distance = success_distances(&nearest, self.modes.false_alarm, floor);
@@ -227,6 +263,7 @@ impl ManipulationGraphParams {
             outcomes: all.iter().map(|o| o.outcome.clone()).collect(),
             novelty_distance,
             success_distance,
+            failure_reach,
         })
     }
 }
@@ -487,9 +524,15 @@ impl ManipulationGraph {
         };
         let score = limit.map_or(f64::INFINITY, |limit| distance / limit);
         if score > 1.0 || score.is_nan() {
-            return Assessment::Novel {
-                mode: Some(mode),
-                score,
+            return match self.within_failure_reach(skill, signature) {
+                Some(j) => Assessment::KnownFailure {
+                    mode: self.modes.labels()[j],
+                    kind: self.outcomes[j].clone(),
+                },
+                None => Assessment::Novel {
+                    mode: Some(mode),
+                    score,
+                },
             };
         }
         // Far closer to a contact mode never seen after this skill than to anything seen
@@ -533,6 +576,21 @@ impl ManipulationGraph {
                 kind: kind.clone(),
             }
         }
+    }
+
+    /// The nearest training failure after `skill` whose reach (`failure_reach`) `signature`
+    /// lies within, if any.
+    fn within_failure_reach(&self, skill: usize, signature: &TactileSignature) -> Option<usize> {
+        self.observed_after
+            .get(&skill)?
+            .iter()
+            .filter(|&&j| self.failure_reach.get(j).is_some_and(|&r| r > 0.0))
+            .filter_map(|&j| {
+                let (_, d) = self.modes.nearest_training(signature, &[j])?;
+                (d <= self.failure_reach[j]).then_some((j, d))
+            })
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(j, _)| j)
     }
 
     /// The graph as `manipulation_graph.json`: `schema_version`, `modes` (`id`, `count` of

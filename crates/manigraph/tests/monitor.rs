@@ -226,3 +226,32 @@ fn beside_tight_successes_the_successes_spread_decides() {
     assert_eq!(graph.monitor(0, &at(31.5, 32.0)).label(), "jammed");
     assert!(graph.success_distance[&0] < 0.5 * graph.novelty_distance[&0]);
 }
+
+/// Skill 0 succeeds in 60 responses 0.1 apart along a line, and fails ("slip") twice, the
+/// two responses 8 apart (a failure that presses one fingertip or the other).
+fn two_far_slips() -> Vec<Vec<Observation>> {
+    let mut executions: Vec<Vec<Observation>> = (0..60)
+        .map(|i| vec![obs(0, [0.1 * i as f64, -10.0], "success")])
+        .collect();
+    executions.extend([[10.0, 0.0], [10.0, 8.0]].map(|v| vec![obs(0, v, "slip")]));
+    executions
+}
+
+/// Far beyond the novelty distance, but within half the way from one training slip to the
+/// other, a response is that slip; farther, novel.
+#[test]
+fn between_two_observations_of_a_failure_lies_that_failure() {
+    let graph = ManipulationGraphParams::default()
+        .learn(&two_far_slips())
+        .expect("learns");
+    let at = |x: f64, y: f64| TactileSignature { values: vec![x, y] };
+    for (x, y) in [(10.0, 3.0), (10.0, -3.0), (12.5, 8.0)] {
+        assert_eq!(graph.monitor(0, &at(x, y)).label(), "slip", "{x} {y}");
+    }
+    let score = |x, y| match graph.monitor(0, &at(x, y)) {
+        Assessment::Novel { score, .. } => score,
+        other => panic!("{x} {y}: {other:?}"),
+    };
+    assert!(score(15.0, 0.0) > 1.0);
+    assert!(score(10.0, -5.0) > 1.0);
+}
