@@ -13,9 +13,10 @@
 //! outcome — or, when even that nearest one lies farther than a calibrated distance (the
 //! skill's, or where that one is a success, its successes' own) and from every training
 //! failure farther than half the way to the nearest other of its kind
-//! ([`FAILURE_REACH`]), a failure never seen; also when the nearest of all training signatures lies in a mode
-//! never seen after that skill and far nearer ([`UNSEEN_MODE_SHARE`]). A mode is a set of
-//! contact responses, not a ball around a centre:
+//! ([`FAILURE_REACH`]), a failure never seen; also when the nearest of all training
+//! signatures lies in a mode never seen after that skill and far nearer
+//! ([`UNSEEN_MODE_SHARE`]). A mode is a set of contact responses, not a ball around a
+//! centre:
 //! one contact state answers the exploration in ways that vary from one execution to the
 //! next (how hard a slide ends against a wall), so a mode's members, not its mean, tell
 //! where it reaches. (Measured with `bash scripts/evaluate_seeds.sh`, see the README.)
@@ -126,7 +127,7 @@ pub struct ManipulationGraph {
 /// 13 instead of 10, its known failures recognised 285 instead of 279 of 298; but the
 /// peg's held-out failures found novel 70.8 instead of 76.0 %, the top surface after the
 /// drop taken for the drop against a groove wall, whose training responses lie far apart;
-/// the grasp's scores unchanged. See the README.)
+/// the grasp's class scores unchanged. See the README.)
 pub const FAILURE_REACH: f64 = 0.5;
 
 /// The monitor's verdict on one executed skill.
