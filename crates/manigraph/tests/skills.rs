@@ -428,6 +428,9 @@ fn a_cluster_repeating_in_every_demonstration_is_two_skills() {
     let graph = params.learn(&four_steps(10, &[], 7)).expect("learns");
     assert_eq!(graph.nodes.len(), 4);
     assert!(graph.demos.iter().all(|(_, s)| s.len() == 4));
+    // A single demonstration's repeat says nothing of the others: not split.
+    let alone = params.learn(&four_steps(1, &[], 7)).expect("learns");
+    assert!(alone.nodes.len() < 4, "{}", alone.nodes.len());
     params.clustering.clusters = Clusters::Fixed(3);
     assert_eq!(
         params

@@ -649,7 +649,8 @@ pub const SPLIT_SEPARATION: f64 = 2.0;
 /// other. The split is 2-means over the cluster's goal features, started from the mean
 /// goal of the first and of the last segments of its repeats; it is kept when both halves
 /// are seen in that share of the demonstrations, repeat in fewer than before and lie
-/// [`SPLIT_SEPARATION`] apart.
+/// [`SPLIT_SEPARATION`] apart. A single demonstration is left as it is: a repeat in it
+/// says nothing about the others, and halves of one goal each have no spread to compare.
 fn split_repeated(
     labels: &[usize],
     demo_of: &[usize],
@@ -657,7 +658,10 @@ fn split_repeated(
     points: &[f64],
     dim: usize,
 ) -> Vec<usize> {
-    let needed = (REPEAT_SHARE * n_demos as f64).ceil().max(1.0) as usize;
+    if n_demos < 2 {
+        return labels.to_vec();
+    }
+    let needed = (REPEAT_SHARE * n_demos as f64).ceil() as usize;
     let count = |flags: Vec<bool>| flags.into_iter().filter(|&f| f).count();
     let row = |i: usize| &points[i * dim..(i + 1) * dim];
     let mut labels = labels.to_vec();
