@@ -582,16 +582,18 @@ impl ManipulationGraph {
     /// The nearest training failure after `skill` whose reach (`failure_reach`) `signature`
     /// lies within, if any.
     fn within_failure_reach(&self, skill: usize, signature: &TactileSignature) -> Option<usize> {
-        self.observed_after
-            .get(&skill)?
+        let after = self.observed_after.get(&skill)?;
+        let distances = self.modes.distances_to(signature, after)?;
+        after
             .iter()
-            .filter(|&&j| self.failure_reach.get(j).is_some_and(|&r| r > 0.0))
-            .filter_map(|&j| {
-                let (_, d) = self.modes.nearest_training(signature, &[j])?;
-                (d <= self.failure_reach[j]).then_some((j, d))
+            .zip(distances)
+            .filter(|&(&j, d)| {
+                self.failure_reach
+                    .get(j)
+                    .is_some_and(|&r| r > 0.0 && d <= r)
             })
             .min_by(|a, b| a.1.total_cmp(&b.1))
-            .map(|(j, _)| j)
+            .map(|(&j, _)| j)
     }
 
     /// The graph as `manipulation_graph.json`: `schema_version`, `modes` (`id`, `count` of

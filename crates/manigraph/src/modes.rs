@@ -362,6 +362,30 @@ impl Modes {
         self.nearest_to(&z, candidates.iter().copied())
     }
 
+    /// The distance (standardised units) from `signature` to each of `candidates`
+    /// (indices into the training signatures, as in [`Modes::labels`]; one that is none is
+    /// infinitely far); `None` when `signature` has another length.
+    pub fn distances_to(
+        &self,
+        signature: &TactileSignature,
+        candidates: &[usize],
+    ) -> Option<Vec<f64>> {
+        if signature.values.len() != self.mean.len() {
+            return None;
+        }
+        let z = standardise(&signature.values, &self.mean, &self.scale);
+        Some(
+            candidates
+                .iter()
+                .map(|&j| {
+                    self.members
+                        .get(j)
+                        .map_or(f64::INFINITY, |m| distance(&z, m))
+                })
+                .collect(),
+        )
+    }
+
     /// The training signature nearest to `signature` among all of them, and its distance
     /// (standardised units); `None` when the lengths differ or there is none.
     pub fn nearest_of_all(&self, signature: &TactileSignature) -> Option<(usize, f64)> {

@@ -56,54 +56,9 @@ pub fn kmeans(points: &[f64], dim: usize, k: usize, restarts: usize, seed: u64) 
                 *d = d.min(sq_dist(row(i), &centroids[start..start + dim]));
             }
         }
-        // Lloyd iterations.
-        let mut labels = vec![usize::MAX; n];
-        for _ in 0..300 {
-            let mut changed = false;
-            for (i, label) in labels.iter_mut().enumerate() {
-                let (mut bj, mut bd) = (0, f64::INFINITY);
-                for j in 0..k {
-                    let d = sq_dist(row(i), &centroids[j * dim..(j + 1) * dim]);
-                    if d < bd {
-                        (bj, bd) = (j, d);
-                    }
-                }
-                if *label != bj {
-                    *label = bj;
-                    changed = true;
-                }
-            }
-            if !changed {
-                break;
-            }
-            let mut sums = vec![0.0; k * dim];
-            let mut counts = vec![0usize; k];
-            for (i, &l) in labels.iter().enumerate() {
-                counts[l] += 1;
-                for (s, x) in sums[l * dim..(l + 1) * dim].iter_mut().zip(row(i)) {
-                    *s += x;
-                }
-            }
-            for j in 0..k {
-                if counts[j] > 0 {
-                    for (c, s) in centroids[j * dim..(j + 1) * dim]
-                        .iter_mut()
-                        .zip(&sums[j * dim..(j + 1) * dim])
-                    {
-                        *c = s / counts[j] as f64;
-                    }
-                }
-            }
-        }
-        let inertia = (0..n)
-            .map(|i| sq_dist(row(i), &centroids[labels[i] * dim..(labels[i] + 1) * dim]))
-            .sum();
-        if best.as_ref().is_none_or(|b| inertia < b.inertia) {
-            best = Some(KMeans {
-                labels,
-                centroids,
-                inertia,
-            });
+        let fit = lloyd(points, dim, centroids);
+        if best.as_ref().is_none_or(|b| fit.inertia < b.inertia) {
+            best = Some(fit);
         }
     }
     best.unwrap_or(KMeans {
@@ -111,4 +66,59 @@ pub fn kmeans(points: &[f64], dim: usize, k: usize, restarts: usize, seed: u64) 
         centroids: Vec::new(),
         inertia: 0.0,
     })
+}
+
+/// Lloyd iterations from `centroids` (`k × dim`, row-major) until no label changes (at
+/// most 300): each point to its nearest centroid (the lower index on a tie), each
+/// centroid to the mean of its points (kept where it has none).
+pub(crate) fn lloyd(points: &[f64], dim: usize, mut centroids: Vec<f64>) -> KMeans {
+    let n = points.len() / dim.max(1);
+    let k = centroids.len() / dim.max(1);
+    let row = |i: usize| &points[i * dim..(i + 1) * dim];
+    let mut labels = vec![usize::MAX; n];
+    for _ in 0..300 {
+        let mut changed = false;
+        for (i, label) in labels.iter_mut().enumerate() {
+            let (mut bj, mut bd) = (0, f64::INFINITY);
+            for j in 0..k {
+                let d = sq_dist(row(i), &centroids[j * dim..(j + 1) * dim]);
+                if d < bd {
+                    (bj, bd) = (j, d);
+                }
+            }
+            if *label != bj {
+                *label = bj;
+                changed = true;
+            }
+        }
+        if !changed {
+            break;
+        }
+        let mut sums = vec![0.0; k * dim];
+        let mut counts = vec![0usize; k];
+        for (i, &l) in labels.iter().enumerate() {
+            counts[l] += 1;
+            for (s, x) in sums[l * dim..(l + 1) * dim].iter_mut().zip(row(i)) {
+                *s += x;
+            }
+        }
+        for j in 0..k {
+            if counts[j] > 0 {
+                for (c, s) in centroids[j * dim..(j + 1) * dim]
+                    .iter_mut()
+                    .zip(&sums[j * dim..(j + 1) * dim])
+                {
+                    *c = s / counts[j] as f64;
+                }
+            }
+        }
+    }
+    let inertia = (0..n)
+        .map(|i| sq_dist(row(i), &centroids[labels[i] * dim..(labels[i] + 1) * dim]))
+        .sum();
+    KMeans {
+        labels,
+        centroids,
+        inertia,
+    }
 }

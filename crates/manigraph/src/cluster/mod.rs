@@ -11,6 +11,7 @@ mod sparse;
 mod spectral;
 
 pub use kdtree::{NeighbourSearch, TREE_MAX_DIM, nearest_neighbours, nearest_neighbours_by};
+pub(crate) use kmeans::lloyd;
 pub use kmeans::{KMeans, kmeans};
 pub use spectral::{
     Affinity, Clusters, Eigensolver, Embedding, Spectral, SpectralParams, neighbour_scale,

@@ -568,14 +568,10 @@ fn dissolve_unsupported(
     dim: usize,
 ) -> Vec<usize> {
     let k = labels.iter().max().map_or(0, |m| m + 1);
-    let mut seen = vec![vec![false; n_demos]; k];
-    for (&l, &d) in labels.iter().zip(demo_of) {
-        seen[l][d] = true;
-    }
     let needed = (min_support * n_demos as f64).ceil().max(1.0) as usize;
-    let supported: Vec<bool> = seen
-        .iter()
-        .map(|s| s.iter().filter(|&&x| x).count() >= needed)
+    let supported: Vec<bool> = demos_seen(labels, demo_of, n_demos)
+        .into_iter()
+        .map(|seen| seen >= needed)
         .collect();
     if !supported.iter().any(|&s| s) {
         return labels.to_vec();
@@ -610,6 +606,19 @@ fn dissolve_unsupported(
             }
             map[l]
         })
+        .collect()
+}
+
+/// For each cluster `0..k` of `labels`, the number of demonstrations it labels a segment
+/// of.
+fn demos_seen(labels: &[usize], demo_of: &[usize], n_demos: usize) -> Vec<usize> {
+    let k = labels.iter().max().map_or(0, |m| m + 1);
+    let mut seen = vec![vec![false; n_demos]; k];
+    for (&l, &d) in labels.iter().zip(demo_of) {
+        seen[l][d] = true;
+    }
+    seen.iter()
+        .map(|s| s.iter().filter(|&&x| x).count())
         .collect()
 }
 
@@ -662,16 +671,20 @@ fn split_repeated(
         return labels.to_vec();
     }
     let needed = (REPEAT_SHARE * n_demos as f64).ceil() as usize;
-    let count = |flags: Vec<bool>| flags.into_iter().filter(|&f| f).count();
     let row = |i: usize| &points[i * dim..(i + 1) * dim];
     let mut labels = labels.to_vec();
     let mut tried = vec![false; labels.iter().max().map_or(0, |m| m + 1)];
-    while let Some(c) = (0..tried.len())
-        .filter(|&c| !tried[c] && count(repeats(&labels, demo_of, n_demos, c)) >= needed)
-        .max_by_key(|&c| count(repeats(&labels, demo_of, n_demos, c)))
-    {
+    let count = |flags: Vec<bool>| flags.into_iter().filter(|&f| f).count();
+    loop {
+        let Some((c, before)) = (0..tried.len())
+            .filter(|&c| !tried[c])
+            .map(|c| (c, count(repeats(&labels, demo_of, n_demos, c))))
+            .filter(|&(_, r)| r >= needed)
+            .max_by_key(|&(_, r)| r)
+        else {
+            return labels;
+        };
         tried[c] = true;
-        let before = count(repeats(&labels, demo_of, n_demos, c));
         // The first and the last segment of each run of `c` within a demonstration.
         let (mut first, mut last) = (Vec::new(), Vec::new());
         let mut i = 0;
@@ -691,6 +704,10 @@ fn split_repeated(
             i = j + 1;
         }
         let members: Vec<usize> = (0..labels.len()).filter(|&i| labels[i] == c).collect();
+        let goals: Vec<f64> = members
+            .iter()
+            .flat_map(|&i| row(i).iter().copied())
+            .collect();
         let mean = |idx: &[usize]| {
             let mut m = vec![0.0; dim];
             for &i in idx {
@@ -700,63 +717,25 @@ fn split_repeated(
             }
             m
         };
-        let mut centres = [mean(&first), mean(&last)];
-        let mut late: Vec<bool> = vec![false; members.len()];
-        for _ in 0..100 {
-            let next: Vec<bool> = members
-                .iter()
-                .map(|&i| {
-                    crate::cluster::sq_dist(row(i), &centres[1])
-                        < crate::cluster::sq_dist(row(i), &centres[0])
-                })
-                .collect();
-            let changed = next != late;
-            late = next;
-            let halves: [Vec<usize>; 2] = [false, true].map(|side| {
-                members
-                    .iter()
-                    .zip(&late)
-                    .filter(|(_, l)| **l == side)
-                    .map(|(&i, _)| i)
-                    .collect()
-            });
-            if halves.iter().any(|h| h.is_empty()) {
-                break;
-            }
-            centres = [mean(&halves[0]), mean(&halves[1])];
-            if !changed {
-                break;
-            }
-        }
+        let halves = crate::cluster::lloyd(&goals, dim, [mean(&first), mean(&last)].concat());
         let new = tried.len();
         let mut split = labels.clone();
-        for (&i, &l) in members.iter().zip(&late) {
-            if l {
+        for (&i, &half) in members.iter().zip(&halves.labels) {
+            if half == 1 {
                 split[i] = new;
             }
         }
-        let support = |c: usize| {
-            let mut seen = vec![false; n_demos];
-            for (&l, &d) in split.iter().zip(demo_of) {
-                seen[d] |= l == c;
-            }
-            count(seen)
-        };
+        let seen = demos_seen(&split, demo_of, n_demos);
         let after = repeats(&split, demo_of, n_demos, c)
             .into_iter()
             .zip(repeats(&split, demo_of, n_demos, new))
             .filter(|(a, b)| *a || *b)
             .count();
-        let spread = (members
-            .iter()
-            .zip(&late)
-            .map(|(&i, &l)| crate::cluster::sq_dist(row(i), &centres[usize::from(l)]))
-            .sum::<f64>()
-            / members.len() as f64)
-            .sqrt();
-        let apart = crate::cluster::sq_dist(&centres[0], &centres[1]).sqrt();
-        if support(c) >= needed
-            && support(new) >= needed
+        let spread = (halves.inertia / members.len() as f64).sqrt();
+        let apart =
+            crate::cluster::sq_dist(&halves.centroids[..dim], &halves.centroids[dim..]).sqrt();
+        if seen[c] >= needed
+            && seen.get(new).is_some_and(|&s| s >= needed)
             && after < before
             && apart >= SPLIT_SEPARATION * spread
         {
@@ -764,7 +743,6 @@ fn split_repeated(
             tried.push(false);
         }
     }
-    labels
 }
 
 fn node(id: usize, merged: &[(String, Vec<(Segment, usize)>)]) -> SkillNode {
