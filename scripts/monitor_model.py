@@ -13,7 +13,8 @@ and scores them the way `manigraph evaluate` does (every class with at least 5 t
 executions recognised at >= 0.9, false alarms at most 10 %, each held-out failure class
 found novel in >= 80 % of its executions), with the monitor replaced by this model.
 
-The model (variant `global`) is the Rust monitor without its contact modes: signatures
+The model (variant `global`) is the Rust monitor of an earlier state without its contact
+modes (variant `own_between` is the monitor as it is now): signatures
 standardised over all training signatures (spread floored at 0.1), the nearest training
 signature after the same skill gives the label, and a signature is novel when that
 distance exceeds the skill's novelty distance (`manipulation::novelty_distances`: the
@@ -35,13 +36,19 @@ outcome instead of its (skill, mode) state's majority. Other variants change one
                skill's own-successes distance alone (its successes' median
                nearest-neighbour distance times the factor, at least the floor) instead
                of the skill's novelty distance (`manipulation::success_distances`)
-    own_reach  own and reach together: the monitor as it is now (without its modes)
+    own_reach  own and reach together (the monitor until the evaluation on 32 seeds)
     own_s=R    as own, the factor calibrated on the successes alone (each distance in
                units of its skill's successes' median) at the rate R (default 0.05)
     own2       as own, and novel too when the second-nearest success of the skill lies
                beyond the own-successes distance (a lone training success decides nothing)
     own_between  as own_reach, but the known failure's region the ball whose diameter
-               joins a training failure and its nearest classmate
+               joins a training failure and its nearest classmate: the monitor as it is
+               now (without its modes)
+    V+unseen   (V own or own_reach) and the monitor's unseen-mode rule: novel also when the
+               nearest of all training signatures lies in a contact mode never seen after the
+               skill and more than three times nearer (the modes as the evaluation found them)
+    V+fclass   (V own or own_reach) beside a training failure, the novelty distance of that
+               failure's (skill, outcome) class as in `class` instead of the skill's
     gauss      a Gaussian per (skill, outcome) class instead of nearest neighbours: the
                class's scatter shrunk towards the pooled within-class covariance with
                the weight of 5 observations, the label the class nearest in Mahalanobis
@@ -183,7 +190,7 @@ def learn(training, variant):
             success_limit[s] = max(factor_s * np.median(f), 0.1 * bandwidth)
         if variant == "quantile":
             limit[s] = max(calibrated(list(nn[skills == s])), 0.1 * bandwidth)
-    if variant == "class":
+    if variant == "class" or "+fclass" in variant:
         nnc = np.array([nearest_other(i, lambda j, i=i: keys[j] == keys[i]) for i in range(n)])
         med = {}
         for k in set(keys):
@@ -200,11 +207,16 @@ def learn(training, variant):
             if not success[i] and mates:
                 j = mates[int(np.argmin(D[i, mates]))]
                 pairs.append((i, (Z[i] + Z[j]) / 2, D[i, j] / 2))
-    if variant in ("reach", "own_reach"):
+    if variant.split("+")[0] in ("reach", "own_reach"):
         for i in range(n):
             mates = [j for j in range(n) if keys[j] == keys[i] and j != i]
             if not success[i] and mates:
                 failure_reach[i] = 0.5 * D[i, mates].min()
+
+    modes = [r.get("mode") for r in training]
+    seen_modes = collections.defaultdict(set)
+    for r in training:
+        seen_modes[r["skill"]].add(r.get("mode"))
 
     def monitor(skill, values):
         if skill not in limit:
@@ -214,6 +226,8 @@ def learn(training, variant):
         d = np.sqrt(((Z[c] - z) ** 2).sum(1))
         j = c[d.argmin()]
         reach = class_limit[keys[j]] if variant == "class" else limit[skill]
+        if "+fclass" in variant and not success[j]:
+            reach = class_limit[keys[j]]
         if variant.startswith("own") and success[j]:
             reach = success_limit[skill]
         if variant == "own2" and success[j]:
@@ -221,13 +235,18 @@ def learn(training, variant):
             if len(near) < 2 or near[1] > success_limit[skill]:
                 return "novel"
         if d.min() <= reach:
+            if "+unseen" in variant:
+                everywhere = np.sqrt(((Z - z) ** 2).sum(1))
+                k = int(everywhere.argmin())
+                if modes[k] not in seen_modes[skill] and everywhere[k] < d.min() / 3:
+                    return "novel"
             return training[j]["truth"]
         if variant == "own_between":
             inside = [(np.sqrt(((z - m) ** 2).sum()), i) for i, m, r in pairs
                       if skills[i] == skill and np.sqrt(((z - m) ** 2).sum()) <= r]
             if inside:
                 return training[min(inside)[1]]["truth"]
-        if variant in ("reach", "own_reach"):
+        if variant.split("+")[0] in ("reach", "own_reach"):
             inside = [(dk, k) for dk, k in zip(d, c) if dk <= failure_reach[k]]
             if inside:
                 return training[min(inside)[1]]["truth"]
@@ -272,6 +291,7 @@ def main():
     variant = sys.argv[1]
     if variant not in ("global", "skill", "within", "successes", "class", "quantile", "reach",
                        "gauss", "own", "own_reach", "own2", "own_between") \
+            and variant.split("+")[0] not in ("own", "own_reach") \
             and not variant.startswith("own_s"):
         sys.exit(f"unknown variant {variant!r}")
     by_task = collections.defaultdict(list)

@@ -185,7 +185,7 @@ pub const COUNTS_PER_UNIT: f64 = 100.0;
 /// counts when pushed along its shaft, one touching nothing 1 count (the noise), a seated
 /// blade about 250 on the turns — in the means over the whole exploration 0.02–0.03 units
 /// for both of the first two. Why log₁₀(1 + counts): those answers lie decades apart, as
-/// the vibration powers do. (Measured with `scripts/evaluate_seeds.sh`, see the README.)
+/// the vibration powers do. (Measured with `scripts/evaluate_seeds.sh`, see docs/evaluation.md.)
 ///
 /// The electrodes enter as size and mean, not one by one: which electrodes a contact
 /// presses depends on where on the fingertip it lands, which differs between executions of

@@ -11,15 +11,15 @@
 //! those measured after the same skill: its state — the success of the skill or a known
 //! failure; in a state whose observations had more than one outcome, that signature's own
 //! outcome — or, when even that nearest one lies farther than a calibrated distance (the
-//! skill's, or where that one is a success, its successes' own) and from every training
-//! failure farther than half the way to the nearest other of its kind
-//! ([`FAILURE_REACH`]), a failure never seen; also when the nearest of all training
-//! signatures lies in a mode never seen after that skill and far nearer
+//! skill's, or where that one is a success, its successes' own) and it lies between no
+//! training failure and the nearest other of its kind, a failure never seen; also when the
+//! nearest of all training signatures lies in a mode never seen after that skill and far
+//! nearer
 //! ([`UNSEEN_MODE_SHARE`]). A mode is a set of contact responses, not a ball around a
 //! centre:
 //! one contact state answers the exploration in ways that vary from one execution to the
 //! next (how hard a slide ends against a wall), so a mode's members, not its mean, tell
-//! where it reaches. (Measured with `bash scripts/evaluate_seeds.sh`, see the README.)
+//! where it reaches. (Measured with `bash scripts/evaluate_seeds.sh`, see docs/evaluation.md.)
 
 use crate::explore::TactileSignature;
 use crate::modes::{ModeError, ModeParams, Modes, calibrated_threshold};
@@ -110,25 +110,12 @@ pub struct ManipulationGraph {
     /// distance that replaces `novelty_distance` when the nearest training signature is a
     /// success: as far as the successes' own spread reaches ([`success_distances`]).
     pub success_distance: BTreeMap<usize, f64>,
-    /// Per training signature (indices as in `modes.labels()`) of a failed skill, half its
-    /// distance to the nearest other one of the same skill and failure kind (0 for a
-    /// success or a kind seen once): a new signature that far from it is that failure even
-    /// beyond the novelty distance ([`FAILURE_REACH`]).
-    pub failure_reach: Vec<f64>,
+    /// Per training signature (indices as in `modes.labels()`) of a failed skill, the
+    /// nearest other one of the same skill and failure kind and its distance (`None` for a
+    /// success or a kind seen once): a new signature between the two is that failure even
+    /// beyond the novelty distance ([`ManipulationGraph::monitor`]).
+    pub failure_mates: Vec<Option<(usize, f64)>>,
 }
-
-/// Share of the distance from a training failure to the nearest other one of its skill
-/// and kind within which a new signature beyond the novelty distance is still that
-/// failure (0.5, `ManipulationGraph::failure_reach`): between two observations of one
-/// failure lies that failure. A failure's responses can spread in a few directions —
-/// the unscrew's blade resting unseated on the head presses one fingertip or the other —
-/// and where training saw one or two of a direction, their neighbours were found novel.
-/// (Measured with `bash scripts/evaluate_seeds.sh`, sixteen seeds: the unscrew's bar met at
-/// 13 instead of 10, its known failures recognised 285 instead of 279 of 298; but the
-/// peg's held-out failures found novel 70.8 instead of 76.0 %, the top surface after the
-/// drop taken for the drop against a groove wall, whose training responses lie far apart;
-/// the grasp's class scores unchanged. See the README.)
-pub const FAILURE_REACH: f64 = 0.5;
 
 /// The monitor's verdict on one executed skill.
 #[derive(Debug, Clone, PartialEq)]
@@ -232,25 +219,23 @@ impl ManipulationGraphParams {
                 skill: o.skill,
                 distance: modes
                     .nearest_other(i, &observed_after[&o.skill])
-                    .unwrap_or(f64::INFINITY),
+                    .map_or(f64::INFINITY, |(_, d)| d),
                 success: o.outcome == SUCCESS,
             })
             .collect();
-        let failure_reach: Vec<f64> = all
+        let failure_mates: Vec<Option<(usize, f64)>> = all
             .iter()
             .enumerate()
             .map(|(i, o)| {
                 if o.outcome == SUCCESS {
-                    return 0.0;
+                    return None;
                 }
                 let mates: Vec<usize> = observed_after[&o.skill]
                     .iter()
                     .copied()
                     .filter(|&j| all[j].outcome == o.outcome)
                     .collect();
-                modes
-                    .nearest_other(i, &mates)
-                    .map_or(0.0, |d| FAILURE_REACH * d)
+                modes.nearest_other(i, &mates)
             })
             .collect();
         let floor = 0.1 * modes.bandwidth();
@@ -264,7 +249,7 @@ impl ManipulationGraphParams {
             outcomes: all.iter().map(|o| o.outcome.clone()).collect(),
             novelty_distance,
             success_distance,
-            failure_reach,
+            failure_mates,
         })
     }
 }
@@ -296,7 +281,7 @@ pub struct NearestOther {
 /// distance then reached over failures beside its successes (measured with `bash
 /// scripts/evaluate_seeds.sh`, eleven seeds and five new ones: held-out failures found
 /// novel grasp 93.1 → 96.4 %, unscrew 86.4 → 88.6 %, peg 71.0 → 77.9 %; bars 7, 2, 1 →
-/// 9, 2, 1 of 11 and 2, 3, 0 → 4, 4, 0 of 5; see the README). Why from 5 and not only
+/// 9, 2, 1 of 11 and 2, 3, 0 → 4, 4, 0 of 5; see docs/evaluation.md). Why from 5 and not only
 /// from 10: a skill that few executions succeed in can still be observed often, failing
 /// in tight groups that set its median — the unscrew's press into the twist at 4711, 6
 /// successes 0.29–0.65 from each other among 10 failures within 0.17, its distance the
@@ -320,8 +305,8 @@ pub const OWN_SUCCESSES: usize = 5;
 /// of the thinly observed ones novel. Why never less than the pooled distance: a skill's
 /// median can be small because most of its signatures come in tight groups while the
 /// rest spread (the grasp's lift: median 0.28, the largest 1.44), and a distance below
-/// the pooled one then calls its ordinary successes novel. (Measured: see the README's
-/// monitor section.)
+/// the pooled one then calls its ordinary successes novel. (Measured: see docs/evaluation.md,
+/// the monitor.)
 ///
 /// ```
 /// use manigraph::manipulation::{NearestOther, novelty_distances};
@@ -380,7 +365,7 @@ pub fn novelty_distances(
 /// seeds: the peg's held-out failures found novel 67.5 → 76.0 %, that one 108 → 173 of
 /// 213; false alarms 0.6 → 1.1 % on average, at most 1.8 %; the grasp's and the unscrew's
 /// scores unchanged. What it costs: one skill's successes fall below 0.9 at three seeds,
-/// at worst 16 of 20; see the README.)
+/// at worst 16 of 20; see docs/evaluation.md.)
 ///
 /// ```
 /// use manigraph::manipulation::{NearestOther, novelty_distances, success_distances};
@@ -525,7 +510,7 @@ impl ManipulationGraph {
         };
         let score = limit.map_or(f64::INFINITY, |limit| distance / limit);
         if score > 1.0 || score.is_nan() {
-            return match self.within_failure_reach(skill, signature) {
+            return match self.between_failures(skill, signature) {
                 Some(j) => Assessment::KnownFailure {
                     mode: self.modes.labels()[j],
                     kind: self.outcomes[j].clone(),
@@ -579,21 +564,34 @@ impl ManipulationGraph {
         }
     }
 
-    /// The nearest training failure after `skill` whose reach (`failure_reach`) `signature`
-    /// lies within, if any.
-    fn within_failure_reach(&self, skill: usize, signature: &TactileSignature) -> Option<usize> {
+    /// The training failure after `skill` that `signature` lies between, with the nearest
+    /// other one of its kind, if any: inside the ball whose diameter joins the two — seen
+    /// from the signature they lie at least a right angle apart, `d₁² + d₂² ≤ d₁₂²` —
+    /// the one whose ball's centre is nearest.
+    ///
+    /// Between two observations of one failure lies that failure. A failure's responses
+    /// can spread in a few directions (the unscrew's blade resting unseated on the head
+    /// presses one fingertip or the other), and where training saw one or two of a
+    /// direction their neighbours were found novel. The ball reaches no farther than the
+    /// two observations do: a ball about each of them, of half their distance, took in
+    /// unseen failures beside a failure whose observations lie far apart: the grasp's weak
+    /// grip, held out, beside one finger on the cylinder. (Measured with `bash
+    /// scripts/evaluate_seeds.sh`, see docs/evaluation.md.)
+    fn between_failures(&self, skill: usize, signature: &TactileSignature) -> Option<usize> {
         let after = self.observed_after.get(&skill)?;
         let distances = self.modes.distances_to(signature, after)?;
+        let to: BTreeMap<usize, f64> = after.iter().copied().zip(distances).collect();
         after
             .iter()
-            .zip(distances)
-            .filter(|&(&j, d)| {
-                self.failure_reach
-                    .get(j)
-                    .is_some_and(|&r| r > 0.0 && d <= r)
+            .filter_map(|&i| {
+                let (j, apart) = (*self.failure_mates.get(i)?)?;
+                let (a, b) = (to.get(&i)?, to.get(&j)?);
+                let sum = a * a + b * b;
+                // Squared distance to the centre of the ball: (d₁² + d₂²)/2 − d₁₂²/4.
+                (sum <= apart * apart).then_some((i, 0.5 * sum - 0.25 * apart * apart))
             })
-            .min_by(|a, b| a.1.total_cmp(&b.1))
-            .map(|(&j, _)| j)
+            .min_by(|x, y| x.1.total_cmp(&y.1))
+            .map(|(i, _)| i)
     }
 
     /// The graph as `manipulation_graph.json`: `schema_version`, `modes` (`id`, `count` of

@@ -396,12 +396,11 @@ impl Modes {
         self.nearest_to(&z, 0..self.members.len())
     }
 
-    /// The distance from training signature `i` to the nearest other one among
-    /// `candidates` (standardised units); `None` when there is no other.
-    pub fn nearest_other(&self, i: usize, candidates: &[usize]) -> Option<f64> {
+    /// The nearest other training signature to training signature `i` among `candidates`
+    /// and its distance (standardised units); `None` when there is no other.
+    pub fn nearest_other(&self, i: usize, candidates: &[usize]) -> Option<(usize, f64)> {
         let z = self.members.get(i)?;
         self.nearest_to(z, candidates.iter().copied().filter(|&j| j != i))
-            .map(|(_, d)| d)
     }
 
     fn nearest_to(

@@ -237,21 +237,25 @@ fn two_far_slips() -> Vec<Vec<Observation>> {
     executions
 }
 
-/// Far beyond the novelty distance, but within half the way from one training slip to the
-/// other, a response is that slip; farther, novel.
+/// Far beyond the novelty distance, but between one training slip and the other (inside
+/// the ball whose diameter joins them), a response is that slip; beyond either end, or
+/// beside the line joining them, novel.
 #[test]
 fn between_two_observations_of_a_failure_lies_that_failure() {
     let graph = ManipulationGraphParams::default()
         .learn(&two_far_slips())
         .expect("learns");
     let at = |x: f64, y: f64| TactileSignature { values: vec![x, y] };
-    for (x, y) in [(10.0, 3.0), (10.0, -3.0), (12.5, 8.0)] {
+    for (x, y) in [(10.0, 3.0), (10.0, 6.5), (12.5, 4.0), (8.5, 2.5)] {
         assert_eq!(graph.monitor(0, &at(x, y)).label(), "slip", "{x} {y}");
     }
     let score = |x, y| match graph.monitor(0, &at(x, y)) {
         Assessment::Novel { score, .. } => score,
         other => panic!("{x} {y}: {other:?}"),
     };
-    assert!(score(15.0, 0.0) > 1.0);
-    assert!(score(10.0, -5.0) > 1.0);
+    // Beyond one slip, or beside the middle of the two farther than half their distance
+    // (distances in the standardised units the monitor measures in).
+    for (x, y) in [(10.0, -3.0), (12.5, 8.0), (15.0, 4.0), (15.0, 0.0)] {
+        assert!(score(x, y) > 1.0, "{x} {y}");
+    }
 }
