@@ -14,12 +14,11 @@
 //! skill's, or where that one is a success, its successes' own) and it lies between no
 //! training failure and the nearest other of its kind, a failure never seen; also when the
 //! nearest of all training signatures lies in a mode never seen after that skill and far
-//! nearer
-//! ([`UNSEEN_MODE_SHARE`]). A mode is a set of contact responses, not a ball around a
-//! centre:
-//! one contact state answers the exploration in ways that vary from one execution to the
-//! next (how hard a slide ends against a wall), so a mode's members, not its mean, tell
-//! where it reaches. (Measured with `bash scripts/evaluate_seeds.sh`, see docs/evaluation.md.)
+//! nearer ([`UNSEEN_MODE_SHARE`]). A mode is a set of contact responses, not a ball around
+//! a centre: one contact state answers the exploration in ways that vary from one
+//! execution to the next (how hard a slide ends against a wall), so a mode's members, not
+//! its mean, tell where it reaches. (Measured with `bash scripts/evaluate_seeds.sh`, see
+//! docs/evaluation.md.)
 
 use crate::explore::TactileSignature;
 use crate::modes::{ModeError, ModeParams, Modes, calibrated_threshold};
@@ -574,8 +573,8 @@ impl ManipulationGraph {
     /// presses one fingertip or the other), and where training saw one or two of a
     /// direction their neighbours were found novel. The ball reaches no farther than the
     /// two observations do: a ball about each of them, of half their distance, took in
-    /// unseen failures beside a failure whose observations lie far apart: the grasp's weak
-    /// grip, held out, beside one finger on the cylinder. (Measured with `bash
+    /// unseen failures beside a failure whose observations lie far apart (the grasp's weak
+    /// grip, held out, beside one finger on the cylinder). (Measured with `bash
     /// scripts/evaluate_seeds.sh`, see docs/evaluation.md.)
     fn between_failures(&self, skill: usize, signature: &TactileSignature) -> Option<usize> {
         let after = self.observed_after.get(&skill)?;
