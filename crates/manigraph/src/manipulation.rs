@@ -491,11 +491,18 @@ impl ManipulationGraph {
     /// assert_eq!(graph.monitor(1, &obs(0, 0.0, "", 1).signature).label(), "novel");
     /// ```
     pub fn monitor(&self, skill: usize, signature: &TactileSignature) -> Assessment {
-        let nearest = self
-            .observed_after
-            .get(&skill)
-            .and_then(|candidates| self.modes.nearest_training(signature, candidates));
-        let Some((j, distance)) = nearest else {
+        // Distances to every training signature after the skill, measured once: the
+        // nearest decides, and beyond the novelty distance the failures among them do.
+        let measured = self.observed_after.get(&skill).and_then(|after| {
+            let distances = self.modes.distances_to(signature, after)?;
+            let (j, distance) = after
+                .iter()
+                .copied()
+                .zip(distances.iter().copied())
+                .min_by(|a, b| a.1.total_cmp(&b.1))?;
+            Some((after, distances, j, distance))
+        });
+        let Some((after, distances, j, distance)) = measured else {
             return Assessment::Novel {
                 mode: None,
                 score: f64::INFINITY,
@@ -509,7 +516,7 @@ impl ManipulationGraph {
         };
         let score = limit.map_or(f64::INFINITY, |limit| distance / limit);
         if score > 1.0 || score.is_nan() {
-            return match self.between_failures(skill, signature) {
+            return match self.between_failures(after, &distances) {
                 Some(j) => Assessment::KnownFailure {
                     mode: self.modes.labels()[j],
                     kind: self.outcomes[j].clone(),
@@ -563,10 +570,11 @@ impl ManipulationGraph {
         }
     }
 
-    /// The training failure after `skill` that `signature` lies between, with the nearest
-    /// other one of its kind, if any: inside the ball whose diameter joins the two — seen
-    /// from the signature they lie at least a right angle apart, `d₁² + d₂² ≤ d₁₂²` —
-    /// the one whose ball's centre is nearest.
+    /// The training failure among `after` (the training signatures after one skill, in
+    /// ascending order as `observed_after` holds them) that a signature at `distances` from
+    /// them lies between, with the nearest other one of its kind, if any: inside the ball
+    /// whose diameter joins the two — seen from the signature they lie at least a right
+    /// angle apart, `d₁² + d₂² ≤ d₁₂²` — the one whose ball's centre is nearest.
     ///
     /// Between two observations of one failure lies that failure. A failure's responses
     /// can spread in a few directions (the unscrew's blade resting unseated on the head
@@ -576,15 +584,15 @@ impl ManipulationGraph {
     /// unseen failures beside a failure whose observations lie far apart (the grasp's weak
     /// grip, held out, beside one finger on the cylinder). (Measured with `bash
     /// scripts/evaluate_seeds.sh`, see docs/evaluation.md.)
-    fn between_failures(&self, skill: usize, signature: &TactileSignature) -> Option<usize> {
-        let after = self.observed_after.get(&skill)?;
-        let distances = self.modes.distances_to(signature, after)?;
-        let to: BTreeMap<usize, f64> = after.iter().copied().zip(distances).collect();
+    fn between_failures(&self, after: &[usize], distances: &[f64]) -> Option<usize> {
+        // A mate is a training signature after the same skill: it is among `after`.
+        let to = |j: usize| after.binary_search(&j).ok().map(|k| distances[k]);
         after
             .iter()
-            .filter_map(|&i| {
+            .zip(distances)
+            .filter_map(|(&i, &a)| {
                 let (j, apart) = (*self.failure_mates.get(i)?)?;
-                let (a, b) = (to.get(&i)?, to.get(&j)?);
+                let b = to(j)?;
                 let sum = a * a + b * b;
                 // Squared distance to the centre of the ball: (d₁² + d₂²)/2 − d₁₂²/4.
                 (sum <= apart * apart).then_some((i, 0.5 * sum - 0.25 * apart * apart))
