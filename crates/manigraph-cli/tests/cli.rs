@@ -197,7 +197,7 @@ fn learn_writes_the_skill_graph_files() {
         &std::fs::read_to_string(out.join("skill_graph.json")).expect("json written"),
     )
     .expect("valid");
-    assert_eq!(json["schema_version"], 1);
+    assert_eq!(json["schema_version"], 2);
     assert_eq!(json["demos"][0]["id"], "S-02");
     let segments = json["demos"][0]["segments"].as_array().expect("segments");
     assert!(segments.len() >= 2);

@@ -1,6 +1,6 @@
 //! Skill graphs from segments with known correspondence.
 
-use manigraph::skills::{DemoSegments, GoalFrame, GoalPose, Segment, SkillGraphParams};
+use manigraph::skills::{DemoSegments, GoalFrame, GoalPose, Segment, SkillGraph, SkillGraphParams};
 use nalgebra::{UnitQuaternion, Vector3};
 use rand::{SeedableRng, rngs::StdRng};
 use rand_distr::{Distribution, Normal};
@@ -94,7 +94,7 @@ fn model_files_carry_the_schema() {
         .expect("learns");
     let json: serde_json::Value =
         serde_json::from_str(&graph.to_json().expect("json")).expect("valid JSON");
-    assert_eq!(json["schema_version"], 1);
+    assert_eq!(json["schema_version"], 2);
     let node = &json["nodes"][0];
     assert_eq!(
         node["goal_pose"]["position"].as_array().expect("xyz").len(),
@@ -113,8 +113,87 @@ fn model_files_carry_the_schema() {
     assert!(
         segment["start"].is_number() && segment["end"].is_number() && segment["skill"].is_number()
     );
+    assert_eq!(
+        segment["goal_pose"]["orientation"].as_array().map(Vec::len),
+        Some(4)
+    );
+    assert_eq!(segment["goal_wrench"].as_array().map(Vec::len), Some(6));
     let dot = graph.to_dot();
     assert!(dot.starts_with("digraph") && dot.contains("skill 2"));
+}
+
+#[test]
+fn a_written_graph_reads_back_as_it_was() {
+    let graph = SkillGraphParams::default()
+        .learn(&demos(5, 7))
+        .expect("learns");
+    let text = graph.to_json().expect("json");
+    let read = SkillGraph::from_json(&text).expect("reads");
+    assert_eq!(read.nodes.len(), graph.nodes.len());
+    assert_eq!(read.edges, graph.edges);
+    assert_eq!(read.start, graph.start);
+    for (a, b) in read.nodes.iter().zip(&graph.nodes) {
+        assert_eq!(a.goal_pose.position, b.goal_pose.position);
+        assert!(a.goal_pose.orientation.angle_to(&b.goal_pose.orientation) < 1e-12);
+        assert_eq!(a.goal_wrench, b.goal_wrench);
+        assert_eq!((a.duration, a.count), (b.duration, b.count));
+    }
+    for ((ida, sa), (idb, sb)) in read.demos.iter().zip(&graph.demos) {
+        assert_eq!(ida, idb);
+        assert_eq!(sa.len(), sb.len());
+        for ((a, ka), (b, kb)) in sa.iter().zip(sb) {
+            assert_eq!((a.start, a.end, ka), (b.start, b.end, kb));
+            assert_eq!(a.goal.position, b.goal.position);
+            assert_eq!(a.goal_wrench, b.goal_wrench);
+        }
+    }
+    // Written again, the text is the same.
+    assert_eq!(read.to_json().expect("json"), text);
+    // The same traversals are drawn from it.
+    assert_eq!(read.sample_traversal(3, 10), graph.sample_traversal(3, 10));
+}
+
+#[test]
+fn a_broken_graph_file_names_its_field() {
+    let graph = SkillGraphParams::default()
+        .learn(&demos(5, 7))
+        .expect("learns");
+    let json: serde_json::Value =
+        serde_json::from_str(&graph.to_json().expect("json")).expect("valid JSON");
+    let broken = |edit: &dyn Fn(&mut serde_json::Value)| {
+        let mut doc = json.clone();
+        edit(&mut doc);
+        SkillGraph::from_json(&doc.to_string())
+            .expect_err("refused")
+            .to_string()
+    };
+    let e = broken(&|d| d["schema_version"] = 1.into());
+    assert!(
+        e.contains("schema_version 1") && e.contains("manigraph learn"),
+        "{e}"
+    );
+    let e = broken(&|d| d["edges"][0]["to"] = 9.into());
+    assert!(e.starts_with("edges[0].to: 9"), "{e}");
+    let e = broken(&|d| {
+        d["nodes"][1]["goal_pose"]["orientation"] = serde_json::json!([0.5, 0.0, 0.0, 0.0])
+    });
+    assert!(
+        e.starts_with("nodes[1].goal_pose.orientation") && e.contains("unit quaternion"),
+        "{e}"
+    );
+    let e = broken(&|d| d["nodes"][0]["id"] = 1.into());
+    assert!(e.starts_with("nodes[0].id"), "{e}");
+    let e = broken(&|d| d["demos"][2]["segments"][0]["skill"] = 7.into());
+    assert!(e.starts_with("demos[2].segments[0].skill"), "{e}");
+    let e = broken(&|d| d["edges"][0]["probability"] = 1.5.into());
+    assert!(e.starts_with("edges[0].probability"), "{e}");
+    let e = broken(&|d| {
+        d["nodes"][0]
+            .as_object_mut()
+            .expect("object")
+            .remove("duration_s");
+    });
+    assert!(e.contains("duration_s") && e.contains("line"), "{e}");
 }
 
 #[test]

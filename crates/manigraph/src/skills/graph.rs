@@ -5,7 +5,7 @@ use super::{DemoSegments, GoalFrame, Segment, SkillError};
 use crate::cluster::{Clusters, Embedding, SpectralParams, neighbour_scale};
 use nalgebra::SVector;
 use rand::{RngExt, SeedableRng, rngs::StdRng};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
 /// Settings of skill learning.
@@ -104,7 +104,7 @@ impl Default for SkillGraphParams {
 }
 
 /// Mean and standard deviation of the wrench at a skill's goal, per axis.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct WrenchStats {
     /// Fx Fy Fz (N), Mx My Mz (N·m).
     pub mean: [f64; 6],
@@ -113,7 +113,7 @@ pub struct WrenchStats {
 }
 
 /// Mean and standard deviation of a vector quantity over a skill's goals, per component.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AxisStats {
     /// Mean per component.
     pub mean: Vec<f64>,
@@ -146,7 +146,7 @@ pub struct SkillNode {
 }
 
 /// A directed edge: skill `from` was followed by skill `to`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Edge {
     /// Source node id.
     pub from: usize,
@@ -826,50 +826,8 @@ fn node(id: usize, merged: &[(String, Vec<(Segment, usize)>)]) -> SkillNode {
     }
 }
 
-#[derive(Serialize)]
-struct PoseJson {
-    position: [f64; 3],
-    orientation: [f64; 4],
-}
-
-#[derive(Serialize)]
-struct NodeJson<'a> {
-    id: usize,
-    goal_pose: PoseJson,
-    position_spread_m: f64,
-    orientation_spread_rad: f64,
-    goal_wrench: &'a Option<WrenchStats>,
-    goal_pressure: &'a Option<AxisStats>,
-    goal_aperture_m: Option<f64>,
-    duration_s: f64,
-    count: usize,
-}
-
-#[derive(Serialize)]
-struct SegmentJson {
-    start: f64,
-    end: f64,
-    skill: usize,
-}
-
-#[derive(Serialize)]
-struct DemoJson<'a> {
-    id: &'a str,
-    segments: Vec<SegmentJson>,
-}
-
-#[derive(Serialize)]
-struct GraphJson<'a> {
-    schema_version: u32,
-    goal_frame: GoalFrame,
-    nodes: Vec<NodeJson<'a>>,
-    edges: &'a [Edge],
-    start: BTreeMap<String, f64>,
-    demos: Vec<DemoJson<'a>>,
-}
-
 /// Version of the `skill_graph.json` layout (docs/skill_graph.md).
-pub const SCHEMA_VERSION: u32 = 1;
+pub const SCHEMA_VERSION: u32 = 2;
 
 /// A segment of one demonstration that took in a step the others take on their own
 /// ([`SkillGraph::skipped_steps`]).
@@ -998,54 +956,6 @@ impl SkillGraph {
         let (n, frame, mut demos) = (self.nodes.len(), self.frame, self.demos);
         cut(&mut demos, step, first);
         assembled(frame, n, demos)
-    }
-
-    /// The graph as `skill_graph.json` (docs/skill_graph.md).
-    pub fn to_json(&self) -> Result<String, serde_json::Error> {
-        let doc = GraphJson {
-            schema_version: SCHEMA_VERSION,
-            goal_frame: self.frame,
-            nodes: self
-                .nodes
-                .iter()
-                .map(|n| NodeJson {
-                    id: n.id,
-                    goal_pose: PoseJson {
-                        position: n.goal_pose.position,
-                        orientation: n.goal_pose.wxyz(),
-                    },
-                    position_spread_m: n.position_spread,
-                    orientation_spread_rad: n.orientation_spread,
-                    goal_wrench: &n.goal_wrench,
-                    goal_pressure: &n.goal_pressure,
-                    goal_aperture_m: n.goal_aperture,
-                    duration_s: n.duration,
-                    count: n.count,
-                })
-                .collect(),
-            edges: &self.edges,
-            start: self
-                .start
-                .iter()
-                .map(|(k, v)| (k.to_string(), *v))
-                .collect(),
-            demos: self
-                .demos
-                .iter()
-                .map(|(id, segs)| DemoJson {
-                    id,
-                    segments: segs
-                        .iter()
-                        .map(|(s, l)| SegmentJson {
-                            start: s.start,
-                            end: s.end,
-                            skill: *l,
-                        })
-                        .collect(),
-                })
-                .collect(),
-        };
-        serde_json::to_string_pretty(&doc)
     }
 
     /// The graph in Graphviz DOT (petgraph), edges labelled with their probability.

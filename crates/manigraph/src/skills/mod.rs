@@ -4,10 +4,11 @@
 //! [`DemoSegments`] (segments of each demonstration with their goal pose and wrench) →
 //! [`SkillGraphParams::learn`] → [`SkillGraph`] (nodes with goal statistics, edges with
 //! transition probabilities, start distribution, the demonstrations' skill sequences) →
-//! [`SkillGraph::to_json`] / [`SkillGraph::to_dot`].
+//! [`SkillGraph::to_json`] / [`SkillGraph::to_dot`], read back by [`SkillGraph::from_json`].
 
 mod goal;
 mod graph;
+mod json;
 
 use crate::segment::defaults::SegmentSettings;
 use crate::segment::{
@@ -25,6 +26,7 @@ pub use graph::{
     SkillGraphParams, SkillNode, SkippedStep, TAIL_ALIGNMENT, TAIL_SHARE, WIDTH_NEIGHBOUR_SHARE,
     WrenchStats,
 };
+pub use json::SkillGraphReadError;
 
 /// One segment of a demonstration, with what it ended in.
 #[derive(Debug, Clone, PartialEq)]
@@ -58,7 +60,7 @@ impl Segment {
 }
 
 /// The frame goal poses are expressed in.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum GoalFrame {
     /// The world (robot base) frame.
