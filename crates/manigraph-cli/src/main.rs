@@ -5,6 +5,7 @@
 
 mod demo;
 mod evaluate;
+mod explore;
 mod learn;
 mod plot;
 mod recordings;
@@ -34,6 +35,9 @@ enum Command {
     Learn(learn::LearnArgs),
     /// Simulate demonstrations and failed executions of a task on the simulated robot.
     Simulate(simulate::SimulateArgs),
+    /// Replay a learned skill graph with exploratory movements, successful and with
+    /// injected faults, and learn the contact modes and the manipulation graph.
+    Explore(explore::ExploreArgs),
     /// Draw a recording (MCAP or CSV folder) over time as SVG, with its truth if given.
     Plot(plot::PlotArgs),
     /// Run the whole pipeline on fresh simulated data and score the execution monitor.
@@ -49,6 +53,7 @@ fn main() -> std::process::ExitCode {
         Command::ScoreTcpd(args) => segment::run_score(&args),
         Command::Learn(args) => learn::run_learn(&args),
         Command::Simulate(args) => simulate::run_simulate(&args),
+        Command::Explore(args) => explore::run_explore(&args),
         Command::Plot(args) => plot::run_plot(&args),
         Command::Evaluate(args) => evaluate::run_evaluate(&args),
         Command::Demo(args) => demo::run_demo(&args),

@@ -2,6 +2,7 @@
 
 use rand::{SeedableRng, rngs::StdRng};
 use rand_distr::{Distribution, Normal};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -370,4 +371,151 @@ fn evaluate_and_learn_name_what_is_wrong_and_write_nothing() {
     ]);
     assert!(!ok && stderr.contains("min_segment"), "{stderr}");
     assert!(!model.join("skill_graph.json").exists());
+}
+
+#[test]
+fn explore_learns_the_manipulation_graph_from_a_saved_skill_graph() {
+    let scratch_dir = scratch("explore");
+    let dir = scratch_dir.path();
+    let path = |p: &Path| p.to_str().expect("utf-8").to_owned();
+    let (sim, model) = (dir.join("sim"), dir.join("model"));
+    let (ok, _, stderr) = manigraph(&[
+        "simulate",
+        "--task",
+        "grasp",
+        "--demos",
+        "15",
+        "--seed",
+        "11",
+        "--out",
+        &path(&sim),
+    ]);
+    assert!(ok, "{stderr}");
+    let (ok, _, stderr) = manigraph(&["learn", &path(&sim), "--out", &path(&model)]);
+    assert!(ok, "{stderr}");
+    let explore = |model: &Path, demos: bool| {
+        let mut args = vec![
+            "explore".to_owned(),
+            "--task".into(),
+            "grasp".into(),
+            "--model".into(),
+            path(model),
+            "--seed".into(),
+            "3".into(),
+            "--traversals".into(),
+            "4".into(),
+            "--failures".into(),
+            "2".into(),
+        ];
+        if demos {
+            args.extend(["--demos".into(), path(&sim)]);
+        }
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let (ok, stdout, stderr) = manigraph(&args);
+        assert!(ok, "{stderr}");
+        assert!(stdout.contains("contact modes"), "{stdout}");
+        let read = |name: &str| std::fs::read_to_string(model.join(name)).expect(name);
+        (
+            read("manipulation_graph.json"),
+            serde_json::from_str::<serde_json::Value>(&read("exploration.json")).expect("json"),
+            stderr,
+        )
+    };
+    let (graph_text, exploration, _) = explore(&model, true);
+    let graph: serde_json::Value = serde_json::from_str(&graph_text).expect("json");
+    let skills: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(model.join("skill_graph.json")).expect("skill graph"),
+    )
+    .expect("json");
+    let n_skills = skills["nodes"].as_array().expect("nodes").len();
+    let states = graph["states"].as_array().expect("states");
+    assert!(
+        states
+            .iter()
+            .all(|s| (s["skill"].as_u64().expect("skill") as usize) < n_skills)
+    );
+    let kinds: Vec<&str> = states.iter().filter_map(|s| s["kind"].as_str()).collect();
+    assert!(
+        kinds.contains(&"success") && kinds.iter().any(|k| *k != "success"),
+        "{kinds:?}"
+    );
+    let mut out_of: BTreeMap<u64, f64> = BTreeMap::new();
+    for e in graph["edges"].as_array().expect("edges") {
+        *out_of.entry(e["from"].as_u64().expect("from")).or_default() +=
+            e["probability"].as_f64().expect("probability");
+    }
+    assert!(!out_of.is_empty());
+    assert!(
+        out_of.values().all(|p| (p - 1.0).abs() < 1e-9),
+        "{out_of:?}"
+    );
+    assert!(model.join("manipulation_graph.dot").is_file());
+    // With the demonstrations' truth, the kind that skips a teacher step is placed and
+    // does harm; without it, it is left out, and said so.
+    let faults = |e: &serde_json::Value, kind: &str| {
+        e["faults"]
+            .as_array()
+            .expect("faults")
+            .iter()
+            .find(|f| f["kind"] == kind)
+            .map(|f| f["training"].as_u64().expect("training"))
+    };
+    assert_eq!(exploration["unplaced"].as_array().map(Vec::len), Some(0));
+    assert!(
+        faults(&exploration, "missed_grasp") > Some(0),
+        "{exploration}"
+    );
+    let bare = dir.join("bare");
+    std::fs::create_dir_all(&bare).expect("dir");
+    std::fs::copy(
+        model.join("skill_graph.json"),
+        bare.join("skill_graph.json"),
+    )
+    .expect("copy");
+    let (_, without, stderr) = explore(&bare, false);
+    assert_eq!(without["unplaced"], serde_json::json!(["missed_grasp"]));
+    assert_eq!(faults(&without, "missed_grasp"), Some(0));
+    assert!(
+        stderr.contains("missed_grasp") && stderr.contains("--demos"),
+        "{stderr}"
+    );
+    // The same seed, the same graph.
+    let (again, _, _) = explore(&model, true);
+    assert_eq!(again, graph_text);
+}
+
+#[test]
+fn explore_names_a_skill_graph_it_cannot_read_and_writes_nothing() {
+    let dir = scratch("explore-bad");
+    let model = dir.path();
+    let graph = model.join("skill_graph.json");
+    let run = || {
+        manigraph(&[
+            "explore",
+            "--task",
+            "grasp",
+            "--model",
+            model.to_str().expect("utf-8"),
+        ])
+    };
+    let (ok, _, stderr) = run();
+    assert!(
+        !ok && stderr.contains("skill_graph.json") && stderr.contains("manigraph learn"),
+        "{stderr}"
+    );
+    std::fs::write(&graph, r#"{"schema_version": 1, "nodes": []}"#).expect("write");
+    let (ok, _, stderr) = run();
+    assert!(
+        !ok && stderr.contains("skill_graph.json") && stderr.contains("schema_version 1"),
+        "{stderr}"
+    );
+    std::fs::write(
+        &graph,
+        "{\"schema_version\": 2,\n \"goal_frame\": \"world\", \"nodes\": 3}",
+    )
+    .expect("write");
+    let (ok, _, stderr) = run();
+    assert!(!ok && stderr.contains("line 2"), "{stderr}");
+    assert!(!model.join("manipulation_graph.json").exists());
+    assert!(!model.join("exploration.json").exists());
 }

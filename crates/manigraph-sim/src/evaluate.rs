@@ -3,30 +3,12 @@
 //! contact modes → manipulation graph → monitored test executions, scored per
 //! ground-truth class, with each failure class also held out of training to test novelty.
 //!
-//! Faults are the scene's failure kinds, injected into replays of the task's most frequent
-//! traversal (the chain): a kind with an `object_error` is a pose error that arises at one
-//! step of the chain at a time and stays for the rest of it — the goals from that step on
-//! displaced by one distance drawn from that range, in a random horizontal direction, as if
-//! the object were not where the robot believes from then on (the kind's yaw spread is not
-//! used, goals keep their orientation); its `skip_steps` drop the learned skills standing
-//! for those teacher steps (the skills whose demonstrated segments end in them, and the one
-//! under way when they end), its `step_offsets` displace the goals of those skills and of
-//! the ones after them until a skill of a later step that moves to a place again (as the
-//! teacher's relative moves carry a displaced step's error on), and the skills after
-//! skipped ones are displaced alike by the move the skipped ones would have made; its grip
-//! and friction scales change the physics. A fault that leaves the task
-//! successful was harmless and is drawn again (at most `FAULT_ATTEMPTS`, 6, times); a kind
-//! or step where no drawn fault makes the task fail has no failure class.
-//!
-//! The ground truth of each executed skill is the simulator's contact state at its end
-//! ([`ContactState`]), as an experimenter would label it: a skill of a faulty execution
-//! failed when its contact state is not one the same skill ended in during the successful
-//! replays, training and test (a skill's successes end in several states — a slide into a
-//! groove with the peg touching its wall or not — and ten replays miss some). The first
-//! skill that failed is labelled with the contact state it ended in — the failure class,
-//! whatever fault led there — and the execution stops being monitored there; the skills
-//! before it are successes. A faulty execution whose task failed although every skill ended
-//! in a contact state seen in successes has no skill to blame: it is counted
+//! Training is [`crate::training`]'s: the same faults, the same labels. The successful test
+//! executions are replayed before any failure is labelled, so that a skill's successes are
+//! the contact states it ended in during the successful replays, training and test.
+//! Faulty test executions are drawn as the training ones are, spread over the kinds and
+//! sites that did harm in training; a faulty execution whose task failed although every
+//! skill ended in a contact state seen in successes is counted
 //! ([`FaultSummary::unobserved`]), not scored.
 //!
 //! Each failure class is held out of training in turn and its failed test executions are
@@ -39,29 +21,21 @@
 //! contact states, not their causes, so a kind whose executions end where another kind's
 //! do is recognised as that known failure there, not found novel.
 
-use manigraph::explore::{TactileSignature, TipRest};
 use manigraph::manipulation::{
     ManipulationGraph, ManipulationGraphParams, NOVEL, Observation, SUCCESS,
 };
 use manigraph::modes::ModeError;
-use manigraph::replay::Replay;
-use manigraph::robot::Robot;
 use manigraph::skills::{DemoSegmentation, SkillError, SkillGraph, SkillGraphParams};
-use nalgebra::Vector3;
-use rand::rngs::StdRng;
-use rand::{RngExt, SeedableRng};
 use serde::Serialize;
 use std::collections::{BTreeMap, BTreeSet};
 
-use crate::execution::{Execution, SimulateError, derive_seed, judge, run_steps, simulate};
-use crate::scene::{Action, Range, Scene};
-use crate::world::ContactState;
-
-/// Frames at the start of a replay, before any contact, that give the fingertips' rest.
-const REST_FRAMES: usize = 20;
-
-/// Draws per skill before deciding that pose errors there are harmless.
-const FAULT_ATTEMPTS: usize = 6;
+use crate::execution::{SimulateError, derive_seed, simulate};
+use crate::scene::Scene;
+pub use crate::training::FaultSummary;
+use crate::training::{
+    FaultTraining, all_successes, fault_kinds, harmful_fault, nominal_states, skills_of_steps,
+    successful_replays, train_faults, up_to_failure,
+};
 
 /// Faulty executions drawn per execution a held-out failure class still wants for the
 /// novelty test ([`Protocol::novelty_executions`]) before it makes do with fewer.
@@ -148,47 +122,6 @@ pub struct NoveltyScore {
     pub labels: BTreeMap<String, usize>,
 }
 
-/// How one failure kind was injected and how often it could be scored.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct FaultSummary {
-    /// The kind.
-    pub kind: String,
-    /// The chain steps where it did harm: the steps a pose error was harmful at (one at a
-    /// time), or the steps a kind's offsets and skips touch (empty for a kind that changes
-    /// only the physics, or was harmless: then `training` is 0).
-    pub steps: Vec<usize>,
-    /// Harmful training executions with it (the task failed).
-    pub training: usize,
-    /// Harmful test executions with it.
-    pub test: usize,
-    /// Harmful executions with it drawn for the novelty test only, whatever they ended in.
-    pub novelty: usize,
-    /// Harmful executions (training and test) where every skill ended in a contact state
-    /// seen in successes: no skill to blame, not scored.
-    pub unobserved: usize,
-    /// The failures it caused: `"skill K: contact state"` → count (training and test).
-    pub outcomes: BTreeMap<String, usize>,
-}
-
-impl FaultSummary {
-    /// Counts one harmful execution's labelled observations (`None`: unobserved) and
-    /// keeps them in `into`.
-    fn record(&mut self, observed: Option<Vec<Observation>>, into: &mut Vec<Vec<Observation>>) {
-        match observed {
-            Some(o) => {
-                if let Some(last) = o.last() {
-                    *self
-                        .outcomes
-                        .entry(format!("skill {}: {}", last.skill, last.outcome))
-                        .or_default() += 1;
-                }
-                into.push(o);
-            }
-            None => self.unobserved += 1,
-        }
-    }
-}
-
 /// The result of [`evaluate`], written as `EVAL.json`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Evaluation {
@@ -252,355 +185,6 @@ pub enum EvaluateError {
     Empty(String),
 }
 
-/// One replayed execution: per executed skill its signature and the contact state at its
-/// end, and whether the task succeeded.
-struct Replayed {
-    skills: Vec<(usize, Option<TactileSignature>, Option<ContactState>)>,
-    success: bool,
-}
-
-/// A fault to inject: goal offsets at traversal steps and steps dropped.
-#[derive(Debug, Clone, Default)]
-struct Fault {
-    offsets: Vec<(usize, Vector3<f64>)>,
-    skipped: BTreeSet<usize>,
-}
-
-/// Replays `traversal` on a fresh draw from `seed` (with the physics of failure `kind` if
-/// given) with `fault` injected.
-fn replay_once(
-    scene: &Scene,
-    graph: &SkillGraph,
-    traversal: &[usize],
-    seed: u64,
-    kind: Option<&str>,
-    fault: &Fault,
-) -> Result<Replayed, EvaluateError> {
-    let (mut robot, _) = run_steps(scene, seed, kind, 0)
-        .ok_or_else(|| EvaluateError::Empty("scene cannot be drawn".into()))?;
-    // Dropped steps go; the offsets follow their steps to their new places.
-    let kept: Vec<usize> = (0..traversal.len())
-        .filter(|i| !fault.skipped.contains(i))
-        .collect();
-    let executed: Vec<usize> = kept.iter().map(|&i| traversal[i]).collect();
-    let offsets: Vec<(usize, Vector3<f64>)> = fault
-        .offsets
-        .iter()
-        .filter_map(|&(at, d)| kept.iter().position(|&i| i == at).map(|new| (new, d)))
-        .collect();
-    let replay = Replay::default();
-    let exploration = replay.exploration.clone().unwrap_or_default();
-    let period = robot.period();
-    let runs = replay
-        .run_with_offsets(&mut robot, graph, &executed, &offsets)
-        .map_err(|e| EvaluateError::Replay(e.to_string()))?;
-    let success = judge(scene, &robot).0;
-    let rest = runs
-        .first()
-        .map(|r| TipRest::from_frames(&r.frames[..REST_FRAMES.min(r.frames.len())]))
-        .unwrap_or_default();
-    let skills = runs
-        .iter()
-        .map(|r| {
-            let state = r.frames.last().and_then(|f| robot.contact_state_at(f.time));
-            let signature =
-                TactileSignature::from_exploration(&exploration, period, &r.exploration, &rest);
-            (r.skill, signature, state)
-        })
-        .collect();
-    Ok(Replayed { skills, success })
-}
-
-/// The contact states each skill ended in during successful replays.
-type SuccessStates = BTreeMap<usize, BTreeSet<ContactState>>;
-
-/// Observations of a replay whose every skill succeeded.
-fn all_successes(replayed: &Replayed) -> Vec<Observation> {
-    replayed
-        .skills
-        .iter()
-        .filter_map(|(skill, signature, _)| {
-            Some(Observation {
-                skill: *skill,
-                signature: signature.clone()?,
-                outcome: SUCCESS.to_owned(),
-            })
-        })
-        .collect()
-}
-
-/// Observations of a faulty replay up to its first failed skill, which is labelled with
-/// the contact state it ended in; `None` when no skill ended in a contact state outside
-/// `nominal` (or the failed one has no signature).
-fn up_to_failure(replayed: &Replayed, nominal: &SuccessStates) -> Option<Vec<Observation>> {
-    let mut out = Vec::new();
-    for (skill, signature, state) in &replayed.skills {
-        let failure = match (state, nominal.get(skill)) {
-            (Some(state), Some(states)) if !states.contains(state) => Some(state.to_string()),
-            _ => None,
-        };
-        out.push(Observation {
-            skill: *skill,
-            signature: signature.clone()?,
-            outcome: failure.clone().unwrap_or_else(|| SUCCESS.to_owned()),
-        });
-        if failure.is_some() {
-            return Some(out);
-        }
-    }
-    None
-}
-
-/// How a failure kind of the scene is injected into the chain.
-#[derive(Debug, Clone)]
-struct FaultKind {
-    kind: String,
-    /// A pose error that arises at one step at a time and stays for the rest of the chain
-    /// (`steps` long), its distance drawn from this range.
-    per_step: Option<Range>,
-    /// Length of the chain.
-    steps: usize,
-    /// Offsets (task frame; drawn within ± when random, once for all the steps they
-    /// displace) over ranges of chain steps.
-    offsets: Vec<(std::ops::Range<usize>, Vector3<f64>, bool)>,
-    /// Chain steps dropped.
-    skipped: BTreeSet<usize>,
-}
-
-impl FaultKind {
-    /// The fault injected at `step` (for a per-step kind), drawn from `rng`.
-    fn draw(&self, step: Option<usize>, rng: &mut StdRng) -> Fault {
-        let mut offsets: Vec<(usize, Vector3<f64>)> = Vec::new();
-        for (steps, v, random) in &self.offsets {
-            let v = if *random {
-                v.map(|half| {
-                    if half > 0.0 {
-                        rng.random_range(-half..=half)
-                    } else {
-                        0.0
-                    }
-                })
-            } else {
-                *v
-            };
-            offsets.extend(steps.clone().map(|at| (at, v)));
-        }
-        if let (Some(range), Some(step)) = (self.per_step, step) {
-            let angle = rng.random_range(0.0..std::f64::consts::TAU);
-            let r = rng.random_range(range.min..=range.max.max(range.min));
-            let error = Vector3::new(r * angle.cos(), r * angle.sin(), 0.0);
-            offsets.extend((step..self.steps).map(|at| (at, error)));
-        }
-        Fault {
-            offsets,
-            skipped: self.skipped.clone(),
-        }
-    }
-
-    /// The steps where faults of this kind are tried: every step for a pose error, else
-    /// the one fault as a whole (`None`).
-    fn sites(&self) -> Vec<Option<usize>> {
-        if self.per_step.is_some() {
-            (0..self.steps).map(Some).collect()
-        } else {
-            vec![None]
-        }
-    }
-}
-
-/// How far (s) before its end a segment is judged to end in a teacher step: a learned
-/// boundary lies where the next motion shows in the signals, up to about a tenth of a
-/// second after the teacher began it (`scripts/score_sim_skills.py --lags`).
-const END_TOLERANCE: f64 = 0.1;
-
-/// The learned skills standing for each teacher step, from the demonstrations' ground
-/// truth (learning never sees it): the skills whose segments end in the step (by majority
-/// per skill; the end taken [`END_TOLERANCE`] early, at most half the segment), and the
-/// skill whose segment is under way when the step ends (by majority per step) — the one
-/// that finishes what the step does, or the longer skill it ends inside.
-fn skills_of_steps(graph: &SkillGraph, demos: &[Execution]) -> BTreeMap<String, BTreeSet<usize>> {
-    fn majority<K: Ord + Clone, V: Ord + Clone>(
-        votes: BTreeMap<K, BTreeMap<V, usize>>,
-    ) -> Vec<(K, V)> {
-        votes
-            .into_iter()
-            .filter_map(|(k, v)| {
-                let (best, _) = v
-                    .into_iter()
-                    .max_by(|a, b| a.1.cmp(&b.1).then(b.0.cmp(&a.0)))?;
-                Some((k, best))
-            })
-            .collect()
-    }
-    let mut ends_in: BTreeMap<usize, BTreeMap<String, usize>> = BTreeMap::new();
-    let mut under_way: BTreeMap<String, BTreeMap<usize, usize>> = BTreeMap::new();
-    for (name, segments) in &graph.demos {
-        let Some(demo) = demos.iter().find(|d| &d.name == name) else {
-            continue;
-        };
-        let step_at = |t: f64| {
-            demo.truth
-                .primitives
-                .iter()
-                .find(|p| p.start <= t && t < p.end)
-                .map(|p| p.name.clone())
-        };
-        let skill_at = |t: f64| {
-            segments
-                .iter()
-                .find(|(s, _)| s.start <= t && t < s.end)
-                .map(|(_, k)| *k)
-        };
-        for (segment, skill) in segments {
-            let back = END_TOLERANCE.min(0.5 * (segment.end - segment.start));
-            if let Some(step) = step_at(segment.end - back.max(1e-6)) {
-                *ends_in.entry(*skill).or_default().entry(step).or_default() += 1;
-            }
-        }
-        for p in &demo.truth.primitives {
-            if let Some(skill) = skill_at(p.end - 1e-6) {
-                *under_way
-                    .entry(p.name.clone())
-                    .or_default()
-                    .entry(skill)
-                    .or_default() += 1;
-            }
-        }
-    }
-    let mut out: BTreeMap<String, BTreeSet<usize>> = BTreeMap::new();
-    for (skill, step) in majority(ends_in) {
-        out.entry(step).or_default().insert(skill);
-    }
-    for (step, skill) in majority(under_way) {
-        out.entry(step).or_default().insert(skill);
-    }
-    out
-}
-
-/// The scene's failure kinds as faults of `chain` (skills of `graph`).
-///
-/// A step offset displaces the goals from the first chain step standing for its teacher
-/// step up to the first one standing only for a later teacher step that moves to an
-/// absolute target ([`Action::MoveTo`]), or to the end of the chain: after the teacher's
-/// displaced step, its relative moves (guarded moves, slides, lifts) start from where the
-/// displaced one ended, so the error stays until something moves to a place again. The
-/// replayed skills all move to goals, so an offset on one skill alone would be undone by
-/// the next one (a grasp's descent 6 cm too high followed by a close at the right height).
-/// Skipped steps likewise: the skills after them are displaced, over the same reach, by
-/// the move the skipped skills would have made (the goal before them less the last of
-/// theirs) — a twist after a skipped insertion turns where the tool hovered, as the
-/// teacher's relative twist does, instead of going down to the seated goal.
-fn fault_kinds(
-    scene: &Scene,
-    graph: &SkillGraph,
-    chain: &[usize],
-    skills: &BTreeMap<String, BTreeSet<usize>>,
-) -> Vec<FaultKind> {
-    let stands_for = |i: usize, name: &str| skills.get(name).is_some_and(|s| s.contains(&chain[i]));
-    let at =
-        |name: &str| -> Vec<usize> { (0..chain.len()).filter(|&i| stands_for(i, name)).collect() };
-    // The first chain step from `from` on that stands only for a teacher step after `name`
-    // that moves to a place again, or the chain's end.
-    let placed_again = |from: usize, name: &str| -> usize {
-        let later: Vec<&str> = scene
-            .steps
-            .iter()
-            .skip_while(|s| s.name != name)
-            .skip(1)
-            .filter(|s| s.actions.iter().any(|a| matches!(a, Action::MoveTo { .. })))
-            .map(|s| s.name.as_str())
-            .collect();
-        (from..chain.len())
-            .find(|&i| !stands_for(i, name) && later.iter().any(|l| stands_for(i, l)))
-            .unwrap_or(chain.len())
-    };
-    let goal = |i: usize| Vector3::from(graph.nodes[chain[i]].goal_pose.position);
-    scene
-        .failures
-        .iter()
-        .map(|f| {
-            let mut offsets: Vec<(std::ops::Range<usize>, Vector3<f64>, bool)> = f
-                .step_offsets
-                .iter()
-                .filter_map(|o| {
-                    let first = *at(&o.step).first()?;
-                    let reach = first..placed_again(first + 1, &o.step);
-                    Some((reach, Vector3::from(o.offset), o.random))
-                })
-                .collect();
-            let mut skipped = BTreeSet::new();
-            for name in &f.skip_steps {
-                let steps = at(name);
-                skipped.extend(steps.iter().copied());
-                // Each run of consecutive skipped chain steps, after the first step.
-                let mut runs: Vec<(usize, usize)> = Vec::new();
-                for &i in &steps {
-                    match runs.last_mut() {
-                        Some((_, end)) if *end == i => *end = i + 1,
-                        _ => runs.push((i, i + 1)),
-                    }
-                }
-                for (first, end) in runs.into_iter().filter(|&(first, _)| first > 0) {
-                    let unmade = goal(first - 1) - goal(end - 1);
-                    offsets.push((end..placed_again(end, name), unmade, false));
-                }
-            }
-            FaultKind {
-                kind: f.kind.clone(),
-                per_step: f.object_error,
-                steps: chain.len(),
-                offsets,
-                skipped,
-            }
-        })
-        .collect()
-}
-
-/// A harmful fault of `kind` at `site`: the replay, or `None` after [`FAULT_ATTEMPTS`]
-/// harmless draws.
-fn harmful_fault(
-    scene: &Scene,
-    graph: &SkillGraph,
-    chain: &[usize],
-    kind: &FaultKind,
-    site: Option<usize>,
-    seed: u64,
-) -> Result<Option<Replayed>, EvaluateError> {
-    let mut rng = StdRng::seed_from_u64(seed);
-    for attempt in 0..FAULT_ATTEMPTS {
-        let fault = kind.draw(site, &mut rng);
-        let draw = derive_seed(seed, &[attempt as u64]);
-        let r = replay_once(scene, graph, chain, draw, Some(&kind.kind), &fault)?;
-        if !r.success {
-            return Ok(Some(r));
-        }
-    }
-    Ok(None)
-}
-
-/// Those of `count` sampled traversals, each replayed on a fresh draw (seeds derived from
-/// `seed`), that the simulator judges successful; `progress` hears the number (from 1) of
-/// each replay before it runs.
-fn successful_replays(
-    scene: &Scene,
-    graph: &SkillGraph,
-    count: usize,
-    seed: u64,
-    progress: &mut dyn FnMut(usize),
-) -> Result<Vec<Replayed>, EvaluateError> {
-    let mut out = Vec::new();
-    for k in 0..count {
-        progress(k + 1);
-        let s = derive_seed(seed, &[k as u64]);
-        let traversal = graph.sample_traversal(s, 30);
-        let r = replay_once(scene, graph, &traversal, s, None, &Fault::default())?;
-        if r.success {
-            out.push(r);
-        }
-    }
-    Ok(out)
-}
-
 /// Runs the whole pipeline on fresh simulated data and scores the monitor.
 pub fn evaluate(scene: &Scene, protocol: &Protocol) -> Result<(Evaluation, Models), EvaluateError> {
     evaluate_with_progress(scene, protocol, &mut |_| {})
@@ -651,7 +235,13 @@ pub fn evaluate_with_progress(
         })?;
     // The most frequent traversal stands for the task; failures are injected into it.
     let chain = graph.sample_traversal(derive_seed(seed, &[2]), 30);
-    let kinds = fault_kinds(scene, &graph, &chain, &skills_of_steps(&graph, &demos));
+    let steps = skills_of_steps(&graph, |name| {
+        demos
+            .iter()
+            .find(|d| d.name == name)
+            .map(|d| d.truth.primitives.as_slice())
+    });
+    let kinds = fault_kinds(scene, &graph, &chain, Some(&steps));
 
     // Training: successful traversals, the contact states they end their skills in, then
     // harmful faults of every kind.
@@ -686,81 +276,24 @@ pub fn evaluate_with_progress(
             ))
         },
     )?;
-    let mut nominal: SuccessStates = BTreeMap::new();
-    for (skill, _, state) in successes
-        .iter()
-        .chain(&test_successes)
-        .flat_map(|r| &r.skills)
-    {
-        if let Some(state) = state {
-            nominal.entry(*skill).or_default().insert(*state);
-        }
-    }
+    let nominal = nominal_states(successes.iter().chain(&test_successes));
     let successes: Vec<Vec<Observation>> = successes.iter().map(all_successes).collect();
-    let mut summaries: Vec<FaultSummary> = kinds
-        .iter()
-        .map(|k| FaultSummary {
-            kind: k.kind.clone(),
-            steps: Vec::new(),
-            training: 0,
-            test: 0,
-            novelty: 0,
-            unobserved: 0,
-            outcomes: BTreeMap::new(),
-        })
-        .collect();
-    // The labelled training executions of every kind, and the sites where each did harm.
-    let mut failures: Vec<Vec<Observation>> = Vec::new();
-    // The fault kind (index into `kinds`) of each of `failures`.
-    let mut failure_kinds: Vec<usize> = Vec::new();
-    let mut harmful_sites: Vec<(usize, Option<usize>)> = Vec::new();
-    // Failure class → the (kind, site) of each training execution that ended in it.
-    let mut sources: BTreeMap<String, Vec<(usize, Option<usize>)>> = BTreeMap::new();
-    for (ki, kind) in kinds.iter().enumerate() {
-        for (si, site) in kind.sites().into_iter().enumerate() {
-            progress(&format!(
-                "training faults: {}{}",
-                kind.kind,
-                site.map_or(String::new(), |s| format!(
-                    " at skill {} of {}",
-                    s + 1,
-                    chain.len()
-                ))
-            ));
-            let mut found = 0;
-            for k in 0..protocol.training_failures {
-                let s = derive_seed(seed, &[4, ki as u64, si as u64, k as u64]);
-                match harmful_fault(scene, &graph, &chain, kind, site, s)? {
-                    Some(r) => {
-                        found += 1;
-                        let observed = up_to_failure(&r, &nominal);
-                        if let Some(last) = observed.as_ref().and_then(|o| o.last()) {
-                            sources
-                                .entry(last.outcome.clone())
-                                .or_default()
-                                .push((ki, site));
-                        }
-                        summaries[ki].record(observed, &mut failures);
-                        failure_kinds.resize(failures.len(), ki);
-                    }
-                    None if found == 0 && k == 0 => break,
-                    None => {}
-                }
-            }
-            summaries[ki].training += found;
-            if found > 0 {
-                harmful_sites.push((ki, site));
-                summaries[ki].steps.extend(site.map_or_else(
-                    || {
-                        let mut touched: BTreeSet<usize> = kind.skipped.clone();
-                        touched.extend(kind.offsets.iter().flat_map(|o| o.0.clone()));
-                        touched.into_iter().collect::<Vec<_>>()
-                    },
-                    |s| vec![s],
-                ));
-            }
-        }
-    }
+    let FaultTraining {
+        failures,
+        failure_kinds,
+        harmful_sites,
+        sources,
+        mut summaries,
+    } = train_faults(
+        scene,
+        &graph,
+        &chain,
+        &kinds,
+        &nominal,
+        protocol.training_failures,
+        seed,
+        progress,
+    )?;
     let params = ManipulationGraphParams::default();
     // Training without the observations of one failure class, or with all of them.
     let training_of = |left_out: Option<&str>| -> Vec<Vec<Observation>> {

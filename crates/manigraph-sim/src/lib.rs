@@ -13,4 +13,5 @@ pub mod robot;
 pub mod scene;
 pub mod teacher;
 pub mod terrain;
+pub mod training;
 pub mod world;

@@ -1,12 +1,14 @@
 //! Writing executions: `DIR/demos/NAME.mcap` for successful demonstrations,
 //! `DIR/failures/NAME.mcap` for failed executions, each with `NAME.truth.json` beside it;
-//! or, as CSV, a folder `NAME/` of one CSV per stream.
+//! or, as CSV, a folder `NAME/` of one CSV per stream; and reading the teacher's steps back
+//! from a `NAME.truth.json`.
 
 use std::path::{Path, PathBuf};
 
 use manigraph::io::{csv_recording, mcap, write_atomic};
 
 use crate::execution::Execution;
+use crate::teacher::PrimitiveInterval;
 
 /// File format of the recordings.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -31,6 +33,72 @@ pub enum OutputError {
         /// Why.
         source: std::io::Error,
     },
+}
+
+/// Why a truth file could not be read.
+#[derive(Debug, thiserror::Error)]
+pub enum TruthError {
+    /// The file could not be read.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The file is not a truth file (with line and column).
+    #[error("{path}: {source}")]
+    Json {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: serde_json::Error,
+    },
+    /// A step's interval is not a finite, non-empty span.
+    #[error(
+        "{path}: primitives[{index}] ({name}): start {start} and end {end} are not finite with start < end"
+    )]
+    Interval {
+        /// The file.
+        path: PathBuf,
+        /// Which step.
+        index: usize,
+        /// Its name.
+        name: String,
+        /// Its start (s).
+        start: f64,
+        /// Its end (s).
+        end: f64,
+    },
+}
+
+/// The teacher's steps of an execution, from its `NAME.truth.json` (only `primitives` is
+/// read).
+pub fn read_primitives(path: &Path) -> Result<Vec<PrimitiveInterval>, TruthError> {
+    #[derive(serde::Deserialize)]
+    struct Steps {
+        primitives: Vec<PrimitiveInterval>,
+    }
+    let text = std::fs::read_to_string(path).map_err(|source| TruthError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let steps: Steps = serde_json::from_str(&text).map_err(|source| TruthError::Json {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    for (index, p) in steps.primitives.iter().enumerate() {
+        if !(p.start.is_finite() && p.end.is_finite() && p.start < p.end) {
+            return Err(TruthError::Interval {
+                path: path.to_path_buf(),
+                index,
+                name: p.name.clone(),
+                start: p.start,
+                end: p.end,
+            });
+        }
+    }
+    Ok(steps.primitives)
 }
 
 fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> OutputError + '_ {

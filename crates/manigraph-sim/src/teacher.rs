@@ -26,7 +26,7 @@ const SETTLE: f64 = 0.3;
 /// the next one, so it ends with the teacher's pause before the next step; `reached` is
 /// when the step's own actions were done, the sensory event it ends in (the moment the
 /// pause begins).
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PrimitiveInterval {
     /// The step's name.
     pub name: String,

@@ -1,0 +1,165 @@
+//! `manigraph explore`: replay a learned skill graph on the simulated robot with
+//! exploratory movements, successful and with injected faults, and learn the contact modes
+//! and the manipulation graph from the tactile responses.
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use manigraph::io::write_atomic;
+use manigraph::skills::SkillGraph;
+use manigraph_sim::evaluate::FaultSummary;
+use manigraph_sim::output::read_primitives;
+use manigraph_sim::scene::Scene;
+use manigraph_sim::teacher::PrimitiveInterval;
+use manigraph_sim::training::{ExploreProtocol, StepSkills, explore, skills_of_steps};
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+#[derive(Args)]
+pub(crate) struct ExploreArgs {
+    /// A shipped task (grasp, unscrew, peg) or a scene file (JSON): the simulated world.
+    #[arg(long)]
+    task: String,
+    /// The model folder: skill_graph.json is read from it (`manigraph learn --out`),
+    /// manipulation_graph.json/.dot and exploration.json are written into it.
+    #[arg(long)]
+    model: PathBuf,
+    /// Seed of every draw: traversals, scenes, faults.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// The demonstrations the skill graph was learned from (simulator output or its
+    /// demos/), for their NAME.truth.json: the teacher's steps, which place the failure
+    /// kinds that skip or displace a step. Without it those kinds are left out.
+    #[arg(long)]
+    demos: Option<PathBuf>,
+    /// Successful traversals of the skill graph, sampled by edge strength (the paper: 10).
+    #[arg(long, default_value_t = 10)]
+    traversals: usize,
+    /// Failed executions per fault kind and site where failures occur (the paper: 10).
+    #[arg(long, default_value_t = 10)]
+    failures: usize,
+}
+
+/// `exploration.json`: what the manipulation graph was trained on.
+#[derive(Serialize)]
+struct ExplorationJson<'a> {
+    schema_version: u32,
+    task: &'a str,
+    seed: u64,
+    /// Sampled successful traversals, and how many of them succeeded.
+    traversals: usize,
+    successful_traversals: usize,
+    failures_per_site: usize,
+    /// The traversal faults were injected into (skill ids).
+    chain: &'a [usize],
+    /// Per failure kind: where it did harm and what it led to.
+    faults: &'a [FaultSummary],
+    /// Kinds that name teacher steps, left out for want of `--demos`.
+    unplaced: &'a [String],
+    training_observations: usize,
+    modes: usize,
+}
+
+/// The map from teacher steps to the graph's skills, from the truth files beside the
+/// demonstrations in `dir` (its `demos/` when it has one).
+fn steps_from_truth(graph: &SkillGraph, dir: &Path) -> Result<StepSkills> {
+    let dir = if dir.join("demos").is_dir() {
+        dir.join("demos")
+    } else {
+        dir.to_path_buf()
+    };
+    let mut truths: BTreeMap<&str, Vec<PrimitiveInterval>> = BTreeMap::new();
+    for (id, _) in &graph.demos {
+        let path = dir.join(format!("{id}.truth.json"));
+        if !path.is_file() {
+            bail!(
+                "--demos: {} is missing: the skill graph was learned from demonstration {id:?}, whose truth file should be there",
+                path.display()
+            );
+        }
+        truths.insert(id, read_primitives(&path).context("--demos")?);
+    }
+    Ok(skills_of_steps(graph, |id| {
+        truths.get(id).map(Vec::as_slice)
+    }))
+}
+
+pub(crate) fn run_explore(args: &ExploreArgs) -> Result<()> {
+    if args.traversals == 0 {
+        bail!(
+            "--traversals: at least 1 successful traversal is needed to know what success feels like"
+        );
+    }
+    let scene = Scene::load(&args.task).context("--task")?;
+    let graph_path = args.model.join("skill_graph.json");
+    let text = std::fs::read_to_string(&graph_path).with_context(|| {
+        format!(
+            "{}: cannot read (learn one with `manigraph learn DIR --out {}`)",
+            graph_path.display(),
+            args.model.display()
+        )
+    })?;
+    let graph = SkillGraph::from_json(&text).with_context(|| graph_path.display().to_string())?;
+    let steps = match &args.demos {
+        Some(dir) => Some(steps_from_truth(&graph, dir)?),
+        None => None,
+    };
+    let protocol = ExploreProtocol {
+        traversals: args.traversals,
+        failures: args.failures,
+        seed: args.seed,
+    };
+    let bar = ProgressBar::new_spinner();
+    bar.set_style(
+        ProgressStyle::with_template("[{elapsed_precise}] {spinner} {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_spinner()),
+    );
+    let explored = explore(&scene, &graph, steps.as_ref(), &protocol, &mut |stage| {
+        bar.set_message(stage.to_owned());
+        bar.tick();
+    })
+    .with_context(|| format!("exploring {} with {}", scene.name, graph_path.display()))?;
+    bar.finish_and_clear();
+    let summary = ExplorationJson {
+        schema_version: 1,
+        task: &scene.name,
+        seed: args.seed,
+        traversals: args.traversals,
+        successful_traversals: explored.successes,
+        failures_per_site: args.failures,
+        chain: &explored.chain,
+        faults: &explored.faults,
+        unplaced: &explored.unplaced,
+        training_observations: explored.training.len(),
+        modes: explored.manipulation.modes.n_modes(),
+    };
+    let files = [
+        ("manipulation_graph.json", explored.manipulation.to_json()?),
+        ("manipulation_graph.dot", explored.manipulation.to_dot()),
+        ("exploration.json", serde_json::to_string_pretty(&summary)?),
+    ];
+    for (name, text) in files {
+        let path = args.model.join(name);
+        write_atomic(&path, text.as_bytes())
+            .with_context(|| format!("{}: cannot write", path.display()))?;
+    }
+    let failed: usize = explored.faults.iter().map(|f| f.training).sum();
+    println!(
+        "{}: {} of {} traversals succeeded, {} failed executions; {} contact modes, {} states; wrote manipulation_graph.json, manipulation_graph.dot and exploration.json to {}",
+        scene.name,
+        explored.successes,
+        args.traversals,
+        failed,
+        explored.manipulation.modes.n_modes(),
+        explored.manipulation.states.len(),
+        args.model.display()
+    );
+    if !explored.unplaced.is_empty() {
+        eprintln!(
+            "note: failure kinds naming teacher steps were not injected ({}); give --demos DIR with the demonstrations' truth files to place them",
+            explored.unplaced.join(", ")
+        );
+    }
+    Ok(())
+}
