@@ -63,7 +63,7 @@ struct ExplorationJson<'a> {
 
 /// The map from teacher steps to the graph's skills, from the truth files beside the
 /// demonstrations in `dir` (its `demos/` when it has one).
-fn steps_from_truth(graph: &SkillGraph, dir: &Path) -> Result<StepSkills> {
+pub(crate) fn steps_from_truth(graph: &SkillGraph, dir: &Path) -> Result<StepSkills> {
     let dir = if dir.join("demos").is_dir() {
         dir.join("demos")
     } else {
@@ -85,6 +85,20 @@ fn steps_from_truth(graph: &SkillGraph, dir: &Path) -> Result<StepSkills> {
     }))
 }
 
+/// `model/skill_graph.json` and its path.
+pub(crate) fn read_skill_graph(model: &Path) -> Result<(SkillGraph, PathBuf)> {
+    let path = model.join("skill_graph.json");
+    let text = std::fs::read_to_string(&path).with_context(|| {
+        format!(
+            "{}: cannot read (learn one with `manigraph learn DIR --out {}`)",
+            path.display(),
+            model.display()
+        )
+    })?;
+    let graph = SkillGraph::from_json(&text).with_context(|| path.display().to_string())?;
+    Ok((graph, path))
+}
+
 pub(crate) fn run_explore(args: &ExploreArgs) -> Result<()> {
     if args.traversals == 0 {
         bail!(
@@ -92,15 +106,7 @@ pub(crate) fn run_explore(args: &ExploreArgs) -> Result<()> {
         );
     }
     let scene = Scene::load(&args.task).context("--task")?;
-    let graph_path = args.model.join("skill_graph.json");
-    let text = std::fs::read_to_string(&graph_path).with_context(|| {
-        format!(
-            "{}: cannot read (learn one with `manigraph learn DIR --out {}`)",
-            graph_path.display(),
-            args.model.display()
-        )
-    })?;
-    let graph = SkillGraph::from_json(&text).with_context(|| graph_path.display().to_string())?;
+    let (graph, graph_path) = read_skill_graph(&args.model)?;
     let steps = match &args.demos {
         Some(dir) => Some(steps_from_truth(&graph, dir)?),
         None => None,

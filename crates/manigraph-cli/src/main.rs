@@ -7,6 +7,7 @@ mod demo;
 mod evaluate;
 mod explore;
 mod learn;
+mod monitor;
 mod plot;
 mod recordings;
 mod segment;
@@ -38,6 +39,9 @@ enum Command {
     /// Replay a learned skill graph with exploratory movements, successful and with
     /// injected faults, and learn the contact modes and the manipulation graph.
     Explore(explore::ExploreArgs),
+    /// Execute a saved skill graph once on the simulated robot, judging each skill by
+    /// touch with the saved manipulation graph.
+    Monitor(monitor::MonitorArgs),
     /// Draw a recording (MCAP or CSV folder) over time as SVG, with its truth if given.
     Plot(plot::PlotArgs),
     /// Run the whole pipeline on fresh simulated data and score the execution monitor.
@@ -54,6 +58,7 @@ fn main() -> std::process::ExitCode {
         Command::Learn(args) => learn::run_learn(&args),
         Command::Simulate(args) => simulate::run_simulate(&args),
         Command::Explore(args) => explore::run_explore(&args),
+        Command::Monitor(args) => monitor::run_monitor(&args),
         Command::Plot(args) => plot::run_plot(&args),
         Command::Evaluate(args) => evaluate::run_evaluate(&args),
         Command::Demo(args) => demo::run_demo(&args),

@@ -482,6 +482,43 @@ fn explore_learns_the_manipulation_graph_from_a_saved_skill_graph() {
     // The same seed, the same graph.
     let (again, _, _) = explore(&model, true);
     assert_eq!(again, graph_text);
+    // Another process monitors executions with the saved graphs.
+    let monitor = |extra: &[&str]| {
+        let mut args = vec!["monitor", "--task", "grasp", "--model"];
+        let model = path(&model);
+        args.push(&model);
+        args.extend(extra);
+        manigraph(&args)
+    };
+    let verdicts: Vec<&str> = kinds.iter().copied().chain(["novel"]).collect();
+    let report =
+        |stdout: &str| -> serde_json::Value { serde_json::from_str(stdout).expect("json") };
+    let (ok, stdout, stderr) = monitor(&["--seed", "5"]);
+    assert!(ok, "{stderr}");
+    let clean = report(&stdout);
+    assert_eq!(clean["task_success"], true, "{clean}");
+    let skills = clean["skills"].as_array().expect("skills");
+    assert!(!skills.is_empty());
+    for s in skills {
+        let verdict = s["verdict"].as_str().expect("verdict");
+        assert!(verdicts.contains(&verdict), "{verdict}");
+        assert!(s["contact_state"].is_string());
+    }
+    let sim_dir = path(&sim);
+    let (ok, stdout, stderr) = monitor(&[
+        "--seed",
+        "5",
+        "--fault",
+        "missed_grasp",
+        "--demos",
+        &sim_dir,
+    ]);
+    assert!(ok, "{stderr}");
+    assert_eq!(report(&stdout)["task_success"], false, "{stdout}");
+    let (ok, _, stderr) = monitor(&["--fault", "missed_grasp"]);
+    assert!(!ok && stderr.contains("--demos"), "{stderr}");
+    let (ok, _, stderr) = monitor(&["--fault", "no_such_kind"]);
+    assert!(!ok && stderr.contains("pose_error"), "{stderr}");
 }
 
 #[test]

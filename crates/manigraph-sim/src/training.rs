@@ -685,3 +685,82 @@ pub fn explore(
             .collect(),
     })
 }
+
+/// One executed skill of [`execute`]: what the monitor is given, and the simulator's truth.
+#[derive(Debug, Clone)]
+pub struct ExecutedSkill {
+    /// The skill (node id).
+    pub skill: usize,
+    /// The tactile signature of the exploration after it (`None` when the exploration
+    /// recorded no tactile frames).
+    pub signature: Option<TactileSignature>,
+    /// The simulator's contact state at its end.
+    pub contact_state: Option<ContactState>,
+}
+
+/// An execution of a skill graph on the simulated robot ([`execute`]).
+#[derive(Debug, Clone)]
+pub struct Executed {
+    /// The skills in the order executed.
+    pub skills: Vec<ExecutedSkill>,
+    /// Whether the simulator judges the task done.
+    pub success: bool,
+}
+
+/// Executes a traversal of `graph` sampled from `seed` on a fresh draw of `scene`, each
+/// skill explored at its end, with a fault of the scene's kind `fault` injected when given
+/// (at a site chosen from `seed`; drawn again while harmless, as in training, at most 6
+/// times: `Ok(None)` when no draw did harm). `steps` places the kinds that name teacher
+/// steps ([`skills_of_steps`]). An unknown kind, or one that names steps without `steps`,
+/// is an error.
+pub fn execute(
+    scene: &Scene,
+    graph: &SkillGraph,
+    steps: Option<&StepSkills>,
+    fault: Option<&str>,
+    seed: u64,
+) -> Result<Option<Executed>, EvaluateError> {
+    let traversal = graph.sample_traversal(derive_seed(seed, &[2]), 30);
+    let replayed = match fault {
+        None => Some(replay_once(
+            scene,
+            graph,
+            &traversal,
+            seed,
+            None,
+            &Fault::default(),
+        )?),
+        Some(name) => {
+            let kinds = fault_kinds(scene, graph, &traversal, steps);
+            let Some(kind) = kinds.iter().find(|k| k.kind == name) else {
+                let known: Vec<&str> = kinds.iter().map(|k| k.kind.as_str()).collect();
+                return Err(EvaluateError::Empty(format!(
+                    "scene {} has no failure kind {name:?} (it has {})",
+                    scene.name,
+                    known.join(", ")
+                )));
+            };
+            let sites = kind.sites();
+            if sites.is_empty() {
+                return Err(EvaluateError::Empty(format!(
+                    "failure kind {name:?} names teacher steps: the map from steps to skills (the demonstrations' truth) is needed to place it"
+                )));
+            }
+            let mut rng = StdRng::seed_from_u64(derive_seed(seed, &[8]));
+            let site = sites[rng.random_range(0..sites.len())];
+            harmful_fault(scene, graph, &traversal, kind, site, seed)?
+        }
+    };
+    Ok(replayed.map(|r| Executed {
+        skills: r
+            .skills
+            .into_iter()
+            .map(|(skill, signature, contact_state)| ExecutedSkill {
+                skill,
+                signature,
+                contact_state,
+            })
+            .collect(),
+        success: r.success,
+    }))
+}

@@ -24,7 +24,7 @@ use crate::explore::TactileSignature;
 use crate::modes::{ModeError, ModeParams, Modes, calibrated_threshold};
 use crate::skills::Edge;
 use crate::stats::median_in_place;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
 /// The outcome label of a successful skill.
@@ -58,7 +58,7 @@ pub struct Observation {
 }
 
 /// A state of the manipulation graph.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct State {
     /// The skill.
     pub skill: usize,
@@ -447,22 +447,74 @@ fn finite_median(ds: Vec<f64>) -> Option<f64> {
 }
 
 /// Version of the `manipulation_graph.json` layout.
-pub const SCHEMA_VERSION: u32 = 5;
+pub const SCHEMA_VERSION: u32 = 6;
 
-#[derive(Serialize)]
+#[derive(Serialize, Deserialize)]
 struct ModeJson {
     id: usize,
     count: usize,
 }
 
-#[derive(Serialize)]
-struct GraphJson<'a> {
+/// One training signature as the monitor keeps it.
+#[derive(Serialize, Deserialize)]
+struct TrainingJson {
+    skill: usize,
+    outcome: String,
+    failure_mate: Option<(usize, f64)>,
+}
+
+/// What the monitor measures against: the modes (with the standardised training
+/// signatures) and each training signature's skill, outcome and failure mate.
+#[derive(Serialize, Deserialize)]
+struct MonitorJson {
+    modes: Modes,
+    training: Vec<TrainingJson>,
+}
+
+#[derive(Serialize, Deserialize)]
+struct GraphJson {
     schema_version: u32,
     modes: Vec<ModeJson>,
-    novelty_distance: &'a BTreeMap<usize, f64>,
-    success_distance: &'a BTreeMap<usize, f64>,
-    states: &'a [State],
-    edges: &'a [Edge],
+    novelty_distance: BTreeMap<usize, f64>,
+    success_distance: BTreeMap<usize, f64>,
+    states: Vec<State>,
+    edges: Vec<Edge>,
+    monitor: MonitorJson,
+}
+
+/// Only the version, read first so that another layout is named as such.
+#[derive(Deserialize)]
+struct VersionJson {
+    schema_version: u32,
+}
+
+/// Why a `manipulation_graph.json` cannot be read.
+#[derive(Debug, thiserror::Error)]
+pub enum ManipulationGraphReadError {
+    /// Not JSON of this layout (with line and column).
+    #[error("{0}")]
+    Json(#[from] serde_json::Error),
+    /// Another layout version.
+    #[error(
+        "schema_version {0}: this build reads version {SCHEMA_VERSION}{hint}",
+        hint = if *.0 < 6 { " (before version 6 the file had no training signatures to monitor against; train the graph again)" } else { "" }
+    )]
+    Version(u32),
+    /// A field holds a value the graph cannot have.
+    #[error("{field}: {problem}")]
+    Field {
+        /// Where, e.g. `states[3].mode`.
+        field: String,
+        /// What is wrong with it.
+        problem: String,
+    },
+}
+
+fn bad(field: impl Into<String>, problem: impl Into<String>) -> ManipulationGraphReadError {
+    ManipulationGraphReadError::Field {
+        field: field.into(),
+        problem: problem.into(),
+    }
 }
 
 impl ManipulationGraph {
@@ -601,9 +653,12 @@ impl ManipulationGraph {
             .map(|(i, _)| i)
     }
 
-    /// The graph as `manipulation_graph.json`: `schema_version`, `modes` (`id`, `count` of
-    /// training signatures), `novelty_distance`, `success_distance`, `states` (`skill`, `mode`, `kind`,
-    /// `count`, `mixed`), `edges` (`from`, `to` state indices, `count`, `probability`).
+    /// The graph as `manipulation_graph.json` (docs/manipulation_graph.md):
+    /// `schema_version`, `modes` (`id`, `count` of training signatures),
+    /// `novelty_distance`, `success_distance`, `states` (`skill`, `mode`, `kind`, `count`,
+    /// `mixed`), `edges` (`from`, `to` state indices, `count`, `probability`), and
+    /// `monitor`: what [`ManipulationGraph::monitor`] measures against, so that
+    /// [`ManipulationGraph::from_json`] gives back the same graph.
     pub fn to_json(&self) -> Result<String, serde_json::Error> {
         let modes = (0..self.modes.n_modes())
             .map(|id| ModeJson {
@@ -611,13 +666,152 @@ impl ManipulationGraph {
                 count: self.modes.labels().iter().filter(|&&l| l == id).count(),
             })
             .collect();
+        let mut skill_of = vec![0; self.outcomes.len()];
+        for (&skill, after) in &self.observed_after {
+            for &i in after {
+                if let Some(s) = skill_of.get_mut(i) {
+                    *s = skill;
+                }
+            }
+        }
+        let training = skill_of
+            .into_iter()
+            .zip(&self.outcomes)
+            .zip(&self.failure_mates)
+            .map(|((skill, outcome), mate)| TrainingJson {
+                skill,
+                outcome: outcome.clone(),
+                failure_mate: *mate,
+            })
+            .collect();
         serde_json::to_string_pretty(&GraphJson {
             schema_version: SCHEMA_VERSION,
             modes,
-            novelty_distance: &self.novelty_distance,
-            success_distance: &self.success_distance,
-            states: &self.states,
-            edges: &self.transitions,
+            novelty_distance: self.novelty_distance.clone(),
+            success_distance: self.success_distance.clone(),
+            states: self.states.clone(),
+            edges: self.transitions.clone(),
+            monitor: MonitorJson {
+                modes: self.modes.clone(),
+                training,
+            },
+        })
+    }
+
+    /// Reads a graph written by [`ManipulationGraph::to_json`]: it monitors as the graph
+    /// that was written (another process can monitor with the graph an exploration
+    /// learned). Checks that lengths agree, numbers are finite, distances positive, and
+    /// states, edges and failure mates name what exists; an error names the field.
+    ///
+    /// ```
+    /// use manigraph::explore::TactileSignature;
+    /// use manigraph::manipulation::{ManipulationGraph, ManipulationGraphParams, Observation};
+    /// let obs = |a: f64, outcome: &str, i: usize| Observation {
+    ///     skill: 0,
+    ///     signature: TactileSignature { values: vec![a + 0.01 * (i % 3) as f64, 1.0] },
+    ///     outcome: outcome.into(),
+    /// };
+    /// let training: Vec<Vec<Observation>> = (0..12)
+    ///     .map(|i| vec![if i % 2 == 0 { obs(0.0, "success", i) } else { obs(5.0, "slip", i) }])
+    ///     .collect();
+    /// let graph = ManipulationGraphParams::default().learn(&training).unwrap();
+    /// let read = ManipulationGraph::from_json(&graph.to_json().unwrap()).unwrap();
+    /// assert_eq!(read, graph);
+    /// assert_eq!(read.monitor(0, &obs(5.0, "", 1).signature).label(), "slip");
+    /// ```
+    pub fn from_json(text: &str) -> Result<ManipulationGraph, ManipulationGraphReadError> {
+        let version: VersionJson = serde_json::from_str(text)?;
+        if version.schema_version != SCHEMA_VERSION {
+            return Err(ManipulationGraphReadError::Version(version.schema_version));
+        }
+        let doc: GraphJson = serde_json::from_str(text)?;
+        let modes = doc.monitor.modes;
+        modes
+            .check()
+            .map_err(|(field, problem)| bad(format!("monitor.modes.{field}"), problem))?;
+        let n = modes.labels().len();
+        if doc.monitor.training.len() != n {
+            return Err(bad(
+                "monitor.training",
+                format!(
+                    "{} entries for {n} training signatures in monitor.modes",
+                    doc.monitor.training.len()
+                ),
+            ));
+        }
+        let mut observed_after: BTreeMap<usize, Vec<usize>> = BTreeMap::new();
+        for (i, t) in doc.monitor.training.iter().enumerate() {
+            observed_after.entry(t.skill).or_default().push(i);
+            if let Some((j, d)) = t.failure_mate {
+                let mate_of_skill = doc
+                    .monitor
+                    .training
+                    .get(j)
+                    .is_some_and(|m| m.skill == t.skill);
+                if !mate_of_skill || j == i || !(d.is_finite() && d >= 0.0) {
+                    return Err(bad(
+                        format!("monitor.training[{i}].failure_mate"),
+                        format!(
+                            "[{j}, {d}] is no other training signature of skill {} at a finite distance",
+                            t.skill
+                        ),
+                    ));
+                }
+            }
+        }
+        for (name, distances) in [
+            ("novelty_distance", &doc.novelty_distance),
+            ("success_distance", &doc.success_distance),
+        ] {
+            if let Some((skill, d)) = distances
+                .iter()
+                .find(|(_, d)| !(d.is_finite() && **d > 0.0))
+            {
+                return Err(bad(
+                    format!("{name}.{skill}"),
+                    format!("{d} is not a positive distance"),
+                ));
+            }
+        }
+        for (i, state) in doc.states.iter().enumerate() {
+            if state.mode >= modes.n_modes() {
+                return Err(bad(
+                    format!("states[{i}].mode"),
+                    format!("{} but there are {} modes", state.mode, modes.n_modes()),
+                ));
+            }
+        }
+        for (i, e) in doc.edges.iter().enumerate() {
+            for (name, id) in [("from", e.from), ("to", e.to)] {
+                if id >= doc.states.len() {
+                    return Err(bad(
+                        format!("edges[{i}].{name}"),
+                        format!("{id} but there are {} states", doc.states.len()),
+                    ));
+                }
+            }
+            if !(0.0..=1.0).contains(&e.probability) {
+                return Err(bad(
+                    format!("edges[{i}].probability"),
+                    format!("{} is not a probability in [0, 1]", e.probability),
+                ));
+            }
+        }
+        let (outcomes, failure_mates) = doc
+            .monitor
+            .training
+            .into_iter()
+            .map(|t| (t.outcome, t.failure_mate))
+            .unzip();
+        Ok(ManipulationGraph {
+            modes,
+            states: doc.states,
+            transitions: doc.edges,
+            observed_after,
+            outcomes,
+            novelty_distance: doc.novelty_distance,
+            success_distance: doc.success_distance,
+            failure_mates,
         })
     }
 

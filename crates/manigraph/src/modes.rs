@@ -28,6 +28,7 @@
 
 use crate::cluster::{ClusterError, Clusters, SpectralParams, neighbour_scale};
 use crate::explore::TactileSignature;
+use serde::{Deserialize, Serialize};
 
 /// Settings of mode discovery.
 #[derive(Debug, Clone, PartialEq)]
@@ -92,8 +93,10 @@ pub enum ModeError {
     Cluster(#[from] ClusterError),
 }
 
-/// Contact modes learned from signatures.
-#[derive(Debug, Clone, PartialEq)]
+/// Contact modes learned from signatures. Serialised whole inside
+/// `manipulation_graph.json` (docs/manipulation_graph.md), so that a saved graph monitors
+/// as the one that was learned.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Modes {
     mean: Vec<f64>,
     scale: Vec<f64>,
@@ -327,6 +330,85 @@ pub(crate) fn calibrated_threshold(mut scores: Vec<f64>, false_alarm: f64) -> f6
 }
 
 impl Modes {
+    /// Checks a deserialised value: every length agrees, every number is finite, scales
+    /// and spreads are positive, labels name modes. The error names the field.
+    pub(crate) fn check(&self) -> Result<(), (String, String)> {
+        let bad = |field: String, problem: String| Err((field, problem));
+        let d = self.mean.len();
+        if d == 0 {
+            return bad("mean".into(), "no values".into());
+        }
+        let vectors = [
+            ("scale", &self.scale),
+            ("spreads", &self.spreads),
+            ("mean", &self.mean),
+        ];
+        for (name, v) in vectors {
+            if let Some(x) = v.iter().find(|x| !x.is_finite()) {
+                return bad(name.into(), format!("{x} is not finite"));
+            }
+        }
+        if self.scale.len() != d {
+            return bad(
+                "scale".into(),
+                format!("{} values, mean has {d}", self.scale.len()),
+            );
+        }
+        if let Some(x) = self.scale.iter().chain(&self.spreads).find(|x| **x <= 0.0) {
+            return bad("scale, spreads".into(), format!("{x} is not positive"));
+        }
+        for (name, rows) in [("centres", &self.centres), ("members", &self.members)] {
+            for (i, row) in rows.iter().enumerate() {
+                if row.len() != d {
+                    return bad(
+                        format!("{name}[{i}]"),
+                        format!("{} values, mean has {d}", row.len()),
+                    );
+                }
+                if let Some(x) = row.iter().find(|x| !x.is_finite()) {
+                    return bad(format!("{name}[{i}]"), format!("{x} is not finite"));
+                }
+            }
+        }
+        if self.spreads.len() != self.centres.len() {
+            return bad(
+                "spreads".into(),
+                format!(
+                    "{} values for {} centres",
+                    self.spreads.len(),
+                    self.centres.len()
+                ),
+            );
+        }
+        if self.labels.len() != self.members.len() {
+            return bad(
+                "labels".into(),
+                format!(
+                    "{} labels for {} members",
+                    self.labels.len(),
+                    self.members.len()
+                ),
+            );
+        }
+        if let Some((i, l)) = self
+            .labels
+            .iter()
+            .enumerate()
+            .find(|(_, l)| **l >= self.centres.len())
+        {
+            return bad(
+                format!("labels[{i}]"),
+                format!("mode {l} of {}", self.centres.len()),
+            );
+        }
+        for (name, x) in [("bandwidth", self.bandwidth), ("threshold", self.threshold)] {
+            if !(x.is_finite() && x > 0.0) {
+                return bad(name.into(), format!("{x} is not a positive number"));
+            }
+        }
+        Ok(())
+    }
+
     /// Number of modes.
     pub fn n_modes(&self) -> usize {
         self.centres.len()

@@ -2,7 +2,9 @@
 //! skill, not by a ball around each mode's centre.
 
 use manigraph::explore::TactileSignature;
-use manigraph::manipulation::{Assessment, ManipulationGraphParams, Observation};
+use manigraph::manipulation::{
+    Assessment, ManipulationGraph, ManipulationGraphParams, Observation,
+};
 
 fn obs(skill: usize, values: [f64; 2], outcome: &str) -> Observation {
     Observation {
@@ -258,4 +260,88 @@ fn between_two_observations_of_a_failure_lies_that_failure() {
     for (x, y) in [(10.0, -3.0), (12.5, 8.0), (15.0, 4.0), (15.0, 0.0)] {
         assert!(score(x, y) > 1.0, "{x} {y}");
     }
+}
+
+/// A graph written and read back monitors as the one learned: every fixture above, probed
+/// on a grid, gives the same verdicts.
+#[test]
+fn a_saved_graph_reads_back_and_monitors_the_same() {
+    for training in [
+        training(),
+        two_skills(),
+        thin_last_skill(),
+        spread_successes_among_tight_failures(),
+        failures_inside_a_success_mode(),
+        tight_successes_spread_failures(),
+        two_far_slips(),
+    ] {
+        let graph = ManipulationGraphParams::default()
+            .learn(&training)
+            .expect("learns");
+        let text = graph.to_json().expect("json");
+        let read = ManipulationGraph::from_json(&text).expect("reads");
+        assert_eq!(read, graph);
+        assert_eq!(read.to_json().expect("json"), text);
+        for skill in 0..3 {
+            for x in (-4..=24).map(|i| i as f64) {
+                for y in (-12..=12).map(|i| i as f64) {
+                    let at = TactileSignature { values: vec![x, y] };
+                    assert_eq!(read.monitor(skill, &at), graph.monitor(skill, &at));
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn a_broken_graph_file_names_its_field() {
+    let graph = ManipulationGraphParams::default()
+        .learn(&two_far_slips())
+        .expect("learns");
+    let json: serde_json::Value =
+        serde_json::from_str(&graph.to_json().expect("json")).expect("valid JSON");
+    let broken = |edit: &dyn Fn(&mut serde_json::Value)| {
+        let mut doc = json.clone();
+        edit(&mut doc);
+        ManipulationGraph::from_json(&doc.to_string())
+            .expect_err("refused")
+            .to_string()
+    };
+    let e = broken(&|d| d["schema_version"] = 5.into());
+    assert!(
+        e.contains("schema_version 5") && e.contains("train the graph again"),
+        "{e}"
+    );
+    let e = broken(&|d| d["states"][0]["mode"] = 99.into());
+    assert!(e.starts_with("states[0].mode: 99"), "{e}");
+    let e = broken(&|d| {
+        d["edges"] = serde_json::json!([{"from": 0, "to": 99, "count": 1, "probability": 1.0}])
+    });
+    assert!(e.starts_with("edges[0].to: 99"), "{e}");
+    let e = broken(&|d| d["novelty_distance"]["0"] = (-1.0).into());
+    assert!(e.starts_with("novelty_distance.0"), "{e}");
+    let e = broken(&|d| d["monitor"]["modes"]["members"][3] = serde_json::json!([1.0]));
+    assert!(e.starts_with("monitor.modes.members[3]"), "{e}");
+    let e = broken(&|d| {
+        d["monitor"]["training"]
+            .as_array_mut()
+            .expect("training")
+            .pop();
+    });
+    assert!(e.starts_with("monitor.training:"), "{e}");
+    let slip = json["monitor"]["training"]
+        .as_array()
+        .expect("training")
+        .iter()
+        .position(|t| !t["failure_mate"].is_null())
+        .expect("a slip has a mate");
+    let e = broken(&|d| {
+        d["monitor"]["training"][slip]["failure_mate"] = serde_json::json!([slip, 1.0])
+    });
+    assert!(
+        e.starts_with(&format!("monitor.training[{slip}].failure_mate")),
+        "{e}"
+    );
+    let e = broken(&|d| d["monitor"]["modes"]["labels"][0] = 50.into());
+    assert!(e.starts_with("monitor.modes.labels[0]"), "{e}");
 }

@@ -1,0 +1,105 @@
+//! `manigraph monitor`: one execution of a saved skill graph on the simulated robot, each
+//! skill judged by touch with the saved manipulation graph as it ends.
+
+use crate::explore::{read_skill_graph, steps_from_truth};
+use anyhow::{Context, Result};
+use clap::Args;
+use manigraph::manipulation::{Assessment, ManipulationGraph};
+use manigraph_sim::scene::Scene;
+use manigraph_sim::training::execute;
+use serde_json::json;
+use std::path::PathBuf;
+
+#[derive(Args)]
+pub(crate) struct MonitorArgs {
+    /// A shipped task (grasp, unscrew, peg) or a scene file (JSON): the simulated world.
+    #[arg(long)]
+    task: String,
+    /// The model folder: skill_graph.json (`manigraph learn`) and manipulation_graph.json
+    /// (`manigraph explore`).
+    #[arg(long)]
+    model: PathBuf,
+    /// Seed of the execution: traversal, scene, fault.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Inject a failure kind of the scene (e.g. pose_error); by default none.
+    #[arg(long)]
+    fault: Option<String>,
+    /// The demonstrations the skill graph was learned from, for their truth files: needed
+    /// to place a fault kind that names a teacher step.
+    #[arg(long)]
+    demos: Option<PathBuf>,
+}
+
+pub(crate) fn run_monitor(args: &MonitorArgs) -> Result<()> {
+    let scene = Scene::load(&args.task).context("--task")?;
+    let (graph, _) = read_skill_graph(&args.model)?;
+    let path = args.model.join("manipulation_graph.json");
+    let text = std::fs::read_to_string(&path).with_context(|| {
+        format!(
+            "{}: cannot read (train one with `manigraph explore --task {} --model {}`)",
+            path.display(),
+            args.task,
+            args.model.display()
+        )
+    })?;
+    let manipulation =
+        ManipulationGraph::from_json(&text).with_context(|| path.display().to_string())?;
+    let steps = match &args.demos {
+        Some(dir) => Some(steps_from_truth(&graph, dir)?),
+        None => None,
+    };
+    let context = if args.fault.is_some() && args.demos.is_none() {
+        "--fault (a kind that names teacher steps needs --demos DIR)"
+    } else {
+        "executing the skill graph"
+    };
+    let executed = execute(
+        &scene,
+        &graph,
+        steps.as_ref(),
+        args.fault.as_deref(),
+        args.seed,
+    )
+    .context(context)?;
+    let Some(executed) = executed else {
+        anyhow::bail!(
+            "--fault {}: no draw of it made the task fail at seed {}; try another seed",
+            args.fault.as_deref().unwrap_or_default(),
+            args.seed
+        );
+    };
+    let skills: Vec<serde_json::Value> = executed
+        .skills
+        .iter()
+        .map(|s| {
+            let contact_state = s.contact_state.map(|c| c.to_string());
+            let Some(signature) = &s.signature else {
+                return json!({"skill": s.skill, "verdict": null, "contact_state": contact_state});
+            };
+            let assessment = manipulation.monitor(s.skill, signature);
+            let (mode, score) = match &assessment {
+                Assessment::Success { mode } | Assessment::KnownFailure { mode, .. } => {
+                    (Some(*mode), None)
+                }
+                Assessment::Novel { mode, score } => (*mode, score.is_finite().then_some(*score)),
+            };
+            json!({
+                "skill": s.skill,
+                "verdict": assessment.label(),
+                "mode": mode,
+                "novelty_score": score,
+                "contact_state": contact_state,
+            })
+        })
+        .collect();
+    let report = json!({
+        "task": scene.name,
+        "seed": args.seed,
+        "fault": args.fault,
+        "task_success": executed.success,
+        "skills": skills,
+    });
+    println!("{}", serde_json::to_string_pretty(&report)?);
+    Ok(())
+}
