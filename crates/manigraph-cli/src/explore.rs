@@ -7,7 +7,6 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use manigraph::io::write_atomic;
 use manigraph::skills::SkillGraph;
-use manigraph_sim::evaluate::FaultSummary;
 use manigraph_sim::output::read_primitives;
 use manigraph_sim::scene::Scene;
 use manigraph_sim::teacher::PrimitiveInterval;
@@ -54,11 +53,22 @@ struct ExplorationJson<'a> {
     /// The traversal faults were injected into (skill ids).
     chain: &'a [usize],
     /// Per failure kind: where it did harm and what it led to.
-    faults: &'a [FaultSummary],
+    faults: Vec<FaultJson<'a>>,
     /// Kinds that name teacher steps, left out for want of `--demos`.
     unplaced: &'a [String],
     training_observations: usize,
     modes: usize,
+}
+
+/// One failure kind in `exploration.json`: the training half of a
+/// [`manigraph_sim::training::FaultSummary`].
+#[derive(Serialize)]
+struct FaultJson<'a> {
+    kind: &'a str,
+    steps: &'a [usize],
+    training: usize,
+    unobserved: usize,
+    outcomes: &'a BTreeMap<String, usize>,
 }
 
 /// The map from teacher steps to the graph's skills, from the truth files beside the
@@ -135,7 +145,17 @@ pub(crate) fn run_explore(args: &ExploreArgs) -> Result<()> {
         successful_traversals: explored.successes,
         failures_per_site: args.failures,
         chain: &explored.chain,
-        faults: &explored.faults,
+        faults: explored
+            .faults
+            .iter()
+            .map(|f| FaultJson {
+                kind: &f.kind,
+                steps: &f.steps,
+                training: f.training,
+                unobserved: f.unobserved,
+                outcomes: &f.outcomes,
+            })
+            .collect(),
         unplaced: &explored.unplaced,
         training_observations: explored.training.len(),
         modes: explored.manipulation.modes.n_modes(),
