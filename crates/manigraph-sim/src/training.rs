@@ -115,11 +115,26 @@ impl FaultSummary {
     }
 }
 
-/// One replayed execution: per executed skill its signature and the contact state at its
-/// end, and whether the task succeeded.
-pub(crate) struct Replayed {
-    pub(crate) skills: Vec<(usize, Option<TactileSignature>, Option<ContactState>)>,
-    pub(crate) success: bool,
+/// One executed skill: what the monitor is given, and the simulator's truth.
+#[derive(Debug, Clone)]
+pub struct ExecutedSkill {
+    /// The skill (node id).
+    pub skill: usize,
+    /// The tactile signature of the exploration after it (`None` when the exploration
+    /// recorded no tactile frames).
+    pub signature: Option<TactileSignature>,
+    /// The simulator's contact state at its end.
+    pub contact_state: Option<ContactState>,
+}
+
+/// An execution of a skill graph on the simulated robot (a replay in training, or
+/// [`execute`]).
+#[derive(Debug, Clone)]
+pub struct Executed {
+    /// The skills in the order executed.
+    pub skills: Vec<ExecutedSkill>,
+    /// Whether the simulator judges the task done.
+    pub success: bool,
 }
 
 /// A fault to inject: goal offsets at traversal steps and steps dropped.
@@ -138,7 +153,7 @@ fn replay_once(
     seed: u64,
     kind: Option<&str>,
     fault: &Fault,
-) -> Result<Replayed, EvaluateError> {
+) -> Result<Executed, EvaluateError> {
     let (mut robot, _) = run_steps(scene, seed, kind, 0)
         .ok_or_else(|| EvaluateError::Empty("scene cannot be drawn".into()))?;
     // Dropped steps go; the offsets follow their steps to their new places.
@@ -164,28 +179,32 @@ fn replay_once(
         .unwrap_or_default();
     let skills = runs
         .iter()
-        .map(|r| {
-            let state = r.frames.last().and_then(|f| robot.contact_state_at(f.time));
-            let signature =
-                TactileSignature::from_exploration(&exploration, period, &r.exploration, &rest);
-            (r.skill, signature, state)
+        .map(|r| ExecutedSkill {
+            skill: r.skill,
+            signature: TactileSignature::from_exploration(
+                &exploration,
+                period,
+                &r.exploration,
+                &rest,
+            ),
+            contact_state: r.frames.last().and_then(|f| robot.contact_state_at(f.time)),
         })
         .collect();
-    Ok(Replayed { skills, success })
+    Ok(Executed { skills, success })
 }
 
 /// The contact states each skill ended in during successful replays.
 pub(crate) type SuccessStates = BTreeMap<usize, BTreeSet<ContactState>>;
 
 /// Observations of a replay whose every skill succeeded.
-pub(crate) fn all_successes(replayed: &Replayed) -> Vec<Observation> {
+pub(crate) fn all_successes(replayed: &Executed) -> Vec<Observation> {
     replayed
         .skills
         .iter()
-        .filter_map(|(skill, signature, _)| {
+        .filter_map(|s| {
             Some(Observation {
-                skill: *skill,
-                signature: signature.clone()?,
+                skill: s.skill,
+                signature: s.signature.clone()?,
                 outcome: SUCCESS.to_owned(),
             })
         })
@@ -196,18 +215,18 @@ pub(crate) fn all_successes(replayed: &Replayed) -> Vec<Observation> {
 /// the contact state it ended in; `None` when no skill ended in a contact state outside
 /// `nominal` (or the failed one has no signature).
 pub(crate) fn up_to_failure(
-    replayed: &Replayed,
+    replayed: &Executed,
     nominal: &SuccessStates,
 ) -> Option<Vec<Observation>> {
     let mut out = Vec::new();
-    for (skill, signature, state) in &replayed.skills {
-        let failure = match (state, nominal.get(skill)) {
+    for s in &replayed.skills {
+        let failure = match (&s.contact_state, nominal.get(&s.skill)) {
             (Some(state), Some(states)) if !states.contains(state) => Some(state.to_string()),
             _ => None,
         };
         out.push(Observation {
-            skill: *skill,
-            signature: signature.clone()?,
+            skill: s.skill,
+            signature: s.signature.clone()?,
             outcome: failure.clone().unwrap_or_else(|| SUCCESS.to_owned()),
         });
         if failure.is_some() {
@@ -449,7 +468,7 @@ pub(crate) fn harmful_fault(
     kind: &FaultKind,
     site: Option<usize>,
     seed: u64,
-) -> Result<Option<Replayed>, EvaluateError> {
+) -> Result<Option<Executed>, EvaluateError> {
     let mut rng = StdRng::seed_from_u64(seed);
     for attempt in 0..FAULT_ATTEMPTS {
         let fault = kind.draw(site, &mut rng);
@@ -471,7 +490,7 @@ pub(crate) fn successful_replays(
     count: usize,
     seed: u64,
     progress: &mut dyn FnMut(usize),
-) -> Result<Vec<Replayed>, EvaluateError> {
+) -> Result<Vec<Executed>, EvaluateError> {
     let mut out = Vec::new();
     for k in 0..count {
         progress(k + 1);
@@ -568,11 +587,11 @@ pub(crate) fn train_faults(
 }
 
 /// The contact states each skill ended in during `replays`.
-pub(crate) fn nominal_states<'a>(replays: impl IntoIterator<Item = &'a Replayed>) -> SuccessStates {
+pub(crate) fn nominal_states<'a>(replays: impl IntoIterator<Item = &'a Executed>) -> SuccessStates {
     let mut nominal: SuccessStates = BTreeMap::new();
-    for (skill, _, state) in replays.into_iter().flat_map(|r| &r.skills) {
-        if let Some(state) = state {
-            nominal.entry(*skill).or_default().insert(*state);
+    for s in replays.into_iter().flat_map(|r| &r.skills) {
+        if let Some(state) = s.contact_state {
+            nominal.entry(s.skill).or_default().insert(state);
         }
     }
     nominal
@@ -686,27 +705,6 @@ pub fn explore(
     })
 }
 
-/// One executed skill of [`execute`]: what the monitor is given, and the simulator's truth.
-#[derive(Debug, Clone)]
-pub struct ExecutedSkill {
-    /// The skill (node id).
-    pub skill: usize,
-    /// The tactile signature of the exploration after it (`None` when the exploration
-    /// recorded no tactile frames).
-    pub signature: Option<TactileSignature>,
-    /// The simulator's contact state at its end.
-    pub contact_state: Option<ContactState>,
-}
-
-/// An execution of a skill graph on the simulated robot ([`execute`]).
-#[derive(Debug, Clone)]
-pub struct Executed {
-    /// The skills in the order executed.
-    pub skills: Vec<ExecutedSkill>,
-    /// Whether the simulator judges the task done.
-    pub success: bool,
-}
-
 /// Executes a traversal of `graph` sampled from `seed` on a fresh draw of `scene`, each
 /// skill explored at its end, with a fault of the scene's kind `fault` injected when given
 /// (at a site chosen from `seed`; drawn again while harmless, as in training, at most 6
@@ -751,16 +749,5 @@ pub fn execute(
             harmful_fault(scene, graph, &traversal, kind, site, seed)?
         }
     };
-    Ok(replayed.map(|r| Executed {
-        skills: r
-            .skills
-            .into_iter()
-            .map(|(skill, signature, contact_state)| ExecutedSkill {
-                skill,
-                signature,
-                contact_state,
-            })
-            .collect(),
-        success: r.success,
-    }))
+    Ok(replayed)
 }
