@@ -56,6 +56,8 @@ struct ExplorationJson<'a> {
     faults: Vec<FaultJson<'a>>,
     /// Kinds that name teacher steps, left out for want of `--demos`.
     unplaced: &'a [String],
+    /// Per skill, the contact states its successful replays ended in.
+    success_states: BTreeMap<usize, Vec<String>>,
     training_observations: usize,
     modes: usize,
 }
@@ -157,6 +159,11 @@ pub(crate) fn run_explore(args: &ExploreArgs) -> Result<()> {
             })
             .collect(),
         unplaced: &explored.unplaced,
+        success_states: explored
+            .success_states
+            .iter()
+            .map(|(skill, states)| (*skill, states.iter().map(|s| s.to_string()).collect()))
+            .collect(),
         training_observations: explored.training.len(),
         modes: explored.manipulation.modes.n_modes(),
     };

@@ -1,14 +1,17 @@
 //! `manigraph monitor`: one execution of a saved skill graph on the simulated robot, each
-//! skill judged by touch with the saved manipulation graph as it ends.
+//! skill judged by touch with the saved manipulation graph as it ends, beside the truth as
+//! training labelled it (from `exploration.json`, when `manigraph explore` wrote one).
 
 use crate::explore::{read_skill_graph, steps_from_truth};
 use anyhow::{Context, Result};
 use clap::Args;
-use manigraph::manipulation::{Assessment, ManipulationGraph};
+use manigraph::manipulation::{Assessment, ManipulationGraph, SUCCESS};
 use manigraph_sim::scene::Scene;
 use manigraph_sim::training::execute;
+use serde::Deserialize;
 use serde_json::json;
-use std::path::PathBuf;
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
 
 #[derive(Args)]
 pub(crate) struct MonitorArgs {
@@ -31,6 +34,23 @@ pub(crate) struct MonitorArgs {
     demos: Option<PathBuf>,
 }
 
+/// Per skill, the contact states its successful training replays ended in, from the
+/// `exploration.json` that `manigraph explore` wrote; `None` when there is none (a model
+/// written by `manigraph evaluate`).
+fn read_success_states(path: &Path) -> Result<Option<BTreeMap<usize, BTreeSet<String>>>> {
+    #[derive(Deserialize)]
+    struct Exploration {
+        success_states: BTreeMap<usize, BTreeSet<String>>,
+    }
+    if !path.exists() {
+        return Ok(None);
+    }
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("{}: cannot read", path.display()))?;
+    let e: Exploration = serde_json::from_str(&text).with_context(|| path.display().to_string())?;
+    Ok(Some(e.success_states))
+}
+
 pub(crate) fn run_monitor(args: &MonitorArgs) -> Result<()> {
     let scene = Scene::load(&args.task).context("--task")?;
     let (graph, _) = read_skill_graph(&args.model)?;
@@ -45,6 +65,7 @@ pub(crate) fn run_monitor(args: &MonitorArgs) -> Result<()> {
     })?;
     let manipulation =
         ManipulationGraph::from_json(&text).with_context(|| path.display().to_string())?;
+    let success_states = read_success_states(&args.model.join("exploration.json"))?;
     let steps = match &args.demos {
         Some(dir) => Some(steps_from_truth(&graph, dir)?),
         None => None,
@@ -74,8 +95,20 @@ pub(crate) fn run_monitor(args: &MonitorArgs) -> Result<()> {
         .iter()
         .map(|s| {
             let contact_state = s.contact_state.map(|c| c.to_string());
+            // The truth as training labels it: a success where the skill ended in a contact
+            // state its successful replays ended in, else that contact state.
+            let truth = match (&contact_state, &success_states) {
+                (Some(state), Some(known)) => Some(
+                    if known.get(&s.skill).is_some_and(|k| k.contains(state)) {
+                        SUCCESS.to_owned()
+                    } else {
+                        state.clone()
+                    },
+                ),
+                _ => None,
+            };
             let Some(signature) = &s.signature else {
-                return json!({"skill": s.skill, "verdict": null, "contact_state": contact_state});
+                return json!({"skill": s.skill, "verdict": null, "truth": truth, "contact_state": contact_state});
             };
             let assessment = manipulation.monitor(s.skill, signature);
             let (mode, score) = match &assessment {
@@ -89,6 +122,7 @@ pub(crate) fn run_monitor(args: &MonitorArgs) -> Result<()> {
                 "verdict": assessment.label(),
                 "mode": mode,
                 "novelty_score": score,
+                "truth": truth,
                 "contact_state": contact_state,
             })
         })

@@ -502,7 +502,10 @@ fn explore_learns_the_manipulation_graph_from_a_saved_skill_graph() {
     for s in skills {
         let verdict = s["verdict"].as_str().expect("verdict");
         assert!(verdicts.contains(&verdict), "{verdict}");
-        assert!(s["contact_state"].is_string());
+        // The truth as training labelled it: a success, or the contact state it ended in.
+        let state = s["contact_state"].as_str().expect("contact state");
+        let truth = s["truth"].as_str().expect("truth from exploration.json");
+        assert!(truth == "success" || truth == state, "{s}");
     }
     let sim_dir = path(&sim);
     let (ok, stdout, stderr) = monitor(&[
@@ -514,7 +517,19 @@ fn explore_learns_the_manipulation_graph_from_a_saved_skill_graph() {
         &sim_dir,
     ]);
     assert!(ok, "{stderr}");
-    assert_eq!(report(&stdout)["task_success"], false, "{stdout}");
+    let missed = report(&stdout);
+    assert_eq!(missed["task_success"], false, "{stdout}");
+    let failed: Vec<&serde_json::Value> = missed["skills"]
+        .as_array()
+        .expect("skills")
+        .iter()
+        .filter(|s| s["truth"] != "success")
+        .collect();
+    assert!(!failed.is_empty(), "{stdout}");
+    assert!(
+        failed.iter().all(|s| s["truth"] == s["contact_state"]),
+        "{stdout}"
+    );
     let (ok, _, stderr) = monitor(&["--fault", "missed_grasp"]);
     assert!(!ok && stderr.contains("--demos"), "{stderr}");
     let (ok, _, stderr) = monitor(&["--fault", "no_such_kind"]);

@@ -194,7 +194,7 @@ fn replay_once(
 }
 
 /// The contact states each skill ended in during successful replays.
-pub(crate) type SuccessStates = BTreeMap<usize, BTreeSet<ContactState>>;
+pub type SuccessStates = BTreeMap<usize, BTreeSet<ContactState>>;
 
 /// Observations of a replay whose every skill succeeded.
 pub(crate) fn all_successes(replayed: &Executed) -> Vec<Observation> {
@@ -629,6 +629,9 @@ pub struct Explored {
     pub chain: Vec<usize>,
     /// Successful training replays (of [`ExploreProtocol::traversals`]).
     pub successes: usize,
+    /// The contact states each skill ended in during the successful replays: a skill that
+    /// ends in another has failed, as the training labels it.
+    pub success_states: SuccessStates,
     /// How each failure kind was injected and what came of it (`test` and `novelty` 0).
     pub faults: Vec<FaultSummary>,
     /// Failure kinds that name teacher steps and were not injected, for want of the map
@@ -696,6 +699,7 @@ pub fn explore(
         training: executions.into_iter().flatten().collect(),
         chain,
         successes: replays.len(),
+        success_states: nominal,
         faults: faults.summaries,
         unplaced: kinds
             .iter()
