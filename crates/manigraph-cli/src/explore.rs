@@ -74,8 +74,14 @@ struct FaultJson<'a> {
 }
 
 /// The map from teacher steps to the graph's skills, from the truth files beside the
-/// demonstrations in `dir` (its `demos/` when it has one).
-pub(crate) fn steps_from_truth(graph: &SkillGraph, dir: &Path) -> Result<StepSkills> {
+/// demonstrations in `dir` (its `demos/` when it has one; `--demos`); `None` without one.
+pub(crate) fn steps_from_truth(
+    graph: &SkillGraph,
+    dir: Option<&Path>,
+) -> Result<Option<StepSkills>> {
+    let Some(dir) = dir else {
+        return Ok(None);
+    };
     let dir = if dir.join("demos").is_dir() {
         dir.join("demos")
     } else {
@@ -92,9 +98,9 @@ pub(crate) fn steps_from_truth(graph: &SkillGraph, dir: &Path) -> Result<StepSki
         }
         truths.insert(id, read_primitives(&path).context("--demos")?);
     }
-    Ok(skills_of_steps(graph, |id| {
+    Ok(Some(skills_of_steps(graph, |id| {
         truths.get(id).map(Vec::as_slice)
-    }))
+    })))
 }
 
 /// `model/skill_graph.json` and its path.
@@ -119,10 +125,7 @@ pub(crate) fn run_explore(args: &ExploreArgs) -> Result<()> {
     }
     let scene = Scene::load(&args.task).context("--task")?;
     let (graph, graph_path) = read_skill_graph(&args.model)?;
-    let steps = match &args.demos {
-        Some(dir) => Some(steps_from_truth(&graph, dir)?),
-        None => None,
-    };
+    let steps = steps_from_truth(&graph, args.demos.as_deref())?;
     let protocol = ExploreProtocol {
         traversals: args.traversals,
         failures: args.failures,

@@ -66,10 +66,7 @@ pub(crate) fn run_monitor(args: &MonitorArgs) -> Result<()> {
     let manipulation =
         ManipulationGraph::from_json(&text).with_context(|| path.display().to_string())?;
     let success_states = read_success_states(&args.model.join("exploration.json"))?;
-    let steps = match &args.demos {
-        Some(dir) => Some(steps_from_truth(&graph, dir)?),
-        None => None,
-    };
+    let steps = steps_from_truth(&graph, args.demos.as_deref())?;
     let context = if args.fault.is_some() && args.demos.is_none() {
         "--fault (a kind that names teacher steps needs --demos DIR)"
     } else {
