@@ -14,7 +14,7 @@ executions recognised at >= 0.9, false alarms at most 10 %, each held-out failur
 found novel in >= 80 % of its executions), with the monitor replaced by this model.
 
 The model (variant `global`) is the Rust monitor of an earlier state without its contact
-modes (variant `own_between` is the monitor as it is now): signatures
+modes (variant `own_between+stop` is the monitor as it is now): signatures
 standardised over all training signatures (spread floored at 0.1), the nearest training
 signature after the same skill gives the label, and a signature is novel when that
 distance exceeds the skill's novelty distance (`manipulation::novelty_distances`: the
@@ -42,13 +42,21 @@ outcome instead of its (skill, mode) state's majority. Other variants change one
     own2       as own, and novel too when the second-nearest success of the skill lies
                beyond the own-successes distance (a lone training success decides nothing)
     own_between  as own_reach, but the known failure's region the ball whose diameter
-               joins a training failure and its nearest classmate: the monitor as it is
-               now (without its modes)
+               joins a training failure and its nearest classmate: the monitor's touch
+               as it is now (without its modes)
     V+unseen   (V own or own_reach) and the monitor's unseen-mode rule: novel also when the
                nearest of all training signatures lies in a contact mode never seen after the
                skill and more than three times nearer (the modes as the evaluation found them)
     V+fclass   (V own or own_reach) beside a training failure, the novelty distance of that
                failure's (skill, outcome) class as in `class` instead of the skill's
+    V+stop     (V any variant) and the monitor's stop gate: a label holds only when the arm
+               stopped within its (skill, outcome) class's stop range, axis by axis the
+               training stops' range widened by half of it, at least 0.5 mm, on each side
+               (`manipulation::StopRange`); else novel. Needs dumps with stops
+               (`own_between+stop` is the monitor as it is now)
+    V+stopball (V any variant) the gate as a ball about each of the class's training
+               stops, its radius the class's largest gap between neighbouring stops, at
+               least 0.5 mm (measured and not kept)
     gauss      a Gaussian per (skill, outcome) class instead of nearest neighbours: the
                class's scatter shrunk towards the pooled within-class covariance with
                the weight of 5 observations, the label the class nearest in Mahalanobis
@@ -139,15 +147,54 @@ def learn_gauss(training, prior_weight=5.0):
         loo.append(nearest(Z[i], k[0], without)[0])
     limit = calibrated(loo)
 
-    def monitor(skill, values):
+    def monitor(skill, values, stop=None):  # the stop only counts in V+stop
         dist, k = nearest((np.array(values) - mean) / scale, skill, fits)
         return "novel" if k is None or dist > limit else k[1]
 
     return monitor
 
 
+STOP_MARGIN_FLOOR_MM = 0.5
+STOP_MARGIN_SHARE = 0.5
+
+
+def stop_gated(training, monitor, ball=False):
+    """`monitor` with the stop gate (variant `V+stop`, or `V+stopball` if `ball`)."""
+    stops = collections.defaultdict(list)
+    for r in training:
+        if r.get("stop") is not None:
+            stops[(r["skill"], r["truth"])].append(np.array(r["stop"]))
+    reach = {}
+    for k, v in stops.items():
+        gaps = [min(np.linalg.norm(a - b) for j, b in enumerate(v) if j != i)
+                for i, a in enumerate(v)] if len(v) > 1 else [0.0]
+        reach[k] = max(STOP_MARGIN_FLOOR_MM, max(gaps))
+    box = {}
+    for k, v in stops.items():
+        lo, hi = np.min(v, 0), np.max(v, 0)
+        margin = np.maximum(STOP_MARGIN_FLOOR_MM, STOP_MARGIN_SHARE * (hi - lo))
+        box[k] = (lo - margin, hi + margin)
+
+    def gated(skill, values, stop=None):
+        label = monitor(skill, values)
+        k = (skill, label)
+        if label == "novel" or stop is None or k not in stops:
+            return label
+        if ball:
+            nearest = min(np.linalg.norm(np.array(stop) - s) for s in stops[k])
+            return label if nearest <= reach[k] else "novel"
+        lo, hi = box[k]
+        return label if ((lo <= np.array(stop)) & (np.array(stop) <= hi)).all() else "novel"
+
+    return gated
+
+
 def learn(training, variant):
-    """The monitor: a function (skill, values) -> label ("novel", "success" or a kind)."""
+    """The monitor: a function (skill, values[, stop]) -> label ("novel", "success" or a kind)."""
+    if variant.endswith("+stop"):
+        return stop_gated(training, learn(training, variant[: -len("+stop")]))
+    if variant.endswith("+stopball"):
+        return stop_gated(training, learn(training, variant[: -len("+stopball")]), ball=True)
     if variant == "gauss":
         return learn_gauss(training)
     X = np.array([r["values"] for r in training])
@@ -218,7 +265,7 @@ def learn(training, variant):
     for r in training:
         seen_modes[r["skill"]].add(r.get("mode"))
 
-    def monitor(skill, values):
+    def monitor(skill, values, stop=None):  # the stop only counts in V+stop
         if skill not in limit:
             return "novel"
         z = (np.array(values) - scale[skill][0]) / scale[skill][1]
@@ -255,6 +302,11 @@ def learn(training, variant):
     return monitor
 
 
+def call(monitor, r):
+    """The monitor's label of dumped row `r`, with its stop where it has one."""
+    return monitor(r["skill"], r["values"], r.get("stop"))
+
+
 def score(path, variant):
     """(overall rate, false alarm rate, held-out class -> (novel, executions), bars missed)."""
     dump = json.load(open(path))
@@ -264,7 +316,7 @@ def score(path, variant):
     for r in tested:
         key = (r["skill"], r["truth"])
         total[key] += 1
-        right[key] += monitor(r["skill"], r["values"]) == r["truth"]
+        right[key] += call(monitor, r) == r["truth"]
     missed = [f"skill {k[0]} {k[1]} {right[k]}/{total[k]}" for k in sorted(total)
               if total[k] >= 5 and right[k] / total[k] < 0.9]
     ok = [k for k in total if k[1] == "success"]
@@ -277,7 +329,7 @@ def score(path, variant):
         if not runs:
             continue
         without = learn([r for r in training if r["truth"] != kind], variant)
-        found = sum(without(r["skill"], r["values"]) == "novel" for r in runs)
+        found = sum(call(without, r) == "novel" for r in runs)
         novel[kind] = (found, len(runs))
         if found / len(runs) < 0.8:
             missed.append(f"novel {kind} {found}/{len(runs)}")
@@ -289,10 +341,11 @@ def main():
     if len(sys.argv) < 3:
         sys.exit(__doc__)
     variant = sys.argv[1]
-    if variant not in ("global", "skill", "within", "successes", "class", "quantile", "reach",
+    base = variant.removesuffix("+stopball").removesuffix("+stop")
+    if base not in ("global", "skill", "within", "successes", "class", "quantile", "reach",
                        "gauss", "own", "own_reach", "own2", "own_between") \
-            and variant.split("+")[0] not in ("own", "own_reach") \
-            and not variant.startswith("own_s"):
+            and base.split("+")[0] not in ("own", "own_reach") \
+            and not base.startswith("own_s"):
         sys.exit(f"unknown variant {variant!r}")
     by_task = collections.defaultdict(list)
     for path in sys.argv[2:]:

@@ -5,7 +5,7 @@
 use crate::explore::{read_skill_graph, steps_from_truth};
 use anyhow::{Context, Result};
 use clap::Args;
-use manigraph::manipulation::{Assessment, ManipulationGraph, SUCCESS};
+use manigraph::manipulation::{Assessment, ManipulationGraph, NovelBy, SUCCESS};
 use manigraph_sim::scene::Scene;
 use manigraph_sim::training::execute;
 use serde::Deserialize;
@@ -107,18 +107,27 @@ pub(crate) fn run_monitor(args: &MonitorArgs) -> Result<()> {
             let Some(signature) = &s.signature else {
                 return json!({"skill": s.skill, "verdict": null, "truth": truth, "contact_state": contact_state});
             };
-            let assessment = manipulation.monitor(s.skill, signature);
-            let (mode, score) = match &assessment {
+            let assessment = manipulation.monitor(s.skill, signature, s.stop.as_ref());
+            let (mode, score, novel_by) = match &assessment {
                 Assessment::Success { mode } | Assessment::KnownFailure { mode, .. } => {
-                    (Some(*mode), None)
+                    (Some(*mode), None, None)
                 }
-                Assessment::Novel { mode, score } => (*mode, score.is_finite().then_some(*score)),
+                Assessment::Novel { mode, score, by } => (
+                    *mode,
+                    score.is_finite().then_some(*score),
+                    Some(match by {
+                        NovelBy::Touch => "touch",
+                        NovelBy::Stop => "stop",
+                    }),
+                ),
             };
             json!({
                 "skill": s.skill,
                 "verdict": assessment.label(),
                 "mode": mode,
                 "novelty_score": score,
+                "novel_by": novel_by,
+                "stop_mm": s.stop.map(|stop| stop.mm),
                 "truth": truth,
                 "contact_state": contact_state,
             })

@@ -506,6 +506,11 @@ fn explore_learns_the_manipulation_graph_from_a_saved_skill_graph() {
         let state = s["contact_state"].as_str().expect("contact state");
         let truth = s["truth"].as_str().expect("truth from exploration.json");
         assert!(truth == "success" || truth == state, "{s}");
+        // Where the arm stopped, and what a novel verdict went by.
+        assert_eq!(s["stop_mm"].as_array().map(Vec::len), Some(3), "{s}");
+        let by = s["novel_by"].as_str();
+        assert_eq!(by.is_some(), verdict == "novel", "{s}");
+        assert!(by.is_none_or(|b| b == "touch" || b == "stop"), "{s}");
     }
     let sim_dir = path(&sim);
     let (ok, stdout, stderr) = monitor(&[

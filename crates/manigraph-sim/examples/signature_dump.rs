@@ -22,7 +22,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         std::fs::write(path, serde_json::to_string_pretty(&evaluation)?)?;
     }
     let labels = models.manipulation.modes.labels();
-    let row = |o: &manigraph::manipulation::Observation, mode: Option<usize>| json!({"skill": o.skill, "truth": o.outcome, "mode": mode, "values": o.signature.values});
+    let row = |o: &manigraph::manipulation::Observation, mode: Option<usize>| json!({"skill": o.skill, "truth": o.outcome, "mode": mode, "values": o.signature.values, "stop": o.stop.map(|s| s.mm)});
     let training: Vec<_> = models
         .training
         .iter()

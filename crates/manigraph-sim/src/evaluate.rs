@@ -405,7 +405,7 @@ pub fn evaluate_with_progress(
     // Held-out class → (monitor label → count, executions drawn for the test only).
     let mut novel_counts: BTreeMap<String, (BTreeMap<String, usize>, usize)> = BTreeMap::new();
     for o in &tested {
-        let assessment = manipulation.monitor(o.skill, &o.signature);
+        let assessment = manipulation.monitor(o.skill, &o.signature, o.stop.as_ref());
         let label = assessment.label().to_owned();
         let entry = per_class.entry((o.skill, o.outcome.clone())).or_default();
         entry.0 += 1;
@@ -427,7 +427,10 @@ pub fn evaluate_with_progress(
         .chain(drawn.iter().map(|o| (o, true)))
     {
         if let Some(without) = held_out.get(o.outcome.as_str()) {
-            let label = without.monitor(o.skill, &o.signature).label().to_owned();
+            let label = without
+                .monitor(o.skill, &o.signature, o.stop.as_ref())
+                .label()
+                .to_owned();
             let counts = novel_counts.entry(o.outcome.clone()).or_default();
             *counts.0.entry(label).or_default() += 1;
             counts.1 += usize::from(extra);
@@ -493,7 +496,12 @@ pub fn evaluate_with_progress(
         let mut labels: BTreeMap<String, usize> = BTreeMap::new();
         for o in &tests {
             *labels
-                .entry(graph.monitor(o.skill, &o.signature).label().to_owned())
+                .entry(
+                    graph
+                        .monitor(o.skill, &o.signature, o.stop.as_ref())
+                        .label()
+                        .to_owned(),
+                )
                 .or_default() += 1;
         }
         let detected = labels.get(NOVEL).copied().unwrap_or(0);

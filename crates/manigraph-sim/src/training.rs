@@ -34,7 +34,7 @@
 //! in a contact state seen in successes has no skill to blame: it is counted
 //! ([`FaultSummary::unobserved`]), not used.
 
-use manigraph::explore::{TactileSignature, TipRest};
+use manigraph::explore::{ArmStop, TactileSignature, TipRest};
 use manigraph::manipulation::{ManipulationGraph, ManipulationGraphParams, Observation, SUCCESS};
 use manigraph::replay::Replay;
 use manigraph::robot::Robot;
@@ -123,6 +123,8 @@ pub struct ExecutedSkill {
     /// The tactile signature of the exploration after it (`None` when the exploration
     /// recorded no tactile frames).
     pub signature: Option<TactileSignature>,
+    /// Where the arm stopped against the skill's goal (`None` when the skill ran no frames).
+    pub stop: Option<ArmStop>,
     /// The simulator's contact state at its end.
     pub contact_state: Option<ContactState>,
 }
@@ -187,6 +189,10 @@ fn replay_once(
                 &r.exploration,
                 &rest,
             ),
+            stop: r
+                .frames
+                .last()
+                .map(|f| ArmStop::between(&r.goal, &f.world_from_tool)),
             contact_state: r.frames.last().and_then(|f| robot.contact_state_at(f.time)),
         })
         .collect();
@@ -205,6 +211,7 @@ pub(crate) fn all_successes(replayed: &Executed) -> Vec<Observation> {
             Some(Observation {
                 skill: s.skill,
                 signature: s.signature.clone()?,
+                stop: s.stop,
                 outcome: SUCCESS.to_owned(),
             })
         })
@@ -227,6 +234,7 @@ pub(crate) fn up_to_failure(
         out.push(Observation {
             skill: s.skill,
             signature: s.signature.clone()?,
+            stop: s.stop,
             outcome: failure.clone().unwrap_or_else(|| SUCCESS.to_owned()),
         });
         if failure.is_some() {

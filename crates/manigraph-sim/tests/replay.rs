@@ -69,3 +69,39 @@ fn the_hand_closes_from_the_start_of_the_skill_that_grasps() {
     let after = close.frames[quarter].hand.aperture;
     assert!(start - after > 0.02, "{start} → {after}");
 }
+
+/// Where a skill's motion stopped against its goal: at the goal when nothing is in the way,
+/// short of it when the goal lies inside the table.
+#[test]
+fn a_skill_sent_into_the_table_stops_short_of_its_goal() {
+    use manigraph::explore::ArmStop;
+    use nalgebra::Vector3;
+    let scene = Scene::load("grasp").expect("builtin");
+    let graph = learned(&scene, 6, 31);
+    let chain = graph.sample_traversal(5, 20);
+    // The lowest goal of the chain: the fingers beside the cylinder, just above the table.
+    let low = (0..chain.len())
+        .min_by(|&a, &b| {
+            let z = |i: usize| graph.nodes[chain[i]].goal_pose.position[2];
+            z(a).total_cmp(&z(b))
+        })
+        .expect("skills");
+    let stops = |offsets: &[(usize, Vector3<f64>)]| -> Vec<f64> {
+        let (mut robot, _) = run_steps(&scene, 1001, None, 0).expect("scene");
+        let runs = Replay::default()
+            .run_with_offsets(&mut robot, &graph, &chain, offsets)
+            .expect("replay");
+        runs.iter()
+            .map(|r| {
+                let reached = r.frames.last().expect("frames").world_from_tool;
+                ArmStop::between(&r.goal, &reached).distance(&ArmStop { mm: [0.0; 3] })
+            })
+            .collect()
+    };
+    // The moves through free space before it end at their goals (within the impedance
+    // controller's lag); sent 10 cm into the table, it stops more than 1 cm short.
+    let clean = stops(&[]);
+    assert!(clean[..low].iter().all(|&mm| mm < 1.0), "{clean:?}");
+    let pressed = stops(&[(low, Vector3::new(0.0, 0.0, -0.10))]);
+    assert!(pressed[low] > clean[low] + 10.0, "{clean:?} {pressed:?}");
+}

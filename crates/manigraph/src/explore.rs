@@ -7,7 +7,8 @@
 //! pressed or relieved, pressure rising or not, vibration from slip — tells a held object
 //! from empty fingers, a peg in its hole from one on the rim. [`Exploration::run`] drives a
 //! [`Robot`]; [`TactileSignature::from_exploration`] turns what it measured into a fixed-length
-//! vector per execution.
+//! vector per execution. [`ArmStop`] is where the skill's motion stopped against its goal,
+//! which the monitor checks beside the touch.
 
 use crate::robot::{
     ELECTRODES, HandCommand, ImpedanceTarget, PAC_PER_FRAME, PAC_RATE, Robot, SensorFrame,
@@ -304,6 +305,53 @@ impl TactileSignature {
             values.push(electrodes.ln_1p() / std::f64::consts::LN_10);
         }
         Some(Self { values })
+    }
+}
+
+/// Where the arm stopped against the goal its skill was sent to: the tool's position at the
+/// end of the skill (before any exploration) in the frame of the goal pose, x y z in mm.
+/// A skill whose motion nothing stopped ends at its goal, within the impedance
+/// controller's lag (a tenth of a millimetre); a peg pressed onto the board's top surface
+/// where the groove should have been stops a groove's depth short of it, while the
+/// fingertips holding it feel the same press either way. The manipulation graph's monitor
+/// checks it against where each contact state was reached in training
+/// ([`crate::manipulation::StopRange`]).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ArmStop {
+    /// x y z (mm) in the goal's frame.
+    pub mm: [f64; 3],
+}
+
+impl ArmStop {
+    /// The stop of a tool measured at `reached` when sent to `goal` (both
+    /// `world_from_tool`).
+    ///
+    /// ```
+    /// use manigraph::explore::ArmStop;
+    /// use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+    /// // A tool pointing down (its z axis along the world's −z), stopped 4 mm above its goal.
+    /// let down = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI);
+    /// let goal = Isometry3::from_parts(Translation3::new(0.4, 0.0, 0.10), down);
+    /// let reached = Isometry3::from_parts(Translation3::new(0.4, 0.0, 0.104), down);
+    /// let stop = ArmStop::between(&goal, &reached);
+    /// assert!((stop.mm[2] + 4.0).abs() < 1e-9); // 4 mm back along the tool's axis
+    /// assert!(stop.distance(&ArmStop { mm: [0.0, 0.0, 0.0] }) > 3.99);
+    /// ```
+    pub fn between(goal: &Isometry3<f64>, reached: &Isometry3<f64>) -> Self {
+        let v = (goal.inverse() * reached).translation.vector * 1000.0;
+        Self {
+            mm: [v.x, v.y, v.z],
+        }
+    }
+
+    /// The distance to `other` (mm).
+    pub fn distance(&self, other: &ArmStop) -> f64 {
+        self.mm
+            .iter()
+            .zip(&other.mm)
+            .map(|(a, b)| (a - b) * (a - b))
+            .sum::<f64>()
+            .sqrt()
     }
 }
 

@@ -14,13 +14,15 @@
 //! skill's, or where that one is a success, its successes' own) and it lies between no
 //! training failure and the nearest other of its kind, a failure never seen; also when the
 //! nearest of all training signatures lies in a mode never seen after that skill and far
-//! nearer ([`UNSEEN_MODE_SHARE`]). A mode is a set of contact responses, not a ball around
-//! a centre: one contact state answers the exploration in ways that vary from one
-//! execution to the next (how hard a slide ends against a wall), so a mode's members, not
-//! its mean, tell where it reaches. (Measured with `bash scripts/evaluate_seeds.sh`, see
+//! nearer ([`UNSEEN_MODE_SHARE`]). Where the arm stopped must agree with the touch: a
+//! state the touch names holds only where the arm stopped within the range its training
+//! executions stopped in ([`StopRange`]); elsewhere it is novel. A mode is a set of
+//! contact responses, not a ball around a centre: one contact state answers the
+//! exploration in ways that vary from one execution to the next (how hard a slide ends
+//! against a wall), so a mode's members, not its mean, tell where it reaches. (Measured with `bash scripts/evaluate_seeds.sh`, see
 //! docs/evaluation.md.)
 
-use crate::explore::TactileSignature;
+use crate::explore::{ArmStop, TactileSignature};
 use crate::modes::{ModeError, ModeParams, Modes, calibrated_threshold};
 use crate::skills::Edge;
 use crate::stats::median_in_place;
@@ -53,6 +55,8 @@ pub struct Observation {
     pub skill: usize,
     /// The tactile signature of the exploration after it.
     pub signature: TactileSignature,
+    /// Where the arm stopped against the skill's goal, if recorded.
+    pub stop: Option<ArmStop>,
     /// What happened: [`SUCCESS`] or a failure kind.
     pub outcome: String,
 }
@@ -114,6 +118,120 @@ pub struct ManipulationGraph {
     /// success or a kind seen once): a new signature between the two is that failure even
     /// beyond the novelty distance ([`ManipulationGraph::monitor`]).
     pub failure_mates: Vec<Option<(usize, f64)>>,
+    /// Per training signature (indices as in `modes.labels()`), where the arm stopped, if
+    /// recorded.
+    pub stops: Vec<Option<ArmStop>>,
+    /// Per (skill, outcome) class with stops, where its training executions stopped: a new
+    /// execution the touch puts in that class must have stopped within the range
+    /// ([`StopRange`]).
+    pub stop_ranges: Vec<StopRange>,
+}
+
+/// Least margin (mm) of a stop range on each axis: five times the spread of the stops of a
+/// skill that nothing stopped (about 0.1 mm, the impedance controller's lag), so that the
+/// stop tells apart contact states a millimetre or more apart, not the controller's jitter.
+pub const STOP_MARGIN_FLOOR_MM: f64 = 0.5;
+
+/// Margin of a stop range on each axis as a share of the range the training stops cover on
+/// it: a class seen over 4 mm is taken as reaching 2 mm beyond either end.
+pub const STOP_MARGIN_SHARE: f64 = 0.5;
+
+/// Where the training executions of one (skill, outcome) class stopped, axis by axis in
+/// the goal's frame: from `low` to `high` (mm), widened on each side by `margin` —
+/// [`STOP_MARGIN_SHARE`] of the range, at least [`STOP_MARGIN_FLOOR_MM`].
+///
+/// Why axis by axis: a contact state spreads along what it rests against and not into
+/// it. A peg sliding to a stop against a groove's wall stops anywhere along the wall
+/// (over 9 mm at seed 2018) but at the groove's floor within a tenth of a millimetre,
+/// and the same press on the board's top surface stops a groove's depth higher; a ball
+/// large enough for the slide takes in the surface. Why a margin that grows with the
+/// range: a failure's stops spread as its pose errors do, and the next execution can
+/// stop beyond the training's farthest (the unscrew's blade resting unseated on the screw
+/// head, 2.6 mm out along x where training spread 0.6 mm about its mean, seed 1234).
+/// (Measured offline on the sixteen development seeds with `python3
+/// scripts/monitor_model.py own_between+stop DUMPS`; share 0.25, 0.5 and 1 gave the same
+/// bars; against a ball about each training stop, as large as the class's largest gap
+/// between neighbouring stops: the peg's held-out failures found novel 89.7 → 93.5 %,
+/// bars met unscrew 13 → 14, peg 1 → 2; docs/evaluation.md.)
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StopRange {
+    /// The skill.
+    pub skill: usize,
+    /// [`SUCCESS`] or the failure kind.
+    pub outcome: String,
+    /// The least stop on each axis (mm).
+    pub low: [f64; 3],
+    /// The greatest stop on each axis (mm).
+    pub high: [f64; 3],
+    /// How far beyond `low` and `high` the range reaches on each axis (mm).
+    pub margin: [f64; 3],
+}
+
+impl StopRange {
+    /// The range of `stops` of the class (`skill`, `outcome`); `None` without a stop.
+    ///
+    /// ```
+    /// use manigraph::explore::ArmStop;
+    /// use manigraph::manipulation::StopRange;
+    /// // Stops along a wall (x from 0 to 4 mm), all at one height.
+    /// let stops: Vec<ArmStop> = (0..5).map(|i| ArmStop { mm: [i as f64, 0.0, 0.0] }).collect();
+    /// let range = StopRange::of(0, "wall", &stops).unwrap();
+    /// assert_eq!(range.margin, [2.0, 0.5, 0.5]);
+    /// assert!(range.outside(&ArmStop { mm: [5.5, 0.0, 0.0] }) <= 1.0); // along the wall
+    /// assert!(range.outside(&ArmStop { mm: [2.0, 0.0, 3.0] }) > 1.0); // 3 mm higher
+    /// ```
+    pub fn of(skill: usize, outcome: &str, stops: &[ArmStop]) -> Option<StopRange> {
+        let first = stops.first()?;
+        let mut low = first.mm;
+        let mut high = first.mm;
+        for s in stops {
+            for a in 0..3 {
+                low[a] = low[a].min(s.mm[a]);
+                high[a] = high[a].max(s.mm[a]);
+            }
+        }
+        let margin = std::array::from_fn(|a| {
+            (STOP_MARGIN_SHARE * (high[a] - low[a])).max(STOP_MARGIN_FLOOR_MM)
+        });
+        Some(StopRange {
+            skill,
+            outcome: outcome.to_owned(),
+            low,
+            high,
+            margin,
+        })
+    }
+
+    /// How far `stop` lies outside the stops seen, in margins: the largest over the axes
+    /// of its distance beyond `low` or `high` over that axis's margin (0 within; above 1
+    /// beyond the range).
+    pub fn outside(&self, stop: &ArmStop) -> f64 {
+        (0..3)
+            .map(|a| {
+                let v = stop.mm[a];
+                let beyond = (self.low[a] - v).max(v - self.high[a]).max(0.0);
+                beyond / self.margin[a]
+            })
+            .fold(0.0, f64::max)
+    }
+
+    /// The ranges of every (skill, outcome) class among `observations` that has stops, in
+    /// the order of (skill, outcome).
+    pub fn of_classes(observations: &[&Observation]) -> Vec<StopRange> {
+        let mut classes: BTreeMap<(usize, &str), Vec<ArmStop>> = BTreeMap::new();
+        for o in observations {
+            if let Some(stop) = o.stop {
+                classes
+                    .entry((o.skill, o.outcome.as_str()))
+                    .or_default()
+                    .push(stop);
+            }
+        }
+        classes
+            .iter()
+            .filter_map(|(&(skill, outcome), stops)| StopRange::of(skill, outcome, stops))
+            .collect()
+    }
 }
 
 /// The monitor's verdict on one executed skill.
@@ -137,10 +255,24 @@ pub enum Assessment {
     Novel {
         /// The mode of the nearest training signature after this skill, if there is one.
         mode: Option<usize>,
-        /// The distance to that signature over the novelty distance (> 1; infinite when
-        /// the skill was never observed).
+        /// How far outside: for [`NovelBy::Touch`], the distance to that signature over
+        /// the novelty distance (> 1; infinite when the skill was never observed); for
+        /// [`NovelBy::Stop`], how far the stop lies outside the range of the state the
+        /// touch named, in that range's margins ([`StopRange::outside`], > 1).
         score: f64,
+        /// What was never seen.
+        by: NovelBy,
     },
+}
+
+/// What made a verdict novel.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NovelBy {
+    /// The fingertips' answer: unlike every training signature after the skill.
+    Touch,
+    /// Where the arm stopped: the touch is that of a known state, but the arm stopped
+    /// where no training execution in that state did.
+    Stop,
 }
 
 impl Assessment {
@@ -240,6 +372,8 @@ impl ManipulationGraphParams {
         let floor = 0.1 * modes.bandwidth();
         let novelty_distance = novelty_distances(&nearest, self.modes.false_alarm, floor);
         let success_distance = success_distances(&nearest, self.modes.false_alarm, floor);
+        let stops: Vec<Option<ArmStop>> = all.iter().map(|o| o.stop).collect();
+        let stop_ranges = StopRange::of_classes(&all);
         Ok(ManipulationGraph {
             modes,
             states,
@@ -249,6 +383,8 @@ impl ManipulationGraphParams {
             novelty_distance,
             success_distance,
             failure_mates,
+            stops,
+            stop_ranges,
         })
     }
 }
@@ -447,7 +583,7 @@ fn finite_median(ds: Vec<f64>) -> Option<f64> {
 }
 
 /// Version of the `manipulation_graph.json` layout.
-pub const SCHEMA_VERSION: u32 = 6;
+pub const SCHEMA_VERSION: u32 = 7;
 
 #[derive(Serialize, Deserialize)]
 struct ModeJson {
@@ -461,6 +597,8 @@ struct TrainingJson {
     skill: usize,
     outcome: String,
     failure_mate: Option<(usize, f64)>,
+    /// Where the arm stopped (mm in the goal's frame), if recorded.
+    stop: Option<ArmStop>,
 }
 
 /// What the monitor measures against: the modes (with the standardised training
@@ -479,6 +617,7 @@ struct GraphJson {
     success_distance: BTreeMap<usize, f64>,
     states: Vec<State>,
     edges: Vec<Edge>,
+    stop_ranges: Vec<StopRange>,
     monitor: MonitorJson,
 }
 
@@ -497,7 +636,7 @@ pub enum ManipulationGraphReadError {
     /// Another layout version.
     #[error(
         "schema_version {0}: this build reads version {SCHEMA_VERSION}{hint}",
-        hint = if *.0 < 6 { " (before version 6 the file had no training signatures to monitor against; train the graph again)" } else { "" }
+        hint = if *.0 < 7 { " (before version 7 the file had no arm stops to monitor against; train the graph again)" } else { "" }
     )]
     Version(u32),
     /// A field holds a value the graph cannot have.
@@ -518,31 +657,82 @@ fn bad(field: impl Into<String>, problem: impl Into<String>) -> ManipulationGrap
 }
 
 impl ManipulationGraph {
-    /// The verdict on `signature`, measured after executing `skill`. One call per executed
-    /// skill; nothing is re-fitted.
+    /// The verdict on `signature`, measured after executing `skill`, and on where the arm
+    /// stopped against the skill's goal (`stop`, if recorded). The touch names a state —
+    /// the skill's success or a known failure — by the nearest training signatures after
+    /// the skill (beyond the calibrated distance, and between no two observations of a
+    /// failure, novel by touch); with a stop, that state holds only if the arm stopped
+    /// within the range the state's training executions stopped in ([`StopRange`]), else
+    /// it is novel by its stop. One call per executed skill;
+    /// nothing is re-fitted.
     ///
     /// ```
-    /// use manigraph::explore::TactileSignature;
-    /// use manigraph::manipulation::{Assessment, ManipulationGraphParams, Observation};
+    /// use manigraph::explore::{ArmStop, TactileSignature};
+    /// use manigraph::manipulation::{Assessment, ManipulationGraphParams, NovelBy, Observation};
     /// let obs = |skill, a: f64, outcome: &str, i: usize| Observation {
     ///     skill,
     ///     signature: TactileSignature {
     ///         values: vec![a + 0.01 * (i / 2 % 3) as f64, 1.0 - 0.01 * (i / 2 % 2) as f64],
     ///     },
+    ///     stop: Some(ArmStop { mm: [0.0, 0.0, 0.01 * (i % 4) as f64] }),
     ///     outcome: outcome.into(),
     /// };
-    /// // Skill 0 succeeds with the signature near 0 and fails ("slip") near 5.
+    /// // Skill 0 succeeds with the signature near 0 and fails ("slip") near 5, the arm
+    /// // stopping at its goal either way.
     /// let training: Vec<Vec<Observation>> = (0..12)
     ///     .map(|i| vec![if i % 2 == 0 { obs(0, 0.0, "success", i) } else { obs(0, 5.0, "slip", i) }])
     ///     .collect();
     /// let graph = ManipulationGraphParams::default().learn(&training).unwrap();
-    /// assert!(matches!(graph.monitor(0, &obs(0, 0.0, "", 1).signature), Assessment::Success { .. }));
-    /// assert_eq!(graph.monitor(0, &obs(0, 5.0, "", 2).signature).label(), "slip");
-    /// assert_eq!(graph.monitor(0, &obs(0, -9.0, "", 0).signature).label(), "novel");
+    /// let at_goal = ArmStop { mm: [0.0, 0.0, 0.0] };
+    /// let success = obs(0, 0.0, "", 1).signature;
+    /// assert!(matches!(graph.monitor(0, &success, Some(&at_goal)), Assessment::Success { .. }));
+    /// assert_eq!(graph.monitor(0, &obs(0, 5.0, "", 2).signature, Some(&at_goal)).label(), "slip");
+    /// assert_eq!(graph.monitor(0, &obs(0, -9.0, "", 0).signature, None).label(), "novel");
     /// // A known mode never seen after skill 1.
-    /// assert_eq!(graph.monitor(1, &obs(0, 0.0, "", 1).signature).label(), "novel");
+    /// assert_eq!(graph.monitor(1, &success, None).label(), "novel");
+    /// // The touch of a success, the arm stopped 6 mm short of its goal: never seen.
+    /// let short = ArmStop { mm: [0.0, 0.0, -6.0] };
+    /// assert!(matches!(
+    ///     graph.monitor(0, &success, Some(&short)),
+    ///     Assessment::Novel { by: NovelBy::Stop, .. }
+    /// ));
     /// ```
-    pub fn monitor(&self, skill: usize, signature: &TactileSignature) -> Assessment {
+    pub fn monitor(
+        &self,
+        skill: usize,
+        signature: &TactileSignature,
+        stop: Option<&ArmStop>,
+    ) -> Assessment {
+        let by_touch = self.by_touch(skill, signature);
+        let (mode, kind) = match &by_touch {
+            Assessment::Success { mode } => (*mode, SUCCESS),
+            Assessment::KnownFailure { mode, kind } => (*mode, kind.as_str()),
+            Assessment::Novel { .. } => return by_touch,
+        };
+        match stop.and_then(|stop| self.stop_outside(skill, kind, stop)) {
+            Some(score) => Assessment::Novel {
+                mode: Some(mode),
+                score,
+                by: NovelBy::Stop,
+            },
+            None => by_touch,
+        }
+    }
+
+    /// How far `stop` lies outside where the training executions of `skill` that ended in
+    /// `outcome` stopped ([`StopRange::outside`]), when beyond their range; `None` when
+    /// within it, or when none of them has a stop.
+    fn stop_outside(&self, skill: usize, outcome: &str, stop: &ArmStop) -> Option<f64> {
+        let range = self
+            .stop_ranges
+            .iter()
+            .find(|r| r.skill == skill && r.outcome == outcome)?;
+        let score = range.outside(stop);
+        (score > 1.0).then_some(score)
+    }
+
+    /// The verdict by the fingertips' answer alone.
+    fn by_touch(&self, skill: usize, signature: &TactileSignature) -> Assessment {
         // Distances to every training signature after the skill, measured once: the
         // nearest decides, and beyond the novelty distance the failures among them do.
         let measured = self.observed_after.get(&skill).and_then(|after| {
@@ -558,6 +748,7 @@ impl ManipulationGraph {
             return Assessment::Novel {
                 mode: None,
                 score: f64::INFINITY,
+                by: NovelBy::Touch,
             };
         };
         let mode = self.modes.labels()[j];
@@ -576,6 +767,7 @@ impl ManipulationGraph {
                 None => Assessment::Novel {
                     mode: Some(mode),
                     score,
+                    by: NovelBy::Touch,
                 },
             };
         }
@@ -591,6 +783,7 @@ impl ManipulationGraph {
                 return Assessment::Novel {
                     mode: Some(other),
                     score,
+                    by: NovelBy::Touch,
                 };
             }
         }
@@ -603,6 +796,7 @@ impl ManipulationGraph {
             return Assessment::Novel {
                 mode: Some(mode),
                 score,
+                by: NovelBy::Touch,
             };
         };
         // A state whose training observations disagree (a mode that holds successes and
@@ -678,10 +872,12 @@ impl ManipulationGraph {
             .into_iter()
             .zip(&self.outcomes)
             .zip(&self.failure_mates)
-            .map(|((skill, outcome), mate)| TrainingJson {
+            .zip(&self.stops)
+            .map(|(((skill, outcome), mate), stop)| TrainingJson {
                 skill,
                 outcome: outcome.clone(),
                 failure_mate: *mate,
+                stop: *stop,
             })
             .collect();
         serde_json::to_string_pretty(&GraphJson {
@@ -691,6 +887,7 @@ impl ManipulationGraph {
             success_distance: self.success_distance.clone(),
             states: self.states.clone(),
             edges: self.transitions.clone(),
+            stop_ranges: self.stop_ranges.clone(),
             monitor: MonitorJson {
                 modes: self.modes.clone(),
                 training,
@@ -709,6 +906,7 @@ impl ManipulationGraph {
     /// let obs = |a: f64, outcome: &str, i: usize| Observation {
     ///     skill: 0,
     ///     signature: TactileSignature { values: vec![a + 0.01 * (i % 3) as f64, 1.0] },
+    ///     stop: None,
     ///     outcome: outcome.into(),
     /// };
     /// let training: Vec<Vec<Observation>> = (0..12)
@@ -717,7 +915,7 @@ impl ManipulationGraph {
     /// let graph = ManipulationGraphParams::default().learn(&training).unwrap();
     /// let read = ManipulationGraph::from_json(&graph.to_json().unwrap()).unwrap();
     /// assert_eq!(read, graph);
-    /// assert_eq!(read.monitor(0, &obs(5.0, "", 1).signature).label(), "slip");
+    /// assert_eq!(read.monitor(0, &obs(5.0, "", 1).signature, None).label(), "slip");
     /// ```
     pub fn from_json(text: &str) -> Result<ManipulationGraph, ManipulationGraphReadError> {
         let version: VersionJson = serde_json::from_str(text)?;
@@ -759,6 +957,14 @@ impl ManipulationGraph {
                 }
             }
         }
+        for (i, t) in doc.monitor.training.iter().enumerate() {
+            if let Some(x) = t.stop.iter().flat_map(|s| s.mm).find(|x| !x.is_finite()) {
+                return Err(bad(
+                    format!("monitor.training[{i}].stop"),
+                    format!("{x} is not finite"),
+                ));
+            }
+        }
         for (name, distances) in [
             ("novelty_distance", &doc.novelty_distance),
             ("success_distance", &doc.success_distance),
@@ -770,6 +976,27 @@ impl ManipulationGraph {
                 return Err(bad(
                     format!("{name}.{skill}"),
                     format!("{d} is not a positive distance"),
+                ));
+            }
+        }
+        for (i, r) in doc.stop_ranges.iter().enumerate() {
+            let numbers = r.low.iter().chain(&r.high).chain(&r.margin);
+            if let Some(x) = numbers.clone().find(|x| !x.is_finite()) {
+                return Err(bad(
+                    format!("stop_ranges[{i}]"),
+                    format!("{x} is not finite"),
+                ));
+            }
+            if let Some(a) = (0..3).find(|&a| r.low[a] > r.high[a]) {
+                return Err(bad(
+                    format!("stop_ranges[{i}].low"),
+                    format!("{} above high {} on axis {a}", r.low[a], r.high[a]),
+                ));
+            }
+            if let Some(m) = r.margin.iter().find(|m| **m <= 0.0) {
+                return Err(bad(
+                    format!("stop_ranges[{i}].margin"),
+                    format!("{m} is not a positive distance"),
                 ));
             }
         }
@@ -797,12 +1024,14 @@ impl ManipulationGraph {
                 ));
             }
         }
-        let (outcomes, failure_mates) = doc
-            .monitor
-            .training
-            .into_iter()
-            .map(|t| (t.outcome, t.failure_mate))
-            .unzip();
+        let mut outcomes = Vec::with_capacity(n);
+        let mut failure_mates = Vec::with_capacity(n);
+        let mut stops = Vec::with_capacity(n);
+        for t in doc.monitor.training {
+            outcomes.push(t.outcome);
+            failure_mates.push(t.failure_mate);
+            stops.push(t.stop);
+        }
         Ok(ManipulationGraph {
             modes,
             states: doc.states,
@@ -812,6 +1041,8 @@ impl ManipulationGraph {
             novelty_distance: doc.novelty_distance,
             success_distance: doc.success_distance,
             failure_mates,
+            stops,
+            stop_ranges: doc.stop_ranges,
         })
     }
 

@@ -61,6 +61,9 @@ pub struct SkillRun {
     pub frames: Vec<SensorFrame>,
     /// Frames measured during the exploration after it (empty without one).
     pub exploration: Vec<SensorFrame>,
+    /// The pose the skill was sent to (world frame, `world_from_tool`): where it would have
+    /// ended had nothing stopped it.
+    pub goal: Isometry3<f64>,
 }
 
 /// What can go wrong in a replay.
@@ -202,6 +205,7 @@ impl Replay {
                 skill,
                 frames,
                 exploration,
+                goal,
             });
         }
         Ok(runs)
