@@ -118,9 +118,6 @@ pub struct ManipulationGraph {
     /// success or a kind seen once): a new signature between the two is that failure even
     /// beyond the novelty distance ([`ManipulationGraph::monitor`]).
     pub failure_mates: Vec<Option<(usize, f64)>>,
-    /// Per training signature (indices as in `modes.labels()`), where the arm stopped, if
-    /// recorded.
-    pub stops: Vec<Option<ArmStop>>,
     /// Per (skill, outcome) class with stops, where its training executions stopped: a new
     /// execution the touch puts in that class must have stopped within the range
     /// ([`StopRange`]).
@@ -372,7 +369,6 @@ impl ManipulationGraphParams {
         let floor = 0.1 * modes.bandwidth();
         let novelty_distance = novelty_distances(&nearest, self.modes.false_alarm, floor);
         let success_distance = success_distances(&nearest, self.modes.false_alarm, floor);
-        let stops: Vec<Option<ArmStop>> = all.iter().map(|o| o.stop).collect();
         let stop_ranges = StopRange::of_classes(&all);
         Ok(ManipulationGraph {
             modes,
@@ -383,7 +379,6 @@ impl ManipulationGraphParams {
             novelty_distance,
             success_distance,
             failure_mates,
-            stops,
             stop_ranges,
         })
     }
@@ -597,8 +592,6 @@ struct TrainingJson {
     skill: usize,
     outcome: String,
     failure_mate: Option<(usize, f64)>,
-    /// Where the arm stopped (mm in the goal's frame), if recorded.
-    stop: Option<ArmStop>,
 }
 
 /// What the monitor measures against: the modes (with the standardised training
@@ -663,8 +656,7 @@ impl ManipulationGraph {
     /// the skill (beyond the calibrated distance, and between no two observations of a
     /// failure, novel by touch); with a stop, that state holds only if the arm stopped
     /// within the range the state's training executions stopped in ([`StopRange`]), else
-    /// it is novel by its stop. One call per executed skill;
-    /// nothing is re-fitted.
+    /// it is novel by its stop. One call per executed skill; nothing is re-fitted.
     ///
     /// ```
     /// use manigraph::explore::{ArmStop, TactileSignature};
@@ -872,12 +864,10 @@ impl ManipulationGraph {
             .into_iter()
             .zip(&self.outcomes)
             .zip(&self.failure_mates)
-            .zip(&self.stops)
-            .map(|(((skill, outcome), mate), stop)| TrainingJson {
+            .map(|((skill, outcome), mate)| TrainingJson {
                 skill,
                 outcome: outcome.clone(),
                 failure_mate: *mate,
-                stop: *stop,
             })
             .collect();
         serde_json::to_string_pretty(&GraphJson {
@@ -957,14 +947,6 @@ impl ManipulationGraph {
                 }
             }
         }
-        for (i, t) in doc.monitor.training.iter().enumerate() {
-            if let Some(x) = t.stop.iter().flat_map(|s| s.mm).find(|x| !x.is_finite()) {
-                return Err(bad(
-                    format!("monitor.training[{i}].stop"),
-                    format!("{x} is not finite"),
-                ));
-            }
-        }
         for (name, distances) in [
             ("novelty_distance", &doc.novelty_distance),
             ("success_distance", &doc.success_distance),
@@ -1024,14 +1006,12 @@ impl ManipulationGraph {
                 ));
             }
         }
-        let mut outcomes = Vec::with_capacity(n);
-        let mut failure_mates = Vec::with_capacity(n);
-        let mut stops = Vec::with_capacity(n);
-        for t in doc.monitor.training {
-            outcomes.push(t.outcome);
-            failure_mates.push(t.failure_mate);
-            stops.push(t.stop);
-        }
+        let (outcomes, failure_mates) = doc
+            .monitor
+            .training
+            .into_iter()
+            .map(|t| (t.outcome, t.failure_mate))
+            .unzip();
         Ok(ManipulationGraph {
             modes,
             states: doc.states,
@@ -1041,7 +1021,6 @@ impl ManipulationGraph {
             novelty_distance: doc.novelty_distance,
             success_distance: doc.success_distance,
             failure_mates,
-            stops,
             stop_ranges: doc.stop_ranges,
         })
     }

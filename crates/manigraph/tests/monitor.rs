@@ -394,20 +394,27 @@ fn a_saved_graph_reads_back_and_monitors_the_same() {
     }
 }
 
+/// The graph learned from `training` as JSON.
+fn graph_json(training: &[Vec<Observation>]) -> serde_json::Value {
+    let graph = ManipulationGraphParams::default()
+        .learn(training)
+        .expect("learns");
+    serde_json::from_str(&graph.to_json().expect("json")).expect("valid JSON")
+}
+
+/// Why `from_json` refuses `json` after `edit`.
+fn refusal(json: &serde_json::Value, edit: &dyn Fn(&mut serde_json::Value)) -> String {
+    let mut doc = json.clone();
+    edit(&mut doc);
+    ManipulationGraph::from_json(&doc.to_string())
+        .expect_err("refused")
+        .to_string()
+}
+
 #[test]
 fn a_broken_graph_file_names_its_field() {
-    let graph = ManipulationGraphParams::default()
-        .learn(&two_far_slips())
-        .expect("learns");
-    let json: serde_json::Value =
-        serde_json::from_str(&graph.to_json().expect("json")).expect("valid JSON");
-    let broken = |edit: &dyn Fn(&mut serde_json::Value)| {
-        let mut doc = json.clone();
-        edit(&mut doc);
-        ManipulationGraph::from_json(&doc.to_string())
-            .expect_err("refused")
-            .to_string()
-    };
+    let json = graph_json(&two_far_slips());
+    let broken = |edit: &dyn Fn(&mut serde_json::Value)| refusal(&json, edit);
     let e = broken(&|d| d["schema_version"] = 5.into());
     assert!(
         e.contains("schema_version 5") && e.contains("train the graph again"),
@@ -445,25 +452,15 @@ fn a_broken_graph_file_names_its_field() {
     );
     let e = broken(&|d| d["monitor"]["modes"]["labels"][0] = 50.into());
     assert!(e.starts_with("monitor.modes.labels[0]"), "{e}");
-    // A stop that is not three numbers is no stop.
-    let e = broken(&|d| d["monitor"]["training"][2]["stop"] = serde_json::json!({"mm": [1.0]}));
-    assert!(e.contains("line"), "{e}");
     // Stop ranges: the fixture above has none, one with stops has.
-    let graph = ManipulationGraphParams::default()
-        .learn(&stops_apart())
-        .expect("learns");
-    let json: serde_json::Value =
-        serde_json::from_str(&graph.to_json().expect("json")).expect("valid JSON");
+    let json = graph_json(&stops_apart());
     assert_eq!(json["stop_ranges"].as_array().map(Vec::len), Some(3));
-    let broken = |edit: &dyn Fn(&mut serde_json::Value)| {
-        let mut doc = json.clone();
-        edit(&mut doc);
-        ManipulationGraph::from_json(&doc.to_string())
-            .expect_err("refused")
-            .to_string()
-    };
+    let broken = |edit: &dyn Fn(&mut serde_json::Value)| refusal(&json, edit);
     let e = broken(&|d| d["stop_ranges"][1]["margin"][2] = 0.0.into());
     assert!(e.starts_with("stop_ranges[1].margin: 0"), "{e}");
     let e = broken(&|d| d["stop_ranges"][0]["low"][0] = 99.0.into());
     assert!(e.starts_with("stop_ranges[0].low: 99"), "{e}");
+    // A range that is not three numbers an axis is no range.
+    let e = broken(&|d| d["stop_ranges"][2]["high"] = serde_json::json!([1.0]));
+    assert!(e.contains("line"), "{e}");
 }
