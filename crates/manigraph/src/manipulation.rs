@@ -146,8 +146,8 @@ pub const STOP_MARGIN_SHARE: f64 = 0.5;
 /// stop beyond the training's farthest (the unscrew's blade resting unseated on the screw
 /// head, 2.6 mm out along x where training spread 0.6 mm about its mean, seed 1234).
 /// (Measured offline on the sixteen development seeds with `python3
-/// scripts/monitor_model.py own_between+stop DUMPS`; share 0.25, 0.5 and 1 gave the same
-/// bars; against a ball about each training stop, as large as the class's largest gap
+/// scripts/monitor_model.py own_between+stop DUMPS`; share 1 gave the same bars, 0.25
+/// one unscrew seed fewer; against a ball about each training stop, as large as the class's largest gap
 /// between neighbouring stops: the peg's held-out failures found novel 89.7 → 93.5 %,
 /// bars met unscrew 13 → 14, peg 1 → 2; docs/evaluation.md.)
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
