@@ -81,6 +81,19 @@ impl Exploration {
         (ticks(self.move_time), ticks(self.hold_time))
     }
 
+    /// Frames the exploration records at control period `period` (s): every movement
+    /// out, held, back and held again.
+    ///
+    /// ```
+    /// use manigraph::explore::Exploration;
+    /// // 25 periods out, 10 held, 25 back, 10 held, for each of the 8 movements.
+    /// assert_eq!(Exploration::default().frames(0.01), 8 * 70);
+    /// ```
+    pub fn frames(&self, period: f64) -> usize {
+        let (n_move, n_hold) = self.ticks(period);
+        2 * (n_move + n_hold) * self.movements().len()
+    }
+
     /// Runs the movements about the tool pose `home` (normally the skill's goal), the hand
     /// holding, with `force` (N, world frame) fed forward throughout, and returns every
     /// frame measured, in order.

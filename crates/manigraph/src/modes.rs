@@ -414,6 +414,11 @@ impl Modes {
         self.centres.len()
     }
 
+    /// Length of the signatures the modes were learned from (and classify).
+    pub fn dim(&self) -> usize {
+        self.mean.len()
+    }
+
     /// The mode of each training signature.
     pub fn labels(&self) -> &[usize] {
         &self.labels

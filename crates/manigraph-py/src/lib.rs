@@ -1,0 +1,696 @@
+//! Python bindings of manigraph (`import manigraph`), built with maturin: segmentation of
+//! numpy arrays by Bayesian online changepoint detection, robot recordings (MCAP, CSV
+//! folders, HIRO trials) read into numpy arrays, skill graphs, and manipulation graphs —
+//! learned from observations or read from `manipulation_graph.json` — with the execution
+//! monitor, one call per executed skill.
+//!
+//! ```python
+//! import numpy as np, manigraph
+//! x = np.r_[np.zeros(100), np.full(100, 3.0)] + 0.1 * np.random.default_rng(0).normal(size=200)
+//! manigraph.segment(x)  # array([100])
+//! ```
+//!
+//! Every error is a Python exception naming what was wrong: `ValueError` for bad arguments
+//! or a model file that does not check, `OSError` for files that cannot be read or written.
+
+use manigraph::explore::{ArmStop, TactileSignature};
+use manigraph::io::write_atomic;
+use manigraph::manipulation::{
+    Assessment, ManipulationGraph, ManipulationGraphParams, NovelBy, Observation,
+};
+use manigraph::segment::defaults::{Hazard, MeanModel, SegmentSettings};
+use manigraph::segment::{Bocpd, Covariance};
+use manigraph::signals::Series;
+use manigraph::skills::SkillGraph;
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1};
+use pyo3::exceptions::{PyOSError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use std::path::{Path, PathBuf};
+
+fn value_error(message: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(message.to_string())
+}
+
+/// The floats of `obj` — a 1-D numpy array or any sequence of numbers — or a `ValueError`
+/// naming `what`.
+fn floats(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
+    if let Ok(array) = obj.extract::<PyReadonlyArray1<'_, f64>>() {
+        return Ok(array.as_array().to_vec());
+    }
+    obj.extract::<Vec<f64>>().map_err(|_| {
+        value_error(format!(
+            "{what}: expected a 1-D array or sequence of numbers"
+        ))
+    })
+}
+
+/// The rows of `values` (a 1-D array: one channel; 2-D: rows are samples) as a [`Series`].
+fn series_of(values: &Bound<'_, PyAny>, times: Option<&Bound<'_, PyAny>>) -> PyResult<Series> {
+    // Any array-like of numbers, as numpy reads it: a float64 array of it, copied only
+    // when it is not one already.
+    let readonly = values
+        .py()
+        .import("numpy")?
+        .call_method1("asarray", (values, "float64"))
+        .and_then(|a| Ok(a.extract::<numpy::PyReadonlyArrayDyn<'_, f64>>()?))
+        .map_err(|_| value_error("values: expected a 1-D or 2-D array of numbers"))?;
+    let view = readonly.as_array();
+    let (n, d) = match *view.shape() {
+        [n] => (n, 1),
+        [n, d] => (n, d),
+        _ => {
+            return Err(value_error(format!(
+                "values: expected a 1-D or 2-D array, got {} dimensions",
+                view.ndim()
+            )));
+        }
+    };
+    if n == 0 || d == 0 {
+        return Err(value_error("values: the array is empty"));
+    }
+    if let Some(bad) = view.iter().position(|v| v.is_infinite()) {
+        return Err(value_error(format!(
+            "values: row {}, column {} is infinite (NaN marks a missing value)",
+            bad / d,
+            bad % d
+        )));
+    }
+    let times = times
+        .map(|t| floats(t, "times"))
+        .transpose()?
+        .map(|t| {
+            if t.len() != n {
+                return Err(value_error(format!(
+                    "times: {} values for {n} rows",
+                    t.len()
+                )));
+            }
+            if let Some(i) = t
+                .windows(2)
+                .position(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater))
+            {
+                return Err(value_error(format!(
+                    "times: not increasing at row {} ({} after {})",
+                    i + 1,
+                    t[i + 1],
+                    t[i]
+                )));
+            }
+            Ok(t)
+        })
+        .transpose()?;
+    Ok(Series {
+        channels: (0..d).map(|j| format!("x{j}")).collect(),
+        values: view.iter().copied().collect(),
+        times,
+    })
+}
+
+/// The hazard argument: a number of samples, or text as `manigraph segment --hazard` takes
+/// it (`"250"`, `"2.5s"`).
+fn hazard_of(obj: &Bound<'_, PyAny>) -> PyResult<Hazard> {
+    let text = match obj.extract::<String>() {
+        Ok(text) => text,
+        Err(_) => obj
+            .extract::<f64>()
+            .map_err(|_| {
+                value_error("hazard: expected a number of samples or text such as \"2.5s\"")
+            })?
+            .to_string(),
+    };
+    Hazard::parse(&text).map_err(|e| value_error(format!("hazard: {e}")))
+}
+
+/// Changepoints of `values` by Bayesian online changepoint detection, as
+/// `manigraph segment` finds them: the series z-scored, the segmenter's defaults for it
+/// (with `times`, the hazard in seconds), the offline MAP segmentation — or with
+/// `online=True`, the changepoints decided online, each a fixed lag after it happened.
+///
+/// `values`: 1-D (one channel) or 2-D (rows are samples), NaN for missing values.
+/// `hazard`: expected segment length, samples (`250`) or seconds (`"2.5s"`, needs `times`).
+/// `model`: `"niw"` (full covariance, multivariate Student-t) or `"diag"`.
+/// `mean`: `"constant"`, `"linear"` or `"mixed"` within a segment.
+/// `exact`: run the recursion without pruning. Returns the indices where segments begin.
+#[pyfunction]
+// One Rust argument per Python keyword argument.
+#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (values, times=None, hazard=None, model="niw", mean="mixed", exact=false, online=false))]
+fn segment<'py>(
+    py: Python<'py>,
+    values: &Bound<'py, PyAny>,
+    times: Option<&Bound<'py, PyAny>>,
+    hazard: Option<&Bound<'py, PyAny>>,
+    model: &str,
+    mean: &str,
+    exact: bool,
+    online: bool,
+) -> PyResult<Bound<'py, PyArray1<i64>>> {
+    let series = series_of(values, times)?.standardized();
+    let base = SegmentSettings::default_for(&series);
+    let settings = SegmentSettings {
+        hazard: hazard.map(hazard_of).transpose()?.unwrap_or(base.hazard),
+        covariance: match model {
+            "niw" => Covariance::Full,
+            "diag" => Covariance::Diagonal,
+            other => {
+                return Err(value_error(format!(
+                    "model: {other:?} is not \"niw\" or \"diag\""
+                )));
+            }
+        },
+        mean: match mean {
+            "constant" => MeanModel::Constant,
+            "linear" => MeanModel::Linear,
+            "mixed" => MeanModel::Mixed,
+            other => {
+                return Err(value_error(format!(
+                    "mean: {other:?} is not \"constant\", \"linear\" or \"mixed\""
+                )));
+            }
+        },
+        pruning: if exact { None } else { base.pruning },
+        ..base
+    };
+    let params = settings.params_for(&series).map_err(value_error)?;
+    let mut detector: Bocpd = params.build().map_err(value_error)?;
+    let changepoints = py
+        .detach(|| {
+            for i in 0..series.n_obs() {
+                detector.step(series.row(i))?;
+            }
+            Ok::<_, manigraph::segment::SegmentError>(if online {
+                detector.finish_online()
+            } else {
+                detector.map_changepoints()
+            })
+        })
+        .map_err(value_error)?;
+    Ok(changepoints
+        .into_iter()
+        .map(|c| c as i64)
+        .collect::<Vec<_>>()
+        .into_pyarray(py))
+}
+
+/// The streams of a robot recording — an `.mcap` file of ROS 2 messages, a folder of CSV
+/// streams, or a HIRO trial folder (`format`: `"mcap"`, `"csv"`, `"hiro"`; inferred when
+/// `None`) — as a dict from stream name to a dict of `kind` (`"pose"`, `"wrench"`,
+/// `"electrodes"`, …), `channels` (names), `times` (seconds, 1-D) and `values`
+/// (rows × channels).
+#[pyfunction]
+#[pyo3(signature = (path, format=None))]
+fn read_recording<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    format: Option<&str>,
+) -> PyResult<Bound<'py, PyDict>> {
+    use manigraph::io::recording::{RecordingFormat, read};
+    let format = match format {
+        None => None,
+        Some("mcap") => Some(RecordingFormat::Mcap),
+        Some("csv") => Some(RecordingFormat::CsvFolder),
+        Some("hiro") => Some(RecordingFormat::Hiro),
+        Some(other) => {
+            return Err(value_error(format!(
+                "format: {other:?} is not \"mcap\", \"csv\" or \"hiro\""
+            )));
+        }
+    };
+    let recording = py
+        .detach(|| read(&path, format))
+        .map_err(|e| PyOSError::new_err(e.to_string()))?;
+    let out = PyDict::new(py);
+    for stream in recording.streams {
+        let d = stream.dim();
+        let n = stream.times.len();
+        let values = Array2::from_shape_vec((n, d), stream.values)
+            .map_err(|e| value_error(format!("{}: stream {}: {e}", path.display(), stream.name)))?;
+        let entry = PyDict::new(py);
+        entry.set_item("kind", format!("{:?}", stream.kind).to_lowercase())?;
+        entry.set_item("channels", PyList::new(py, &stream.channels)?)?;
+        entry.set_item("times", stream.times.into_pyarray(py))?;
+        entry.set_item::<_, Bound<'_, PyArray2<f64>>>("values", values.into_pyarray(py))?;
+        out.set_item(stream.name, entry)?;
+    }
+    Ok(out)
+}
+
+/// A float64 array of `obj` with the given number of dimensions, or a `ValueError` naming
+/// `what`.
+fn array_of<'py>(
+    obj: &Bound<'py, PyAny>,
+    ndim: usize,
+    what: &str,
+) -> PyResult<numpy::PyReadonlyArrayDyn<'py, f64>> {
+    let array = obj
+        .py()
+        .import("numpy")?
+        .call_method1("asarray", (obj, "float64"))
+        .and_then(|a| Ok(a.extract::<numpy::PyReadonlyArrayDyn<'py, f64>>()?))
+        .map_err(|_| value_error(format!("{what}: expected an array of numbers")))?;
+    let got = array.as_array().ndim();
+    if got != ndim {
+        return Err(value_error(format!(
+            "{what}: expected {ndim} dimensions, got {got}"
+        )));
+    }
+    Ok(array)
+}
+
+/// A BioTac count: a whole number from 0 to 65535.
+fn count(v: f64, what: &str) -> PyResult<u16> {
+    if v.fract() == 0.0 && (0.0..=f64::from(u16::MAX)).contains(&v) {
+        Ok(v as u16)
+    } else {
+        Err(value_error(format!(
+            "{what}: {v} is not a sensor count (0 to 65535)"
+        )))
+    }
+}
+
+/// The tactile signature of one exploration (the eight movements of
+/// `manigraph::explore::Exploration`: ±5 mm along the tool's axes, ±5° about its z axis),
+/// from the BioTac frames recorded during it, one per control period of `period` seconds:
+/// `electrodes` (frames × fingertips × 19), `pdc` (frames × fingertips) and `pac` (frames
+/// × fingertips × 22, the frame's AC-pressure samples, oldest first), all raw counts;
+/// measured against each fingertip's rest, `rest_electrodes` (fingertips × 19) and
+/// `rest_pdc` (fingertips), the means over frames without contact. `move_time` and
+/// `hold_time` (s) are the exploration's, as the robot ran it. Returns the values
+/// `ManipulationGraph.monitor` takes.
+#[pyfunction]
+#[pyo3(signature = (electrodes, pdc, pac, rest_electrodes, rest_pdc, period=0.01, move_time=0.25, hold_time=0.1))]
+// One Rust argument per Python keyword argument.
+#[allow(clippy::too_many_arguments)]
+fn tactile_signature<'py>(
+    py: Python<'py>,
+    electrodes: &Bound<'py, PyAny>,
+    pdc: &Bound<'py, PyAny>,
+    pac: &Bound<'py, PyAny>,
+    rest_electrodes: &Bound<'py, PyAny>,
+    rest_pdc: &Bound<'py, PyAny>,
+    period: f64,
+    move_time: f64,
+    hold_time: f64,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    use manigraph::explore::{Exploration, TipRest};
+    use manigraph::robot::{BioTacFrame, ELECTRODES, HandState, PAC_PER_FRAME, SensorFrame};
+    for (name, v) in [
+        ("period", period),
+        ("move_time", move_time),
+        ("hold_time", hold_time),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(value_error(format!(
+                "{name}: {v} is not a positive number of seconds"
+            )));
+        }
+    }
+    let electrodes = array_of(electrodes, 3, "electrodes")?;
+    let pdc = array_of(pdc, 2, "pdc")?;
+    let pac = array_of(pac, 3, "pac")?;
+    let rest_electrodes = array_of(rest_electrodes, 2, "rest_electrodes")?;
+    let rest_pdc = array_of(rest_pdc, 1, "rest_pdc")?;
+    let (electrodes, pdc, pac) = (electrodes.as_array(), pdc.as_array(), pac.as_array());
+    let (rest_electrodes, rest_pdc) = (rest_electrodes.as_array(), rest_pdc.as_array());
+    let (n, tips) = (electrodes.shape()[0], electrodes.shape()[1]);
+    let shapes = [
+        (
+            "electrodes",
+            electrodes.shape().to_vec(),
+            vec![n, tips, ELECTRODES],
+        ),
+        ("pdc", pdc.shape().to_vec(), vec![n, tips]),
+        ("pac", pac.shape().to_vec(), vec![n, tips, PAC_PER_FRAME]),
+        (
+            "rest_electrodes",
+            rest_electrodes.shape().to_vec(),
+            vec![tips, ELECTRODES],
+        ),
+        ("rest_pdc", rest_pdc.shape().to_vec(), vec![tips]),
+    ];
+    for (name, got, want) in shapes {
+        if got != want {
+            return Err(value_error(format!(
+                "{name}: shape {got:?}, expected {want:?}"
+            )));
+        }
+    }
+    let exploration = Exploration {
+        move_time,
+        hold_time,
+        ..Exploration::default()
+    };
+    let expected = exploration.frames(period);
+    if n != expected {
+        return Err(value_error(format!(
+            "electrodes, pdc, pac: {n} frames; an exploration at period {period} s with \
+             move_time {move_time} s and hold_time {hold_time} s records {expected}"
+        )));
+    }
+    let mut frames = Vec::with_capacity(n);
+    for i in 0..n {
+        let mut fingertips = Vec::with_capacity(tips);
+        for tip in 0..tips {
+            let mut e = [0u16; ELECTRODES];
+            for (k, slot) in e.iter_mut().enumerate() {
+                *slot = count(
+                    electrodes[[i, tip, k]],
+                    &format!("electrodes[{i}, {tip}, {k}]"),
+                )?;
+            }
+            let mut p = [0u16; PAC_PER_FRAME];
+            for (k, slot) in p.iter_mut().enumerate() {
+                *slot = count(pac[[i, tip, k]], &format!("pac[{i}, {tip}, {k}]"))?;
+            }
+            fingertips.push(BioTacFrame {
+                electrodes: e,
+                pdc: count(pdc[[i, tip]], &format!("pdc[{i}, {tip}]"))?,
+                tac: 0,
+                tdc: 0,
+                pac: p,
+            });
+        }
+        frames.push(SensorFrame {
+            time: (i + 1) as f64 * period,
+            world_from_tool: nalgebra::Isometry3::identity(),
+            world_from_object: None,
+            wrench: [0.0; 6],
+            hand: HandState {
+                aperture: 0.0,
+                velocity: 0.0,
+            },
+            fingertips,
+        });
+    }
+    let rest: Vec<TipRest> = (0..tips)
+        .map(|tip| TipRest {
+            electrodes: std::array::from_fn(|k| rest_electrodes[[tip, k]]),
+            pdc: rest_pdc[tip],
+        })
+        .collect();
+    let signature = TactileSignature::from_exploration(&exploration, period, &frames, &rest)
+        .ok_or_else(|| value_error("the frames do not make an exploration"))?;
+    Ok(signature.values.into_pyarray(py))
+}
+
+/// A pose from a position (m, x y z) and a unit quaternion (w x y z), or a `ValueError`
+/// naming `what`.
+fn pose_of(
+    position: &Bound<'_, PyAny>,
+    orientation: &Bound<'_, PyAny>,
+    what: &str,
+) -> PyResult<nalgebra::Isometry3<f64>> {
+    let p = floats(position, &format!("{what}_position"))?;
+    let q = floats(orientation, &format!("{what}_orientation"))?;
+    let [x, y, z] = <[f64; 3]>::try_from(p.as_slice())
+        .map_err(|_| value_error(format!("{what}_position: expected x y z")))?;
+    let [w, i, j, k] = <[f64; 4]>::try_from(q.as_slice())
+        .map_err(|_| value_error(format!("{what}_orientation: expected w x y z")))?;
+    let norm = (w * w + i * i + j * j + k * k).sqrt();
+    if (norm - 1.0).abs() >= 1e-3 || norm.is_nan() {
+        return Err(value_error(format!(
+            "{what}_orientation: not a unit quaternion (norm {norm})"
+        )));
+    }
+    Ok(nalgebra::Isometry3::from_parts(
+        nalgebra::Translation3::new(x, y, z),
+        nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(w, i, j, k)),
+    ))
+}
+
+/// Where the arm stopped against the goal its skill was sent to: the tool's position
+/// `reached` in the frame of the goal pose, x y z in mm — the `stop`
+/// `ManipulationGraph.monitor` takes. Positions in m, orientations unit quaternions
+/// (w x y z), both `world_from_tool`.
+#[pyfunction]
+fn arm_stop<'py>(
+    goal_position: &Bound<'py, PyAny>,
+    goal_orientation: &Bound<'py, PyAny>,
+    reached_position: &Bound<'py, PyAny>,
+    reached_orientation: &Bound<'py, PyAny>,
+) -> PyResult<[f64; 3]> {
+    let goal = pose_of(goal_position, goal_orientation, "goal")?;
+    let reached = pose_of(reached_position, reached_orientation, "reached")?;
+    Ok(ArmStop::between(&goal, &reached).mm)
+}
+
+fn read_text(path: &Path) -> PyResult<String> {
+    std::fs::read_to_string(path)
+        .map_err(|e| PyOSError::new_err(format!("{}: cannot read: {e}", path.display())))
+}
+
+fn save_text(path: &Path, text: &str) -> PyResult<()> {
+    write_atomic(path, text.as_bytes())
+        .map_err(|e| PyOSError::new_err(format!("{}: cannot write: {e}", path.display())))
+}
+
+/// A skill graph, as `manigraph learn` writes it (`skill_graph.json`).
+#[pyclass(name = "SkillGraph", module = "manigraph", frozen)]
+struct PySkillGraph {
+    graph: SkillGraph,
+}
+
+#[pymethods]
+impl PySkillGraph {
+    /// Reads `skill_graph.json` at `path` (checked: an error names the field at fault).
+    #[staticmethod]
+    fn load(path: PathBuf) -> PyResult<Self> {
+        let text = read_text(&path)?;
+        Self::from_json(&text).map_err(|e| value_error(format!("{}: {e}", path.display())))
+    }
+
+    /// The graph in `text` (the JSON of `skill_graph.json`).
+    #[staticmethod]
+    fn from_json(text: &str) -> PyResult<Self> {
+        Ok(Self {
+            graph: SkillGraph::from_json(text).map_err(value_error)?,
+        })
+    }
+
+    /// The JSON `load` reads.
+    fn to_json(&self) -> PyResult<String> {
+        self.graph.to_json().map_err(value_error)
+    }
+
+    /// Graphviz DOT of the skills and their transitions.
+    fn to_dot(&self) -> String {
+        self.graph.to_dot()
+    }
+
+    /// Number of skills.
+    fn __len__(&self) -> usize {
+        self.graph.nodes.len()
+    }
+
+    /// Per skill its goal: `position` (m, x y z), `orientation` (unit quaternion w x y z),
+    /// `aperture` (m, or None) and how many demonstration segments it gathers (`count`).
+    fn goals<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let list = PyList::empty(py);
+        for node in &self.graph.nodes {
+            let q = node.goal_pose.orientation;
+            let entry = PyDict::new(py);
+            entry.set_item("skill", node.id)?;
+            entry.set_item("position", node.goal_pose.position.to_vec())?;
+            entry.set_item("orientation", vec![q.w, q.i, q.j, q.k])?;
+            entry.set_item("aperture", node.goal_aperture)?;
+            entry.set_item("count", node.count)?;
+            list.append(entry)?;
+        }
+        Ok(list)
+    }
+
+    /// A traversal of the graph sampled by edge strength from `seed` (at most `max_steps`
+    /// skills): skill ids in order.
+    #[pyo3(signature = (seed, max_steps=50))]
+    fn sample_traversal(&self, seed: u64, max_steps: usize) -> Vec<usize> {
+        self.graph.sample_traversal(seed, max_steps)
+    }
+}
+
+/// One training observation from a Python dict: `skill`, `signature`, `outcome` and, if
+/// recorded, `stop` (x y z, mm in the goal's frame).
+fn observation(obj: &Bound<'_, PyAny>, at: &str) -> PyResult<Observation> {
+    let field = |name: &str| {
+        obj.get_item(name)
+            .map_err(|_| value_error(format!("{at}: no {name:?}")))
+    };
+    let skill = field("skill")?
+        .extract::<usize>()
+        .map_err(|_| value_error(format!("{at}: \"skill\" is not a skill id")))?;
+    let signature = floats(&field("signature")?, &format!("{at}: \"signature\""))?;
+    let outcome = field("outcome")?
+        .extract::<String>()
+        .map_err(|_| value_error(format!("{at}: \"outcome\" is not text")))?;
+    let stop = match obj.get_item("stop") {
+        Ok(stop) if !stop.is_none() => Some(stop_of(&stop, &format!("{at}: \"stop\""))?),
+        _ => None,
+    };
+    Ok(Observation {
+        skill,
+        signature: TactileSignature { values: signature },
+        stop,
+        outcome,
+    })
+}
+
+fn stop_of(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<ArmStop> {
+    let v = floats(obj, what)?;
+    let mm: [f64; 3] = v
+        .try_into()
+        .map_err(|v: Vec<f64>| value_error(format!("{what}: {} values, not x y z", v.len())))?;
+    Ok(ArmStop { mm })
+}
+
+/// A manipulation graph: contact modes, (skill, mode) states with their kind, transitions,
+/// and the monitor. Learned from observations (`learn`) or read from the
+/// `manipulation_graph.json` that `manigraph explore` or `manigraph evaluate --model-dir`
+/// writes (`load`).
+#[pyclass(name = "ManipulationGraph", module = "manigraph", frozen)]
+struct PyManipulationGraph {
+    graph: ManipulationGraph,
+}
+
+#[pymethods]
+impl PyManipulationGraph {
+    /// Learns the graph from training executions: a list of executions, each a list of
+    /// observations in the order executed, each a dict of `skill` (id), `signature` (the
+    /// tactile signature's values, all of one length), `outcome` (`"success"` or the
+    /// failure kind) and optionally `stop` (where the arm stopped, x y z mm in the goal's
+    /// frame). Modes, distances and ranges as `manigraph explore` learns them.
+    #[staticmethod]
+    fn learn(py: Python<'_>, executions: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let mut all = Vec::new();
+        for (e, execution) in executions.try_iter()?.enumerate() {
+            let mut observations = Vec::new();
+            for (k, o) in execution?.try_iter()?.enumerate() {
+                observations.push(observation(
+                    &o?,
+                    &format!("execution {e}, observation {k}"),
+                )?);
+            }
+            all.push(observations);
+        }
+        let graph = py
+            .detach(|| ManipulationGraphParams::default().learn(&all))
+            .map_err(value_error)?;
+        Ok(Self { graph })
+    }
+
+    /// Reads `manipulation_graph.json` at `path` (checked: an error names the field at
+    /// fault).
+    #[staticmethod]
+    fn load(path: PathBuf) -> PyResult<Self> {
+        let text = read_text(&path)?;
+        Self::from_json(&text).map_err(|e| value_error(format!("{}: {e}", path.display())))
+    }
+
+    /// The graph in `text` (the JSON of `manipulation_graph.json`).
+    #[staticmethod]
+    fn from_json(text: &str) -> PyResult<Self> {
+        Ok(Self {
+            graph: ManipulationGraph::from_json(text).map_err(value_error)?,
+        })
+    }
+
+    /// The JSON `load` reads.
+    fn to_json(&self) -> PyResult<String> {
+        self.graph.to_json().map_err(value_error)
+    }
+
+    /// Writes the JSON to `path` atomically: the file is whole or not there.
+    fn save(&self, path: PathBuf) -> PyResult<()> {
+        save_text(&path, &self.to_json()?)
+    }
+
+    /// Graphviz DOT of the states and transitions (paper Fig. 9).
+    fn to_dot(&self) -> String {
+        self.graph.to_dot()
+    }
+
+    /// Number of contact modes.
+    #[getter]
+    fn n_modes(&self) -> usize {
+        self.graph.modes.n_modes()
+    }
+
+    /// The (skill, mode) states: dicts of `skill`, `mode`, `kind` (`"success"` or the
+    /// failure kind) and `count` (training observations).
+    #[getter]
+    fn states<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let list = PyList::empty(py);
+        for s in &self.graph.states {
+            let entry = PyDict::new(py);
+            entry.set_item("skill", s.skill)?;
+            entry.set_item("mode", s.mode)?;
+            entry.set_item("kind", &s.kind)?;
+            entry.set_item("count", s.count)?;
+            list.append(entry)?;
+        }
+        Ok(list)
+    }
+
+    /// The verdict on one executed skill: `signature`, the tactile signature of the
+    /// exploration after it, and `stop`, where the arm stopped against its goal (x y z mm,
+    /// optional). Returns a dict of `verdict` (`"success"`, the known failure's kind, or
+    /// `"novel"`), `mode`, `novelty_score` (for a novel verdict: how far outside, > 1) and
+    /// `novel_by` (`"touch"` or `"stop"`), as `manigraph monitor` prints them. One call per
+    /// executed skill; nothing is re-fitted.
+    #[pyo3(signature = (skill, signature, stop=None))]
+    fn monitor<'py>(
+        &self,
+        py: Python<'py>,
+        skill: usize,
+        signature: &Bound<'py, PyAny>,
+        stop: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let values = floats(signature, "signature")?;
+        let expected = self.graph.modes.dim();
+        if values.len() != expected {
+            return Err(value_error(format!(
+                "signature: {} values, the graph's signatures have {expected}",
+                values.len()
+            )));
+        }
+        let stop = stop.map(|s| stop_of(s, "stop")).transpose()?;
+        let assessment = self
+            .graph
+            .monitor(skill, &TactileSignature { values }, stop.as_ref());
+        let out = PyDict::new(py);
+        out.set_item("verdict", assessment.label())?;
+        match &assessment {
+            Assessment::Success { mode } | Assessment::KnownFailure { mode, .. } => {
+                out.set_item("mode", *mode)?;
+                out.set_item("novelty_score", py.None())?;
+                out.set_item("novel_by", py.None())?;
+            }
+            Assessment::Novel { mode, score, by } => {
+                out.set_item("mode", *mode)?;
+                out.set_item("novelty_score", score.is_finite().then_some(*score))?;
+                out.set_item(
+                    "novel_by",
+                    match by {
+                        NovelBy::Touch => "touch",
+                        NovelBy::Stop => "stop",
+                    },
+                )?;
+            }
+        }
+        Ok(out)
+    }
+}
+
+/// The Python module `manigraph`.
+#[pymodule]
+#[pyo3(name = "manigraph")]
+fn manigraph_py(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_function(wrap_pyfunction!(segment, m)?)?;
+    m.add_function(wrap_pyfunction!(read_recording, m)?)?;
+    m.add_function(wrap_pyfunction!(tactile_signature, m)?)?;
+    m.add_function(wrap_pyfunction!(arm_stop, m)?)?;
+    m.add_class::<PySkillGraph>()?;
+    m.add_class::<PyManipulationGraph>()?;
+    Ok(())
+}

@@ -1,0 +1,241 @@
+"""Tests of the Python bindings (`bash scripts/test.sh` builds them with maturin and runs
+these with pytest). `MANIGRAPH_BIN`, when set, is the `manigraph` command line, against
+which the bindings' segmentation is checked and with which a skill graph is learned."""
+import json
+import os
+import pathlib
+import subprocess
+
+import numpy as np
+import pytest
+
+import manigraph
+
+ROOT = pathlib.Path(__file__).resolve().parents[3]
+FIXTURES = ROOT / "fixtures"
+BIN = os.environ.get("MANIGRAPH_BIN")
+
+
+def steps(seed=7):
+    """Two channels whose means jump at rows 150 and 300, with noise."""
+    rng = np.random.default_rng(seed)
+    means = np.repeat([[0.0, 1.0], [2.0, -1.0], [-1.0, 0.5]], 150, axis=0)
+    return means + 0.3 * rng.normal(size=means.shape)
+
+
+def test_segment_finds_the_jumps():
+    found = manigraph.segment(steps())
+    assert found.dtype == np.int64
+    assert len(found) == 2
+    assert abs(found[0] - 150) <= 3 and abs(found[1] - 300) <= 3
+
+
+def test_segment_reads_one_channel_and_lists():
+    x = steps()[:, 0]
+    assert list(manigraph.segment(x)) == list(manigraph.segment(x.tolist()))
+    online = manigraph.segment(x, online=True)
+    assert len(online) >= 1 and all(0 < c < len(x) for c in online)
+
+
+def test_segment_with_times_takes_a_hazard_in_seconds():
+    x = steps()
+    times = np.arange(len(x)) * 0.01
+    found = manigraph.segment(x, times=times, hazard="1.5s")
+    assert len(found) == 2 and abs(found[1] - 300) <= 3
+
+
+def test_segment_refuses_bad_input_by_name():
+    with pytest.raises(ValueError, match="dimensions"):
+        manigraph.segment(np.zeros((4, 3, 2)))
+    with pytest.raises(ValueError, match="model"):
+        manigraph.segment(steps(), model="gauss")
+    with pytest.raises(ValueError, match="mean"):
+        manigraph.segment(steps(), mean="quadratic")
+    with pytest.raises(ValueError, match="infinite"):
+        manigraph.segment([0.0, 1.0, float("inf")])
+    with pytest.raises(ValueError, match="times"):
+        manigraph.segment(steps(), times=np.zeros(len(steps())))
+    with pytest.raises(ValueError, match="hazard"):
+        manigraph.segment(steps(), hazard="soon")
+
+
+@pytest.mark.skipif(BIN is None, reason="MANIGRAPH_BIN not set")
+def test_segment_agrees_with_the_command_line(tmp_path):
+    x = steps(11)
+    path = tmp_path / "steps.csv"
+    np.savetxt(path, x, delimiter=",", header="a,b", comments="")
+    out = subprocess.run([BIN, "segment", str(path), "--mean", "constant"], check=True,
+                         capture_output=True, text=True).stdout
+    assert list(manigraph.segment(x, mean="constant")) == json.loads(out)["changepoints"]
+
+
+def test_read_recording_gives_numpy_streams():
+    streams = manigraph.read_recording(FIXTURES / "hiro_snap/success/S-02")
+    kinds = {s["kind"] for s in streams.values()}
+    assert {"wrench", "pose"} <= kinds
+    wrench = next(s for s in streams.values() if s["kind"] == "wrench")
+    assert wrench["values"].shape == (6659, 6)
+    assert wrench["times"].shape == (6659,)
+    assert np.all(np.diff(wrench["times"]) > 0)
+    assert len(wrench["channels"]) == 6
+
+
+def test_read_recording_names_the_missing_file(tmp_path):
+    with pytest.raises(OSError, match="nothing_here"):
+        manigraph.read_recording(tmp_path / "nothing_here.mcap")
+    with pytest.raises(ValueError, match="format"):
+        manigraph.read_recording(tmp_path, format="rosbag1")
+
+
+def observation(skill, a, outcome, i):
+    """Skill 0 succeeds near signature (0, 1) and fails ("slip") near (5, 1)."""
+    return {
+        "skill": skill,
+        "signature": np.array([a + 0.01 * (i // 2 % 3), 1.0 - 0.01 * (i // 2 % 2)]),
+        "stop": [0.0, 0.0, 0.01 * (i % 4)],
+        "outcome": outcome,
+    }
+
+
+def training():
+    return [[observation(0, 0.0, "success", i) if i % 2 == 0 else
+             observation(0, 5.0, "slip", i)] for i in range(12)]
+
+
+def test_manipulation_graph_monitors_success_known_failure_and_novel():
+    graph = manigraph.ManipulationGraph.learn(training())
+    assert graph.n_modes == 2
+    assert {s["kind"] for s in graph.states} == {"success", "slip"}
+    assert graph.monitor(0, [0.0, 1.0], stop=[0.0, 0.0, 0.0])["verdict"] == "success"
+    assert graph.monitor(0, [5.0, 1.0])["verdict"] == "slip"
+    far = graph.monitor(0, [-9.0, 1.0])
+    assert far["verdict"] == "novel" and far["novel_by"] == "touch" and far["novelty_score"] > 1
+    # The touch of a success, the arm stopped 6 mm short of its goal.
+    short = graph.monitor(0, [0.0, 1.0], stop=[0.0, 0.0, -6.0])
+    assert short["verdict"] == "novel" and short["novel_by"] == "stop"
+    # A skill never observed.
+    assert graph.monitor(1, [0.0, 1.0])["verdict"] == "novel"
+
+
+def test_manipulation_graph_round_trips_through_its_file(tmp_path):
+    graph = manigraph.ManipulationGraph.learn(training())
+    path = tmp_path / "manipulation_graph.json"
+    graph.save(path)
+    again = manigraph.ManipulationGraph.load(path)
+    assert again.to_json() == graph.to_json()
+    for probe in ([0.0, 1.0], [5.0, 1.0], [2.5, 1.0], [-9.0, 1.0]):
+        assert again.monitor(0, probe) == graph.monitor(0, probe)
+    assert "digraph" in again.to_dot()
+    assert not list(tmp_path.glob("*.tmp*"))
+
+
+def test_manipulation_graph_refuses_bad_input_by_name(tmp_path):
+    graph = manigraph.ManipulationGraph.learn(training())
+    with pytest.raises(ValueError, match="3 values, the graph's signatures have 2"):
+        graph.monitor(0, [0.0, 1.0, 2.0])
+    with pytest.raises(ValueError, match="stop: 2 values"):
+        graph.monitor(0, [0.0, 1.0], stop=[0.0, 1.0])
+    broken = training()
+    del broken[3][0]["outcome"]
+    with pytest.raises(ValueError, match="execution 3, observation 0: no \"outcome\""):
+        manigraph.ManipulationGraph.learn(broken)
+    text = json.loads(graph.to_json())
+    text["schema_version"] = 999
+    path = tmp_path / "manipulation_graph.json"
+    path.write_text(json.dumps(text))
+    with pytest.raises(ValueError, match="schema_version"):
+        manigraph.ManipulationGraph.load(path)
+
+
+@pytest.mark.skipif(BIN is None, reason="MANIGRAPH_BIN not set")
+def test_skill_graph_from_the_command_line(tmp_path):
+    subprocess.run([BIN, "simulate", "--task", "grasp", "--demos", "4", "--seed", "3",
+                    "--out", str(tmp_path / "sim")], check=True, capture_output=True)
+    subprocess.run([BIN, "learn", str(tmp_path / "sim"), "--out", str(tmp_path / "model")],
+                   check=True, capture_output=True)
+    graph = manigraph.SkillGraph.load(tmp_path / "model/skill_graph.json")
+    assert len(graph) >= 2
+    goals = graph.goals()
+    assert len(goals) == len(graph)
+    for g in goals:
+        assert len(g["position"]) == 3
+        assert abs(np.linalg.norm(g["orientation"]) - 1) < 1e-9
+    traversal = graph.sample_traversal(5)
+    assert traversal == graph.sample_traversal(5)
+    assert all(0 <= s < len(graph) for s in traversal)
+    assert manigraph.SkillGraph.from_json(graph.to_json()).to_json() == graph.to_json()
+    with pytest.raises(ValueError, match="skill_graph"):
+        manigraph.SkillGraph.load(tmp_path / "model/skill_graph.dot")
+
+
+def exploration_frames(tips=1):
+    """One period (0.01 s) out, one held, one back, one held for each of the 8 movements:
+    32 frames. The pressure climbs by 10 counts a frame; the fifth movement (+z) presses
+    electrode 0 by 99 counts while held out (frame 17)."""
+    n = 32
+    electrodes = np.full((n, tips, 19), 3000.0)
+    electrodes[17, :, 0] -= 99
+    pdc = 2400.0 + 10.0 * np.arange(n)[:, None].repeat(tips, 1)
+    pac = np.full((n, tips, 22), 2048.0)
+    return electrodes, pdc, pac, np.full((tips, 19), 3000.0), np.full(tips, 2400.0)
+
+
+def test_tactile_signature_of_an_exploration():
+    values = manigraph.tactile_signature(*exploration_frames(), period=0.01,
+                                         move_time=0.01, hold_time=0.01)
+    assert values.shape == (9,)
+    assert values[2] == pytest.approx(1.55)  # mean pressure above rest: 155 counts / 100
+    assert values[3] == pytest.approx(3.1)  # its range: 310 counts / 100
+    # The largest change one movement makes, held out against held back: the pressure
+    # 20 counts (two frames of climbing), the electrodes 99 counts.
+    assert values[7] == pytest.approx(np.log10(21))
+    assert values[8] == pytest.approx(2.0)
+    two = manigraph.tactile_signature(*exploration_frames(2), period=0.01,
+                                      move_time=0.01, hold_time=0.01)
+    assert np.allclose(two, np.r_[values, values])
+
+
+def test_tactile_signature_refuses_bad_frames_by_name():
+    e, p, a, re, rp = exploration_frames()
+    short = dict(period=0.01, move_time=0.01, hold_time=0.01)
+    with pytest.raises(ValueError, match="31 frames.*records 32"):
+        manigraph.tactile_signature(e[1:], p[1:], a[1:], re, rp, **short)
+    with pytest.raises(ValueError, match="pac: shape"):
+        manigraph.tactile_signature(e, p, a[:, :, :20], re, rp, **short)
+    bad = e.copy()
+    bad[3, 0, 5] = 2.5
+    with pytest.raises(ValueError, match=r"electrodes\[3, 0, 5\]"):
+        manigraph.tactile_signature(bad, p, a, re, rp, **short)
+    with pytest.raises(ValueError, match="move_time"):
+        manigraph.tactile_signature(e, p, a, re, rp, period=0.01, move_time=0.0)
+    # The default exploration at 100 Hz records 560 frames, not 32.
+    with pytest.raises(ValueError, match="records 560"):
+        manigraph.tactile_signature(e, p, a, re, rp)
+
+
+def test_arm_stop_is_in_the_goal_frame_in_mm():
+    down = [0.0, 1.0, 0.0, 0.0]  # the tool's z axis along the world's -z
+    stop = manigraph.arm_stop([0.4, 0.0, 0.10], down, [0.4, 0.0, 0.104], down)
+    assert stop == pytest.approx([0.0, 0.0, -4.0])  # 4 mm back along the tool's axis
+    with pytest.raises(ValueError, match="goal_orientation: not a unit quaternion"):
+        manigraph.arm_stop([0, 0, 0], [1, 1, 0, 0], [0, 0, 0], down)
+    with pytest.raises(ValueError, match="reached_position: expected x y z"):
+        manigraph.arm_stop([0, 0, 0], down, [0, 0], down)
+
+
+EXAMPLE = BIN and pathlib.Path(BIN).parent / "examples" / "exploration_frames"
+
+
+@pytest.mark.skipif(BIN is None, reason="MANIGRAPH_BIN not set")
+@pytest.mark.parametrize("task, steps", [("peg", 4), ("grasp", 3), ("unscrew", 3)])
+def test_tactile_signature_matches_the_simulator(tmp_path, task, steps):
+    """The simulated robot's exploration, its frames passed as arrays: the signature the
+    library makes of the frames themselves."""
+    path = tmp_path / "frames.json"
+    subprocess.run([str(EXAMPLE), task, str(steps), "5", str(path)], check=True)
+    d = json.loads(path.read_text())
+    values = manigraph.tactile_signature(d["electrodes"], d["pdc"], d["pac"],
+                                         d["rest_electrodes"], d["rest_pdc"],
+                                         period=d["period"])
+    assert np.abs(np.asarray(d["signature"])).max() > 0.1  # the fingertips felt something
+    assert np.allclose(values, d["signature"], rtol=1e-9, atol=1e-9)
