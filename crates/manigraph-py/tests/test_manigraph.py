@@ -153,6 +153,12 @@ def test_skill_graph_from_the_command_line(tmp_path):
                     "--out", str(tmp_path / "sim")], check=True, capture_output=True)
     subprocess.run([BIN, "learn", str(tmp_path / "sim"), "--out", str(tmp_path / "model")],
                    check=True, capture_output=True)
+    # The simulated demonstrations are MCAP files of ROS 2 messages.
+    streams = manigraph.read_recording(next((tmp_path / "sim/demos").glob("*.mcap")))
+    kinds = {s["kind"] for s in streams.values()}
+    assert {"pose", "object_pose", "wrench", "electrodes", "pressure", "vibration"} <= kinds
+    for s in streams.values():
+        assert s["values"].shape == (len(s["times"]), len(s["channels"]))
     graph = manigraph.SkillGraph.load(tmp_path / "model/skill_graph.json")
     assert len(graph) >= 2
     goals = graph.goals()
