@@ -194,26 +194,11 @@ fn segment<'py>(
         .into_pyarray(py))
 }
 
-/// The name a stream's kind goes by in Python.
-fn kind_name(kind: manigraph::signals::StreamKind) -> &'static str {
-    use manigraph::signals::StreamKind;
-    match kind {
-        StreamKind::Pose => "pose",
-        StreamKind::ObjectPose => "object_pose",
-        StreamKind::Electrodes => "electrodes",
-        StreamKind::Pressure => "pressure",
-        StreamKind::Vibration => "vibration",
-        StreamKind::Wrench => "wrench",
-        StreamKind::Temperature => "temperature",
-        StreamKind::Other => "other",
-    }
-}
-
 /// The streams of a robot recording — an `.mcap` file of ROS 2 messages, a folder of CSV
 /// streams, or a HIRO trial folder (`format`: `"mcap"`, `"csv"`, `"hiro"`; inferred when
-/// `None`) — as a dict from stream name to a dict of `kind` (`"pose"`, `"object_pose"`,
-/// `"electrodes"`, `"pressure"`, `"vibration"`, `"wrench"`, `"temperature"` or
-/// `"other"`), `channels` (names), `times` (seconds, 1-D) and `values`
+/// `None`) — as a dict from stream name to a dict of `kind` (`StreamKind::name`: `"pose"`,
+/// `"object_pose"`, `"electrodes"`, `"pressure"`, `"vibration"`, `"wrench"`,
+/// `"temperature"` or `"other"`), `channels` (names), `times` (seconds, 1-D) and `values`
 /// (rows × channels).
 #[pyfunction]
 #[pyo3(signature = (path, format=None))]
@@ -244,7 +229,7 @@ fn read_recording<'py>(
         let values = Array2::from_shape_vec((n, d), stream.values)
             .map_err(|e| value_error(format!("{}: stream {}: {e}", path.display(), stream.name)))?;
         let entry = PyDict::new(py);
-        entry.set_item("kind", kind_name(stream.kind))?;
+        entry.set_item("kind", stream.kind.name())?;
         entry.set_item("channels", PyList::new(py, &stream.channels)?)?;
         entry.set_item("times", stream.times.into_pyarray(py))?;
         entry.set_item::<_, Bound<'_, PyArray2<f64>>>("values", values.into_pyarray(py))?;

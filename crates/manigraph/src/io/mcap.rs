@@ -23,19 +23,6 @@ use crate::signals::{Recording, Stream, StreamKind};
 
 const KIND_KEY: &str = "manigraph.kind";
 
-fn kind_name(kind: StreamKind) -> &'static str {
-    match kind {
-        StreamKind::Pose => "pose",
-        StreamKind::ObjectPose => "object_pose",
-        StreamKind::Electrodes => "electrodes",
-        StreamKind::Pressure => "pressure",
-        StreamKind::Vibration => "vibration",
-        StreamKind::Wrench => "wrench",
-        StreamKind::Temperature => "temperature",
-        StreamKind::Other => "other",
-    }
-}
-
 /// A recording that cannot be written as MCAP, or a failed write.
 #[derive(Debug, thiserror::Error)]
 pub enum WriteError {
@@ -132,7 +119,7 @@ pub fn to_bytes(recording: &Recording) -> Result<Vec<u8>, WriteError> {
                         "a pose needs 7 channels: x y z qw qx qy qz",
                     ));
                 }
-                let id = channels.add(ros2::POSE_STAMPED, &topic, kind_name(stream.kind))?;
+                let id = channels.add(ros2::POSE_STAMPED, &topic, stream.kind.name())?;
                 for (i, &t) in stream.times.iter().enumerate() {
                     let r = stream.row(i);
                     let message = PoseStamped {

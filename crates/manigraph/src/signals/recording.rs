@@ -21,6 +21,28 @@ pub enum StreamKind {
     Other,
 }
 
+impl StreamKind {
+    /// The kind's name in files and bindings: `pose`, `object_pose`, `electrodes`,
+    /// `pressure`, `vibration`, `wrench`, `temperature`, `other`.
+    ///
+    /// ```
+    /// use manigraph::signals::StreamKind;
+    /// assert_eq!(StreamKind::ObjectPose.name(), "object_pose");
+    /// ```
+    pub fn name(self) -> &'static str {
+        match self {
+            StreamKind::Pose => "pose",
+            StreamKind::ObjectPose => "object_pose",
+            StreamKind::Electrodes => "electrodes",
+            StreamKind::Pressure => "pressure",
+            StreamKind::Vibration => "vibration",
+            StreamKind::Wrench => "wrench",
+            StreamKind::Temperature => "temperature",
+            StreamKind::Other => "other",
+        }
+    }
+}
+
 /// One timestamped stream: `times.len()` rows of `channels.len()` values, row-major.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Stream {
