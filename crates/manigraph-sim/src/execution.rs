@@ -6,8 +6,9 @@ use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
 use serde::Serialize;
 
-use manigraph::robot::{ELECTRODES, PAC_PER_FRAME, PAC_RATE, SensorFrame};
-use manigraph::signals::{Recording, Stream, StreamKind};
+use manigraph::robot::SensorFrame;
+use manigraph::robot::recorded::frames_to_recording;
+use manigraph::signals::Recording;
 
 use crate::biotac::BioTacModel;
 use crate::robot::{ContactInterval, SimRobot};
@@ -319,7 +320,7 @@ fn run(scene: &Scene, seed: u64, injected: Option<&Injected>) -> (Recording, Tru
         friction,
         outcome_measure: measure,
     };
-    (recording_from_frames(&frames), truth, succeeded)
+    (frames_to_recording(&frames), truth, succeeded)
 }
 
 /// Height above the table (m) below which a cylinder counts as standing on it.
@@ -450,111 +451,4 @@ pub fn simulate_failure_kind(
         scene: scene.name.clone(),
         wanted: format!("{kind} failed"),
     }))
-}
-
-fn names(prefix: &str, n: usize) -> Vec<String> {
-    (1..=n).map(|i| format!("{prefix}{i}")).collect()
-}
-
-/// The streams of a recording from the robot's sensor frames.
-pub fn recording_from_frames(frames: &[SensorFrame]) -> Recording {
-    let strs = |v: &[&str]| v.iter().map(|s| (*s).to_owned()).collect::<Vec<_>>();
-    let pose_channels = strs(&["x", "y", "z", "qw", "qx", "qy", "qz"]);
-    let mut tool = Stream::empty("tool/pose", StreamKind::Pose, pose_channels.clone());
-    let mut object = Stream::empty("object/pose", StreamKind::ObjectPose, pose_channels);
-    let mut wrench = Stream::empty(
-        "wrist/wrench",
-        StreamKind::Wrench,
-        strs(&["fx", "fy", "fz", "mx", "my", "mz"]),
-    );
-    let mut hand = Stream::empty(
-        "hand/joints",
-        StreamKind::Other,
-        strs(&["aperture", "velocity"]),
-    );
-    let tips = frames.first().map_or(0, |f| f.fingertips.len());
-    let mut electrodes: Vec<Stream> = (0..tips)
-        .map(|i| {
-            Stream::empty(
-                &format!("tip{i}/electrodes"),
-                StreamKind::Electrodes,
-                names("e", ELECTRODES),
-            )
-        })
-        .collect();
-    let mut pressure: Vec<Stream> = (0..tips)
-        .map(|i| {
-            Stream::empty(
-                &format!("tip{i}/pressure"),
-                StreamKind::Pressure,
-                strs(&["pdc"]),
-            )
-        })
-        .collect();
-    let mut temperature: Vec<Stream> = (0..tips)
-        .map(|i| {
-            Stream::empty(
-                &format!("tip{i}/temperature"),
-                StreamKind::Temperature,
-                strs(&["tac", "tdc"]),
-            )
-        })
-        .collect();
-    let mut vibration: Vec<Stream> = (0..tips)
-        .map(|i| {
-            Stream::empty(
-                &format!("tip{i}/vibration"),
-                StreamKind::Vibration,
-                strs(&["pac"]),
-            )
-        })
-        .collect();
-    let push_pose = |s: &mut Stream, t: f64, pose: &nalgebra::Isometry3<f64>| {
-        let p = pose.translation.vector;
-        let q = pose.rotation.quaternion();
-        s.times.push(t);
-        s.values
-            .extend_from_slice(&[p.x, p.y, p.z, q.w, q.i, q.j, q.k]);
-    };
-    for f in frames {
-        push_pose(&mut tool, f.time, &f.world_from_tool);
-        if let Some(o) = &f.world_from_object {
-            push_pose(&mut object, f.time, o);
-        }
-        wrench.times.push(f.time);
-        wrench.values.extend_from_slice(&f.wrench);
-        hand.times.push(f.time);
-        hand.values
-            .extend_from_slice(&[f.hand.aperture, f.hand.velocity]);
-        for (i, tip) in f.fingertips.iter().enumerate().take(tips) {
-            electrodes[i].times.push(f.time);
-            electrodes[i]
-                .values
-                .extend(tip.electrodes.iter().map(|&e| f64::from(e)));
-            pressure[i].times.push(f.time);
-            pressure[i].values.push(f64::from(tip.pdc));
-            temperature[i].times.push(f.time);
-            temperature[i]
-                .values
-                .extend_from_slice(&[f64::from(tip.tac), f64::from(tip.tdc)]);
-            for (k, &v) in tip.pac.iter().enumerate() {
-                let t = f.time - (PAC_PER_FRAME - 1 - k) as f64 / PAC_RATE;
-                vibration[i].times.push(t);
-                vibration[i].values.push(f64::from(v));
-            }
-        }
-    }
-    let mut streams = vec![tool];
-    if !object.times.is_empty() {
-        streams.push(object);
-    }
-    streams.push(wrench);
-    streams.push(hand);
-    for i in 0..tips {
-        streams.push(electrodes[i].clone());
-        streams.push(pressure[i].clone());
-        streams.push(temperature[i].clone());
-        streams.push(vibration[i].clone());
-    }
-    Recording { streams }
 }

@@ -34,10 +34,11 @@
 //! in a contact state seen in successes has no skill to blame: it is counted
 //! ([`FaultSummary::unobserved`]), not used.
 
-use manigraph::explore::{ArmStop, TactileSignature, TipRest};
+use manigraph::explore::{ArmStop, TactileSignature};
 use manigraph::manipulation::{ManipulationGraph, ManipulationGraphParams, Observation, SUCCESS};
-use manigraph::replay::Replay;
+use manigraph::replay::{Replay, SkillRun, monitored};
 use manigraph::robot::Robot;
+use manigraph::signals::Recording;
 use manigraph::skills::SkillGraph;
 use nalgebra::Vector3;
 use rand::rngs::StdRng;
@@ -50,9 +51,6 @@ use crate::execution::{derive_seed, judge, run_steps};
 use crate::scene::{Action, Range, Scene};
 use crate::teacher::PrimitiveInterval;
 use crate::world::ContactState;
-
-/// Frames at the start of a replay, before any contact, that give the fingertips' rest.
-const REST_FRAMES: usize = 20;
 
 /// Draws per skill before deciding that pose errors there are harmless.
 const FAULT_ATTEMPTS: usize = 6;
@@ -137,6 +135,9 @@ pub struct Executed {
     pub skills: Vec<ExecutedSkill>,
     /// Whether the simulator judges the task done.
     pub success: bool,
+    /// The execution as a robot driver records it ([`SkillRun::to_recording`]): kept by
+    /// [`execute`], not in training.
+    pub recording: Option<Recording>,
 }
 
 /// A fault to inject: goal offsets at traversal steps and steps dropped.
@@ -147,7 +148,7 @@ struct Fault {
 }
 
 /// Replays `traversal` on a fresh draw from `seed` (with the physics of failure `kind` if
-/// given) with `fault` injected.
+/// given) with `fault` injected: what was executed, and the skill runs themselves.
 fn replay_once(
     scene: &Scene,
     graph: &SkillGraph,
@@ -155,7 +156,7 @@ fn replay_once(
     seed: u64,
     kind: Option<&str>,
     fault: &Fault,
-) -> Result<Executed, EvaluateError> {
+) -> Result<(Executed, Vec<SkillRun>), EvaluateError> {
     let (mut robot, _) = run_steps(scene, seed, kind, 0)
         .ok_or_else(|| EvaluateError::Empty("scene cannot be drawn".into()))?;
     // Dropped steps go; the offsets follow their steps to their new places.
@@ -175,28 +176,24 @@ fn replay_once(
         .run_with_offsets(&mut robot, graph, &executed, &offsets)
         .map_err(|e| EvaluateError::Replay(e.to_string()))?;
     let success = judge(scene, &robot).0;
-    let rest = runs
-        .first()
-        .map(|r| TipRest::from_frames(&r.frames[..REST_FRAMES.min(r.frames.len())]))
-        .unwrap_or_default();
-    let skills = runs
-        .iter()
-        .map(|r| ExecutedSkill {
-            skill: r.skill,
-            signature: TactileSignature::from_exploration(
-                &exploration,
-                period,
-                &r.exploration,
-                &rest,
-            ),
-            stop: r
-                .frames
-                .last()
-                .map(|f| ArmStop::between(&r.goal, &f.world_from_tool)),
+    let skills = monitored(&runs, &exploration, period)
+        .into_iter()
+        .zip(&runs)
+        .map(|(m, r)| ExecutedSkill {
+            skill: m.skill,
+            signature: m.signature,
+            stop: m.stop,
             contact_state: r.frames.last().and_then(|f| robot.contact_state_at(f.time)),
         })
         .collect();
-    Ok(Executed { skills, success })
+    Ok((
+        Executed {
+            skills,
+            success,
+            recording: None,
+        },
+        runs,
+    ))
 }
 
 /// The contact states each skill ended in during successful replays.
@@ -477,12 +474,24 @@ pub(crate) fn harmful_fault(
     site: Option<usize>,
     seed: u64,
 ) -> Result<Option<Executed>, EvaluateError> {
+    Ok(harmful_replay(scene, graph, chain, kind, site, seed)?.map(|(executed, _)| executed))
+}
+
+/// [`harmful_fault`] with the skill runs of the replay.
+fn harmful_replay(
+    scene: &Scene,
+    graph: &SkillGraph,
+    chain: &[usize],
+    kind: &FaultKind,
+    site: Option<usize>,
+    seed: u64,
+) -> Result<Option<(Executed, Vec<SkillRun>)>, EvaluateError> {
     let mut rng = StdRng::seed_from_u64(seed);
     for attempt in 0..FAULT_ATTEMPTS {
         let fault = kind.draw(site, &mut rng);
         let draw = derive_seed(seed, &[attempt as u64]);
         let r = replay_once(scene, graph, chain, draw, Some(&kind.kind), &fault)?;
-        if !r.success {
+        if !r.0.success {
             return Ok(Some(r));
         }
     }
@@ -504,7 +513,7 @@ pub(crate) fn successful_replays(
         progress(k + 1);
         let s = derive_seed(seed, &[k as u64]);
         let traversal = graph.sample_traversal(s, 30);
-        let r = replay_once(scene, graph, &traversal, s, None, &Fault::default())?;
+        let (r, _) = replay_once(scene, graph, &traversal, s, None, &Fault::default())?;
         if r.success {
             out.push(r);
         }
@@ -722,7 +731,7 @@ pub fn explore(
 /// (at a site chosen from `seed`; drawn again while harmless, as in training, at most 6
 /// times: `Ok(None)` when no draw did harm). `steps` places the kinds that name teacher
 /// steps ([`skills_of_steps`]). An unknown kind, or one that names steps without `steps`,
-/// is an error.
+/// is an error. The execution's recording is kept ([`Executed::recording`]).
 pub fn execute(
     scene: &Scene,
     graph: &SkillGraph,
@@ -758,8 +767,11 @@ pub fn execute(
             }
             let mut rng = StdRng::seed_from_u64(derive_seed(seed, &[8]));
             let site = sites[rng.random_range(0..sites.len())];
-            harmful_fault(scene, graph, &traversal, kind, site, seed)?
+            harmful_replay(scene, graph, &traversal, kind, site, seed)?
         }
     };
-    Ok(replayed)
+    Ok(replayed.map(|(executed, runs)| Executed {
+        recording: Some(SkillRun::to_recording(&runs)),
+        ..executed
+    }))
 }

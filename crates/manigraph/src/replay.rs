@@ -10,10 +10,12 @@
 //! skill [`Exploration`] runs if given, about the goal pose with the skill's force still
 //! fed forward, and the frames of both are returned.
 
-use crate::explore::Exploration;
+use crate::explore::{ArmStop, Exploration, TactileSignature, TipRest};
+use crate::robot::recorded::{RecordedError, frames_from_recording, frames_to_recording};
 use crate::robot::{HandCommand, ImpedanceTarget, Robot, SensorFrame};
+use crate::signals::{Recording, Stream, StreamKind};
 use crate::skills::{GoalFrame, SkillGraph, mean_orientation};
-use nalgebra::{Isometry3, Translation3, Vector3};
+use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
 
 /// Settings of a replay.
 #[derive(Debug, Clone, PartialEq)]
@@ -250,4 +252,227 @@ fn object_pose(frames: &[SensorFrame]) -> Option<Isometry3<f64>> {
         Translation3::from(position),
         rotation,
     ))
+}
+
+/// The stream of a recorded execution that says when each skill began and when its
+/// exploration did: one row at the first frame of each skill's motion (phase 0) and one at
+/// the first frame of its exploration (phase 1), each with the skill and the goal pose it
+/// was sent to (x y z m, qw qx qy qz).
+pub const SKILL_EVENTS: &str = "manigraph/skills";
+
+/// Channels of [`SKILL_EVENTS`].
+pub const SKILL_EVENT_CHANNELS: [&str; 9] = [
+    "skill", "phase", "goal_x", "goal_y", "goal_z", "goal_qw", "goal_qx", "goal_qy", "goal_qz",
+];
+
+/// Frames at the start of an execution — the first skill's first, before any contact —
+/// whose mean is each fingertip's rest ([`TipRest`]).
+pub const REST_FRAMES: usize = 20;
+
+impl SkillRun {
+    /// A recording of `runs` in order (a replay, as [`Replay::run`] returns it): their
+    /// frames and explorations as [`frames_to_recording`] writes them, and the
+    /// [`SKILL_EVENTS`] stream. [`SkillRun::from_recording`] reads it back.
+    pub fn to_recording(runs: &[SkillRun]) -> Recording {
+        let frames: Vec<SensorFrame> = runs
+            .iter()
+            .flat_map(|r| r.frames.iter().chain(&r.exploration).cloned())
+            .collect();
+        let mut recording = frames_to_recording(&frames);
+        let mut events = Stream::empty(
+            SKILL_EVENTS,
+            StreamKind::Other,
+            SKILL_EVENT_CHANNELS
+                .iter()
+                .map(|c| (*c).to_owned())
+                .collect(),
+        );
+        for r in runs {
+            let p = r.goal.translation.vector;
+            let q = r.goal.rotation.quaternion();
+            for (phase, first) in [(0.0, r.frames.first()), (1.0, r.exploration.first())] {
+                if let Some(f) = first {
+                    events.times.push(f.time);
+                    events.values.extend_from_slice(&[
+                        r.skill as f64,
+                        phase,
+                        p.x,
+                        p.y,
+                        p.z,
+                        q.w,
+                        q.i,
+                        q.j,
+                        q.k,
+                    ]);
+                }
+            }
+        }
+        recording.streams.push(events);
+        recording
+    }
+
+    /// The skill runs of a recorded execution: its frames ([`frames_from_recording`]) cut
+    /// where its [`SKILL_EVENTS`] say, each skill's motion from its start to its
+    /// exploration's (or the next skill's) start, and its exploration the
+    /// `exploration_frames` frames from there ([`Exploration::frames`]). An error names the
+    /// stream and the event at fault.
+    ///
+    /// ```
+    /// use manigraph::replay::SkillRun;
+    /// use manigraph::robot::{BioTacFrame, HandState, SensorFrame, ELECTRODES, PAC_PER_FRAME};
+    /// use nalgebra::Isometry3;
+    /// let frame = |i: usize| SensorFrame {
+    ///     time: 0.01 * (i + 1) as f64,
+    ///     world_from_tool: Isometry3::translation(0.001 * i as f64, 0.0, 0.3),
+    ///     world_from_object: None,
+    ///     wrench: [0.0; 6],
+    ///     hand: HandState { aperture: 0.05, velocity: 0.0 },
+    ///     fingertips: vec![BioTacFrame {
+    ///         electrodes: [3000; ELECTRODES], pdc: 2400, tac: 0, tdc: 0, pac: [2048; PAC_PER_FRAME],
+    ///     }],
+    /// };
+    /// // Two skills, each 5 frames of motion and an exploration of 3.
+    /// let runs: Vec<SkillRun> = (0..2)
+    ///     .map(|k| SkillRun {
+    ///         skill: k,
+    ///         frames: (8 * k..8 * k + 5).map(frame).collect(),
+    ///         exploration: (8 * k + 5..8 * k + 8).map(frame).collect(),
+    ///         goal: Isometry3::translation(0.01 * k as f64, 0.0, 0.3),
+    ///     })
+    ///     .collect();
+    /// let back = SkillRun::from_recording(&SkillRun::to_recording(&runs), 3).unwrap();
+    /// assert_eq!(back.len(), 2);
+    /// assert_eq!(back[1].frames.len(), 5);
+    /// assert_eq!(back[1].exploration, runs[1].exploration);
+    /// assert!((back[1].goal.translation.x - 0.01).abs() < 1e-12);
+    /// ```
+    pub fn from_recording(
+        recording: &Recording,
+        exploration_frames: usize,
+    ) -> Result<Vec<SkillRun>, RecordedError> {
+        let bad = |message: String| RecordedError {
+            stream: SKILL_EVENTS.to_owned(),
+            message,
+        };
+        let events = recording
+            .streams
+            .iter()
+            .find(|s| s.name == SKILL_EVENTS)
+            .ok_or_else(|| bad("missing: the recording says nothing of its skills".into()))?;
+        if events.dim() != SKILL_EVENT_CHANNELS.len() {
+            return Err(bad(format!(
+                "{} channels, expected {}",
+                events.dim(),
+                SKILL_EVENT_CHANNELS.join(" ")
+            )));
+        }
+        let frames = frames_from_recording(recording)?;
+        let index_at = |t: f64, k: usize| {
+            let i = frames.partition_point(|f| f.time < t - 1e-6);
+            match frames.get(i) {
+                Some(f) if (f.time - t).abs() <= 1e-6 => Ok(i),
+                _ => Err(bad(format!("event {k} at {t} s: no frame at that time"))),
+            }
+        };
+        // (skill, goal, start frame, exploration's first frame) per skill.
+        let mut skills: Vec<(usize, Isometry3<f64>, usize, Option<usize>)> = Vec::new();
+        for k in 0..events.times.len() {
+            let row = events.row(k);
+            let (skill, phase) = (row[0], row[1]);
+            if !(skill >= 0.0 && skill.fract() == 0.0) {
+                return Err(bad(format!("event {k}: skill {skill} is not a skill id")));
+            }
+            let skill = skill as usize;
+            let q = Quaternion::new(row[5], row[6], row[7], row[8]);
+            if (q.norm() - 1.0).abs() > 1e-6 {
+                return Err(bad(format!(
+                    "event {k}: the goal's quaternion is not a unit one"
+                )));
+            }
+            let goal = Isometry3::from_parts(
+                Translation3::new(row[2], row[3], row[4]),
+                UnitQuaternion::from_quaternion(q),
+            );
+            let at = index_at(events.times[k], k)?;
+            match (phase, skills.last_mut()) {
+                (0.0, _) => skills.push((skill, goal, at, None)),
+                (1.0, Some(last)) if last.0 == skill && last.3.is_none() => last.3 = Some(at),
+                (1.0, _) => {
+                    return Err(bad(format!(
+                        "event {k}: an exploration of skill {skill} that did not just run"
+                    )));
+                }
+                _ => return Err(bad(format!("event {k}: phase {phase} is not 0 or 1"))),
+            }
+        }
+        let mut runs = Vec::with_capacity(skills.len());
+        for (n, &(skill, goal, start, explored)) in skills.iter().enumerate() {
+            let next = skills.get(n + 1).map_or(frames.len(), |s| s.2);
+            let motion_end = explored.unwrap_or(next);
+            if start >= motion_end {
+                return Err(bad(format!(
+                    "skill {n} (id {skill}) has no frames of motion"
+                )));
+            }
+            let exploration = match explored {
+                Some(e) if e + exploration_frames <= next => {
+                    frames[e..e + exploration_frames].to_vec()
+                }
+                Some(e) => {
+                    return Err(bad(format!(
+                        "skill {n} (id {skill}): the exploration from {} s has {} frames, \
+                         expected {exploration_frames}",
+                        frames[e].time,
+                        next - e
+                    )));
+                }
+                None => Vec::new(),
+            };
+            runs.push(SkillRun {
+                skill,
+                frames: frames[start..motion_end].to_vec(),
+                exploration,
+                goal,
+            });
+        }
+        Ok(runs)
+    }
+}
+
+/// What the monitor is given for one executed skill.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Monitored {
+    /// The skill.
+    pub skill: usize,
+    /// The tactile signature of its exploration (`None` without one, or when its frames
+    /// make none).
+    pub signature: Option<TactileSignature>,
+    /// Where the arm stopped against its goal: the last frame of its motion.
+    pub stop: Option<ArmStop>,
+}
+
+/// What the monitor is given for each skill of a replay, `exploration` run after each at
+/// control period `period` (s): the signature of its exploration against the fingertips'
+/// rest (the first [`REST_FRAMES`] frames of the first skill) and where the arm stopped.
+/// The same for a replay on a robot and for one read back from its recording.
+pub fn monitored(runs: &[SkillRun], exploration: &Exploration, period: f64) -> Vec<Monitored> {
+    let rest = runs
+        .first()
+        .map(|r| TipRest::from_frames(&r.frames[..REST_FRAMES.min(r.frames.len())]))
+        .unwrap_or_default();
+    runs.iter()
+        .map(|r| Monitored {
+            skill: r.skill,
+            signature: TactileSignature::from_exploration(
+                exploration,
+                period,
+                &r.exploration,
+                &rest,
+            ),
+            stop: r
+                .frames
+                .last()
+                .map(|f| ArmStop::between(&r.goal, &f.world_from_tool)),
+        })
+        .collect()
 }

@@ -5,6 +5,8 @@
 //! [`Robot::step`], and reads a [`SensorFrame`] of everything the robot measured during
 //! that period. Replay, exploration and monitoring are written against this trait only.
 
+pub mod recorded;
+
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 
 /// Number of electrodes of a BioTac.
