@@ -1,11 +1,16 @@
 //! `manigraph monitor`: one execution of a saved skill graph on the simulated robot, each
 //! skill judged by touch with the saved manipulation graph as it ends, beside the truth as
-//! training labelled it (from `exploration.json`, when `manigraph explore` wrote one).
+//! training labelled it (from `exploration.json`, when `manigraph explore` wrote one); or
+//! an execution a robot recorded (`--recording`), judged the same way after the fact.
 
 use crate::explore::{read_skill_graph, steps_from_truth};
 use anyhow::{Context, Result};
 use clap::Args;
+use manigraph::explore::Exploration;
+use manigraph::io::{csv_recording, mcap, recording};
 use manigraph::manipulation::{Assessment, ManipulationGraph, NovelBy, SUCCESS};
+use manigraph::replay::{Monitored, SkillRun, monitored};
+use manigraph::signals::StreamKind;
 use manigraph_sim::scene::Scene;
 use manigraph_sim::training::execute;
 use serde::Deserialize;
@@ -16,8 +21,8 @@ use std::path::{Path, PathBuf};
 #[derive(Args)]
 pub(crate) struct MonitorArgs {
     /// A shipped task (grasp, unscrew, peg) or a scene file (JSON): the simulated world.
-    #[arg(long)]
-    task: String,
+    #[arg(long, required_unless_present = "recording")]
+    task: Option<String>,
     /// The model folder: skill_graph.json (`manigraph learn`) and manipulation_graph.json
     /// (`manigraph explore`).
     #[arg(long)]
@@ -32,6 +37,16 @@ pub(crate) struct MonitorArgs {
     /// to place a fault kind that names a teacher step.
     #[arg(long)]
     demos: Option<PathBuf>,
+    /// Write the simulated execution as a robot records it — its frames and the
+    /// `manigraph/skills` events (docs/manipulation_graph.md) — to this `.mcap` file, or
+    /// to this folder of CSV streams.
+    #[arg(long, conflicts_with = "recording")]
+    record: Option<PathBuf>,
+    /// Monitor a recorded execution instead of simulating one: an `.mcap` file or a folder
+    /// of CSV streams with the robot's frames and the `manigraph/skills` events, as
+    /// `--record` writes them.
+    #[arg(long, conflicts_with_all = ["task", "fault", "demos"])]
+    recording: Option<PathBuf>,
 }
 
 /// Per skill, the contact states its successful training replays ended in, from the
@@ -51,20 +66,92 @@ fn read_success_states(path: &Path) -> Result<Option<BTreeMap<usize, BTreeSet<St
     Ok(Some(e.success_states))
 }
 
-pub(crate) fn run_monitor(args: &MonitorArgs) -> Result<()> {
-    let scene = Scene::load(&args.task).context("--task")?;
-    let (graph, _) = read_skill_graph(&args.model)?;
-    let path = args.model.join("manipulation_graph.json");
+/// The manipulation graph saved in the model folder.
+fn read_manipulation_graph(model: &Path, task: &str) -> Result<ManipulationGraph> {
+    let path = model.join("manipulation_graph.json");
     let text = std::fs::read_to_string(&path).with_context(|| {
         format!(
-            "{}: cannot read (train one with `manigraph explore --task {} --model {}`)",
+            "{}: cannot read (train one with `manigraph explore --task {task} --model {}`)",
             path.display(),
-            args.task,
-            args.model.display()
+            model.display()
         )
     })?;
-    let manipulation =
-        ManipulationGraph::from_json(&text).with_context(|| path.display().to_string())?;
+    ManipulationGraph::from_json(&text).with_context(|| path.display().to_string())
+}
+
+/// The monitor's verdict on one executed skill, as printed.
+fn verdict(manipulation: &ManipulationGraph, m: &Monitored) -> serde_json::Value {
+    let Some(signature) = &m.signature else {
+        return json!({"skill": m.skill, "verdict": null});
+    };
+    let assessment = manipulation.monitor(m.skill, signature, m.stop.as_ref());
+    let (mode, score, novel_by) = match &assessment {
+        Assessment::Success { mode } | Assessment::KnownFailure { mode, .. } => {
+            (Some(*mode), None, None)
+        }
+        Assessment::Novel { mode, score, by } => (
+            *mode,
+            score.is_finite().then_some(*score),
+            Some(match by {
+                NovelBy::Touch => "touch",
+                NovelBy::Stop => "stop",
+            }),
+        ),
+    };
+    json!({
+        "skill": m.skill,
+        "verdict": assessment.label(),
+        "mode": mode,
+        "novelty_score": score,
+        "novel_by": novel_by,
+        "stop_mm": m.stop.map(|stop| stop.mm),
+    })
+}
+
+pub(crate) fn run_monitor(args: &MonitorArgs) -> Result<()> {
+    match (&args.recording, &args.task) {
+        (Some(path), _) => monitor_recording(args, path),
+        (None, Some(task)) => monitor_simulated(args, task),
+        (None, None) => anyhow::bail!("give --task or --recording"),
+    }
+}
+
+/// Monitors the execution recorded at `path`.
+fn monitor_recording(args: &MonitorArgs, path: &Path) -> Result<()> {
+    let (graph, _) = read_skill_graph(&args.model)?;
+    let manipulation = read_manipulation_graph(&args.model, "TASK")?;
+    let recorded = recording::read(path, None).context("--recording")?;
+    let context = || format!("{}", path.display());
+    let period = recorded
+        .stream(StreamKind::Pose)
+        .and_then(|s| s.rate())
+        .map(|rate| 1.0 / rate)
+        .with_context(|| format!("{}: no tool pose stream with a rate", path.display()))?;
+    let exploration = Exploration::default();
+    let runs =
+        SkillRun::from_recording(&recorded, exploration.frames(period)).with_context(context)?;
+    if let Some(r) = runs.iter().find(|r| r.skill >= graph.nodes.len()) {
+        anyhow::bail!(
+            "{}: the recording names skill {}, the model's skill graph has {}",
+            path.display(),
+            r.skill,
+            graph.nodes.len()
+        );
+    }
+    let skills: Vec<serde_json::Value> = monitored(&runs, &exploration, period)
+        .iter()
+        .map(|m| verdict(&manipulation, m))
+        .collect();
+    let report = json!({"recording": path.display().to_string(), "skills": skills});
+    println!("{}", serde_json::to_string_pretty(&report)?);
+    Ok(())
+}
+
+/// Executes the skill graph once on the simulated `task` and monitors it.
+fn monitor_simulated(args: &MonitorArgs, task: &str) -> Result<()> {
+    let scene = Scene::load(task).context("--task")?;
+    let (graph, _) = read_skill_graph(&args.model)?;
+    let manipulation = read_manipulation_graph(&args.model, task)?;
     let success_states = read_success_states(&args.model.join("exploration.json"))?;
     let steps = steps_from_truth(&graph, args.demos.as_deref())?;
     let context = if args.fault.is_some() && args.demos.is_none() {
@@ -87,6 +174,17 @@ pub(crate) fn run_monitor(args: &MonitorArgs) -> Result<()> {
             args.seed
         );
     };
+    if let (Some(out), Some(recorded)) = (&args.record, &executed.recording) {
+        if out
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("mcap"))
+        {
+            mcap::write(out, recorded).context("--record")?;
+        } else {
+            csv_recording::write_dir(out, recorded)
+                .with_context(|| format!("--record {}: cannot write", out.display()))?;
+        }
+    }
     let skills: Vec<serde_json::Value> = executed
         .skills
         .iter()
@@ -95,42 +193,26 @@ pub(crate) fn run_monitor(args: &MonitorArgs) -> Result<()> {
             // The truth as training labels it: a success where the skill ended in a contact
             // state its successful replays ended in, else that contact state.
             let truth = match (&contact_state, &success_states) {
-                (Some(state), Some(known)) => Some(
-                    if known.get(&s.skill).is_some_and(|k| k.contains(state)) {
+                (Some(state), Some(known)) => {
+                    Some(if known.get(&s.skill).is_some_and(|k| k.contains(state)) {
                         SUCCESS.to_owned()
                     } else {
                         state.clone()
-                    },
-                ),
+                    })
+                }
                 _ => None,
             };
-            let Some(signature) = &s.signature else {
-                return json!({"skill": s.skill, "verdict": null, "truth": truth, "contact_state": contact_state});
-            };
-            let assessment = manipulation.monitor(s.skill, signature, s.stop.as_ref());
-            let (mode, score, novel_by) = match &assessment {
-                Assessment::Success { mode } | Assessment::KnownFailure { mode, .. } => {
-                    (Some(*mode), None, None)
-                }
-                Assessment::Novel { mode, score, by } => (
-                    *mode,
-                    score.is_finite().then_some(*score),
-                    Some(match by {
-                        NovelBy::Touch => "touch",
-                        NovelBy::Stop => "stop",
-                    }),
-                ),
-            };
-            json!({
-                "skill": s.skill,
-                "verdict": assessment.label(),
-                "mode": mode,
-                "novelty_score": score,
-                "novel_by": novel_by,
-                "stop_mm": s.stop.map(|stop| stop.mm),
-                "truth": truth,
-                "contact_state": contact_state,
-            })
+            let mut out = verdict(
+                &manipulation,
+                &Monitored {
+                    skill: s.skill,
+                    signature: s.signature.clone(),
+                    stop: s.stop,
+                },
+            );
+            out["truth"] = json!(truth);
+            out["contact_state"] = json!(contact_state);
+            out
         })
         .collect();
     let report = json!({

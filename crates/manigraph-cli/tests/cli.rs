@@ -513,6 +513,8 @@ fn explore_learns_the_manipulation_graph_from_a_saved_skill_graph() {
         assert!(by.is_none_or(|b| b == "touch" || b == "stop"), "{s}");
     }
     let sim_dir = path(&sim);
+    let as_mcap = path(&dir.join("missed.mcap"));
+    let as_csv = path(&dir.join("missed"));
     let (ok, stdout, stderr) = monitor(&[
         "--seed",
         "5",
@@ -520,9 +522,68 @@ fn explore_learns_the_manipulation_graph_from_a_saved_skill_graph() {
         "missed_grasp",
         "--demos",
         &sim_dir,
+        "--record",
+        &as_mcap,
     ]);
     assert!(ok, "{stderr}");
     let missed = report(&stdout);
+    // The same execution recorded, then monitored from its recording, as MCAP and as CSV:
+    // the verdicts it had live.
+    let (ok, _, stderr) = monitor(&[
+        "--seed",
+        "5",
+        "--fault",
+        "missed_grasp",
+        "--demos",
+        &sim_dir,
+        "--record",
+        &as_csv,
+    ]);
+    assert!(ok, "{stderr}");
+    for file in [&as_mcap, &as_csv] {
+        let model = path(&model);
+        let (ok, stdout, stderr) =
+            manigraph(&["monitor", "--model", &model, "--recording", file.as_str()]);
+        assert!(ok, "{file}: {stderr}");
+        let again = report(&stdout);
+        let (live, later) = (missed["skills"].as_array(), again["skills"].as_array());
+        let (live, later) = (live.expect("skills"), later.expect("skills"));
+        assert_eq!(live.len(), later.len(), "{file}: {stdout}");
+        for (a, b) in live.iter().zip(later) {
+            for key in ["skill", "verdict", "mode", "novel_by"] {
+                assert_eq!(a[key], b[key], "{file}: {key}: {a} against {b}");
+            }
+            let close =
+                |x: &serde_json::Value, y: &serde_json::Value| match (x.as_f64(), y.as_f64()) {
+                    (Some(x), Some(y)) => (x - y).abs() <= 1e-9 * x.abs().max(1.0),
+                    _ => x == y,
+                };
+            assert!(
+                close(&a["novelty_score"], &b["novelty_score"]),
+                "{file}: {a} against {b}"
+            );
+            for k in 0..3 {
+                assert!(
+                    close(&a["stop_mm"][k], &b["stop_mm"][k]),
+                    "{file}: {a} against {b}"
+                );
+            }
+        }
+    }
+    // A recording that says nothing of its skills: a demonstration.
+    let demo = std::fs::read_dir(sim.join("demos"))
+        .expect("demos")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .find(|p| p.extension().is_some_and(|x| x == "mcap"))
+        .expect("an MCAP demonstration");
+    let (ok, _, stderr) = manigraph(&[
+        "monitor",
+        "--model",
+        &path(&model),
+        "--recording",
+        &path(&demo),
+    ]);
+    assert!(!ok && stderr.contains("manigraph/skills"), "{stderr}");
     assert_eq!(missed["task_success"], false, "{stdout}");
     let failed: Vec<&serde_json::Value> = missed["skills"]
         .as_array()
