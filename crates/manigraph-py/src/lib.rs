@@ -437,6 +437,43 @@ fn arm_stop<'py>(
     Ok(ArmStop::between(&goal, &reached).mm)
 }
 
+/// What the monitor takes from each skill of an execution recorded as
+/// `manigraph monitor --record` writes it (an `.mcap` file or a folder of CSV streams with
+/// the robot's frames and the `manigraph/skills` events, docs/manipulation_graph.md): a
+/// list of dicts of `skill`, `signature` (the tactile signature of its exploration, or
+/// None) and `stop` (where the arm stopped against its goal, mm, or None), in the order
+/// executed — each ready for `ManipulationGraph.monitor`.
+#[pyfunction]
+fn recorded_skills<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyList>> {
+    use manigraph::explore::Exploration;
+    use manigraph::replay::{SkillRun, monitored};
+    let recording = py
+        .detach(|| manigraph::io::recording::read(&path, None))
+        .map_err(|e| PyOSError::new_err(e.to_string()))?;
+    let period = recording
+        .stream(manigraph::signals::StreamKind::Pose)
+        .and_then(|s| s.rate())
+        .map(|rate| 1.0 / rate)
+        .ok_or_else(|| {
+            value_error(format!(
+                "{}: no tool pose stream with a rate",
+                path.display()
+            ))
+        })?;
+    let exploration = Exploration::default();
+    let runs = SkillRun::from_recording(&recording, exploration.frames(period))
+        .map_err(|e| value_error(format!("{}: {e}", path.display())))?;
+    let list = PyList::empty(py);
+    for m in monitored(&runs, &exploration, period) {
+        let entry = PyDict::new(py);
+        entry.set_item("skill", m.skill)?;
+        entry.set_item("signature", m.signature.map(|s| s.values.into_pyarray(py)))?;
+        entry.set_item("stop", m.stop.map(|s| s.mm.to_vec()))?;
+        list.append(entry)?;
+    }
+    Ok(list)
+}
+
 fn read_text(path: &Path) -> PyResult<String> {
     std::fs::read_to_string(path)
         .map_err(|e| PyOSError::new_err(format!("{}: cannot read: {e}", path.display())))
@@ -691,6 +728,7 @@ fn manigraph_py(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(read_recording, m)?)?;
     m.add_function(wrap_pyfunction!(tactile_signature, m)?)?;
     m.add_function(wrap_pyfunction!(arm_stop, m)?)?;
+    m.add_function(wrap_pyfunction!(recorded_skills, m)?)?;
     m.add_class::<PySkillGraph>()?;
     m.add_class::<PyManipulationGraph>()?;
     Ok(())

@@ -245,3 +245,26 @@ def test_tactile_signature_matches_the_simulator(tmp_path, task, steps):
                                          period=d["period"])
     assert np.abs(np.asarray(d["signature"])).max() > 0.1  # the fingertips felt something
     assert np.allclose(values, d["signature"], rtol=1e-9, atol=1e-9)
+
+
+@pytest.mark.skipif(BIN is None, reason="MANIGRAPH_BIN not set")
+def test_a_recorded_execution_monitors_as_the_command_line_does(tmp_path):
+    sim, model = tmp_path / "sim", tmp_path / "model"
+    run = lambda *args: subprocess.run([BIN, *args], check=True, capture_output=True,
+                                       text=True).stdout
+    run("simulate", "--task", "grasp", "--demos", "15", "--seed", "11", "--out", str(sim))
+    run("learn", str(sim), "--out", str(model))
+    run("explore", "--task", "grasp", "--model", str(model), "--demos", str(sim))
+    recorded = tmp_path / "ex.mcap"
+    live = json.loads(run("monitor", "--task", "grasp", "--model", str(model), "--seed", "5",
+                          "--record", str(recorded)))["skills"]
+    graph = manigraph.ManipulationGraph.load(model / "manipulation_graph.json")
+    skills = manigraph.recorded_skills(recorded)
+    assert [s["skill"] for s in skills] == [s["skill"] for s in live]
+    for s, expected in zip(skills, live):
+        verdict = graph.monitor(s["skill"], s["signature"], stop=s["stop"])
+        assert verdict["verdict"] == expected["verdict"]
+        assert verdict["mode"] == expected["mode"]
+        assert np.allclose(s["stop"], expected["stop_mm"], rtol=1e-9, atol=1e-9)
+    with pytest.raises(ValueError, match="manigraph/skills"):
+        manigraph.recorded_skills(next((sim / "demos").glob("*.mcap")))
