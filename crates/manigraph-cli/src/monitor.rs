@@ -9,8 +9,7 @@ use clap::Args;
 use manigraph::explore::Exploration;
 use manigraph::io::{csv_recording, mcap, recording};
 use manigraph::manipulation::{Assessment, ManipulationGraph, NovelBy, SUCCESS};
-use manigraph::replay::{Monitored, SkillRun, monitored};
-use manigraph::signals::StreamKind;
+use manigraph::replay::{Monitored, monitored_recording};
 use manigraph_sim::scene::Scene;
 use manigraph_sim::training::execute;
 use serde::Deserialize;
@@ -121,27 +120,17 @@ fn monitor_recording(args: &MonitorArgs, path: &Path) -> Result<()> {
     let (graph, _) = read_skill_graph(&args.model)?;
     let manipulation = read_manipulation_graph(&args.model, "TASK")?;
     let recorded = recording::read(path, None).context("--recording")?;
-    let context = || format!("{}", path.display());
-    let period = recorded
-        .stream(StreamKind::Pose)
-        .and_then(|s| s.rate())
-        .map(|rate| 1.0 / rate)
-        .with_context(|| format!("{}: no tool pose stream with a rate", path.display()))?;
-    let exploration = Exploration::default();
-    let runs =
-        SkillRun::from_recording(&recorded, exploration.frames(period)).with_context(context)?;
-    if let Some(r) = runs.iter().find(|r| r.skill >= graph.nodes.len()) {
+    let skills = monitored_recording(&recorded, &Exploration::default())
+        .with_context(|| path.display().to_string())?;
+    if let Some(m) = skills.iter().find(|m| m.skill >= graph.nodes.len()) {
         anyhow::bail!(
             "{}: the recording names skill {}, the model's skill graph has {}",
             path.display(),
-            r.skill,
+            m.skill,
             graph.nodes.len()
         );
     }
-    let skills: Vec<serde_json::Value> = monitored(&runs, &exploration, period)
-        .iter()
-        .map(|m| verdict(&manipulation, m))
-        .collect();
+    let skills: Vec<serde_json::Value> = skills.iter().map(|m| verdict(&manipulation, m)).collect();
     let report = json!({"recording": path.display().to_string(), "skills": skills});
     println!("{}", serde_json::to_string_pretty(&report)?);
     Ok(())

@@ -445,26 +445,16 @@ fn arm_stop<'py>(
 /// executed — each ready for `ManipulationGraph.monitor`.
 #[pyfunction]
 fn recorded_skills<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyList>> {
-    use manigraph::explore::Exploration;
-    use manigraph::replay::{SkillRun, monitored};
     let recording = py
         .detach(|| manigraph::io::recording::read(&path, None))
         .map_err(|e| PyOSError::new_err(e.to_string()))?;
-    let period = recording
-        .stream(manigraph::signals::StreamKind::Pose)
-        .and_then(|s| s.rate())
-        .map(|rate| 1.0 / rate)
-        .ok_or_else(|| {
-            value_error(format!(
-                "{}: no tool pose stream with a rate",
-                path.display()
-            ))
-        })?;
-    let exploration = Exploration::default();
-    let runs = SkillRun::from_recording(&recording, exploration.frames(period))
-        .map_err(|e| value_error(format!("{}: {e}", path.display())))?;
+    let skills = manigraph::replay::monitored_recording(
+        &recording,
+        &manigraph::explore::Exploration::default(),
+    )
+    .map_err(|e| value_error(format!("{}: {e}", path.display())))?;
     let list = PyList::empty(py);
-    for m in monitored(&runs, &exploration, period) {
+    for m in skills {
         let entry = PyDict::new(py);
         entry.set_item("skill", m.skill)?;
         entry.set_item("signature", m.signature.map(|s| s.values.into_pyarray(py)))?;

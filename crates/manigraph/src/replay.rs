@@ -11,7 +11,9 @@
 //! fed forward, and the frames of both are returned.
 
 use crate::explore::{ArmStop, Exploration, TactileSignature, TipRest};
-use crate::robot::recorded::{RecordedError, frames_from_recording, frames_to_recording};
+use crate::robot::recorded::{
+    RecordedError, SAME_TIME, frames_from_recording, frames_to_recording,
+};
 use crate::robot::{HandCommand, ImpedanceTarget, Robot, SensorFrame};
 use crate::signals::{Recording, Stream, StreamKind};
 use crate::skills::{GoalFrame, SkillGraph, mean_orientation};
@@ -368,9 +370,9 @@ impl SkillRun {
         }
         let frames = frames_from_recording(recording)?;
         let index_at = |t: f64, k: usize| {
-            let i = frames.partition_point(|f| f.time < t - 1e-6);
+            let i = frames.partition_point(|f| f.time < t - SAME_TIME);
             match frames.get(i) {
-                Some(f) if (f.time - t).abs() <= 1e-6 => Ok(i),
+                Some(f) if (f.time - t).abs() <= SAME_TIME => Ok(i),
                 _ => Err(bad(format!("event {k} at {t} s: no frame at that time"))),
             }
         };
@@ -475,4 +477,23 @@ pub fn monitored(runs: &[SkillRun], exploration: &Exploration, period: f64) -> V
                 .map(|f| ArmStop::between(&r.goal, &f.world_from_tool)),
         })
         .collect()
+}
+
+/// What the monitor is given for each skill of a recorded execution
+/// ([`SkillRun::from_recording`], then [`monitored`]), each skill explored with
+/// `exploration` at the control period of the recording's tool pose stream.
+pub fn monitored_recording(
+    recording: &Recording,
+    exploration: &Exploration,
+) -> Result<Vec<Monitored>, RecordedError> {
+    let period = recording
+        .stream(StreamKind::Pose)
+        .and_then(|s| s.rate())
+        .map(|rate| 1.0 / rate)
+        .ok_or_else(|| RecordedError {
+            stream: "tool pose".into(),
+            message: "no pose stream of two or more samples: no control period".into(),
+        })?;
+    let runs = SkillRun::from_recording(recording, exploration.frames(period))?;
+    Ok(monitored(&runs, exploration, period))
 }

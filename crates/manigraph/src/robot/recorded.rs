@@ -137,7 +137,7 @@ fn fault(stream: &str, message: impl Into<String>) -> RecordedError {
 
 /// How far apart two timestamps may be and still be one sample's (s): MCAP's nanosecond
 /// timestamps round seconds by far less.
-const SAME_TIME: f64 = 1e-6;
+pub const SAME_TIME: f64 = 1e-6;
 
 /// The row of `stream` sampled at `t` (within [`SAME_TIME`]).
 fn row_at(stream: &Stream, t: f64) -> Result<&[f64], RecordedError> {
