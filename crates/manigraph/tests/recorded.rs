@@ -122,6 +122,20 @@ fn broken_recordings_are_refused_naming_the_stream() {
         },
         "tip0/electrodes: no sample at 0.41",
     );
+    // An object pose that is none.
+    refused(
+        &|r| {
+            let s = r
+                .streams
+                .iter_mut()
+                .find(|s| s.name == "object/pose")
+                .expect("object");
+            s.channels.truncate(3);
+            let rows = s.times.len();
+            s.values.truncate(3 * rows);
+        },
+        "object/pose: not x y z qw qx qy qz",
+    );
     // A count that is none.
     refused(
         &|r| {

@@ -1,7 +1,7 @@
-//! Sensor frames as a recording and back: what a robot driver logs while a skill graph runs
-//! (the frames, and when each skill began and when its exploration did), in the streams
-//! every reader and writer of [`crate::io`] knows, so that an execution recorded as MCAP or
-//! as a CSV folder can be monitored after the fact as it would have been live.
+//! Sensor frames as a recording and back: what a robot driver logs while a skill graph runs,
+//! in the streams every reader and writer of [`crate::io`] knows, so that an execution
+//! recorded as MCAP or as a CSV folder can be monitored after the fact as it would have
+//! been live (with when each skill began and explored: [`crate::replay::SKILL_EVENTS`]).
 
 use super::{BioTacFrame, ELECTRODES, HandState, PAC_PER_FRAME, PAC_RATE, SensorFrame};
 use crate::signals::{Recording, Stream, StreamKind};
@@ -192,7 +192,10 @@ impl Fingertip<'_> {
         for (slot, &v) in electrodes.iter_mut().zip(e) {
             *slot = count(self.electrodes, t, v)?;
         }
-        let pdc = count(self.pressure, t, row_at(self.pressure, t)?[0])?;
+        let pdc = row_at(self.pressure, t)?
+            .first()
+            .ok_or_else(|| fault(&self.pressure.name, "no channel"))?;
+        let pdc = count(self.pressure, t, *pdc)?;
         let (tac, tdc) = match self.temperature {
             Some(s) => {
                 let row = row_at(s, t)?;
@@ -265,6 +268,9 @@ pub fn frames_from_recording(recording: &Recording) -> Result<Vec<SensorFrame>, 
         return Err(fault(&tool.name, "not x y z qw qx qy qz"));
     }
     let object = recording.stream(StreamKind::ObjectPose);
+    if let Some(o) = object.filter(|o| o.dim() != 7) {
+        return Err(fault(&o.name, "not x y z qw qx qy qz"));
+    }
     let wrench = recording.stream(StreamKind::Wrench);
     let hand = recording.streams.iter().find(|s| s.name == "hand/joints");
     let beside = |prefix: &str, what: &str| {
