@@ -57,6 +57,13 @@ outcome instead of its (skill, mode) state's majority. Other variants change one
     V+stopball (V any variant) the gate as a ball about each of the class's training
                stops, its radius the class's largest gap between neighbouring stops, at
                least 0.5 mm (measured and not kept)
+    V+fmax     (V own, own_reach or own_between) beside a training failure, the larger of
+               the skill's novelty distance and that failure's class's (`class`)
+               (measured and not kept)
+    V+stopsucc=K  (V own, own_reach or own_between; with +stop) a signature whose nearest
+               training signature is a success, beyond the success distance but within K
+               times it, is a success when the arm stopped within the skill's successes'
+               stop range (measured and not kept)
     gauss      a Gaussian per (skill, outcome) class instead of nearest neighbours: the
                class's scatter shrunk towards the pooled within-class covariance with
                the weight of 5 observations, the label the class nearest in Mahalanobis
@@ -176,7 +183,7 @@ def stop_gated(training, monitor, ball=False):
         box[k] = (lo - margin, hi + margin)
 
     def gated(skill, values, stop=None):
-        label = monitor(skill, values)
+        label = monitor(skill, values, stop)
         k = (skill, label)
         if label == "novel" or stop is None or k not in stops:
             return label
@@ -237,7 +244,7 @@ def learn(training, variant):
             success_limit[s] = max(factor_s * np.median(f), 0.1 * bandwidth)
         if variant == "quantile":
             limit[s] = max(calibrated(list(nn[skills == s])), 0.1 * bandwidth)
-    if variant == "class" or "+fclass" in variant:
+    if variant == "class" or "+fclass" in variant or "+fmax" in variant:
         nnc = np.array([nearest_other(i, lambda j, i=i: keys[j] == keys[i]) for i in range(n)])
         med = {}
         for k in set(keys):
@@ -248,7 +255,7 @@ def learn(training, variant):
 
     failure_reach = np.zeros(n)
     pairs = []
-    if variant == "own_between":
+    if variant.split("+")[0] == "own_between":
         for i in range(n):
             mates = [j for j in range(n) if keys[j] == keys[i] and j != i]
             if not success[i] and mates:
@@ -259,6 +266,18 @@ def learn(training, variant):
             mates = [j for j in range(n) if keys[j] == keys[i] and j != i]
             if not success[i] and mates:
                 failure_reach[i] = 0.5 * D[i, mates].min()
+
+    # V+stopsucc=K: each skill's successes' stop range, as the stop gate takes it.
+    success_box = {}
+    for sk in set(skills):
+        st = [r["stop"] for r in training
+              if r["skill"] == sk and r["truth"] == "success" and r.get("stop") is not None]
+        if st:
+            lo, hi = np.min(st, 0), np.max(st, 0)
+            margin = np.maximum(STOP_MARGIN_FLOOR_MM, STOP_MARGIN_SHARE * (hi - lo))
+            success_box[sk] = (lo - margin, hi + margin)
+    stop_success = (float(variant.split("+stopsucc=")[1].split("+")[0])
+                    if "+stopsucc=" in variant else None)
 
     modes = [r.get("mode") for r in training]
     seen_modes = collections.defaultdict(set)
@@ -277,6 +296,13 @@ def learn(training, variant):
             reach = class_limit[keys[j]]
         if variant.startswith("own") and success[j]:
             reach = success_limit[skill]
+        if "+fmax" in variant and not success[j]:
+            reach = max(reach, class_limit[keys[j]])
+        if stop_success and success[j] and stop is not None and skill in success_box \
+                and reach < d.min() <= stop_success * reach:
+            lo, hi = success_box[skill]
+            if ((lo <= np.array(stop)) & (np.array(stop) <= hi)).all():
+                return "success"
         if variant == "own2" and success[j]:
             near = sorted(dk for dk, k in zip(d, c) if success[k])
             if len(near) < 2 or near[1] > success_limit[skill]:
@@ -288,7 +314,7 @@ def learn(training, variant):
                 if modes[k] not in seen_modes[skill] and everywhere[k] < d.min() / 3:
                     return "novel"
             return training[j]["truth"]
-        if variant == "own_between":
+        if variant.split("+")[0] == "own_between":
             inside = [(np.sqrt(((z - m) ** 2).sum()), i) for i, m, r in pairs
                       if skills[i] == skill and np.sqrt(((z - m) ** 2).sum()) <= r]
             if inside:
@@ -344,7 +370,7 @@ def main():
     base = variant.removesuffix("+stopball").removesuffix("+stop")
     if base not in ("global", "skill", "within", "successes", "class", "quantile", "reach",
                        "gauss", "own", "own_reach", "own2", "own_between") \
-            and base.split("+")[0] not in ("own", "own_reach") \
+            and base.split("+")[0] not in ("own", "own_reach", "own_between") \
             and not base.startswith("own_s"):
         sys.exit(f"unknown variant {variant!r}")
     by_task = collections.defaultdict(list)
