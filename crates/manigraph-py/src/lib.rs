@@ -48,14 +48,7 @@ fn floats(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
 
 /// The rows of `values` (a 1-D array: one channel; 2-D: rows are samples) as a [`Series`].
 fn series_of(values: &Bound<'_, PyAny>, times: Option<&Bound<'_, PyAny>>) -> PyResult<Series> {
-    // Any array-like of numbers, as numpy reads it: a float64 array of it, copied only
-    // when it is not one already.
-    let readonly = values
-        .py()
-        .import("numpy")?
-        .call_method1("asarray", (values, "float64"))
-        .and_then(|a| Ok(a.extract::<numpy::PyReadonlyArrayDyn<'_, f64>>()?))
-        .map_err(|_| value_error("values: expected a 1-D or 2-D array of numbers"))?;
+    let readonly = float_array(values, "values")?;
     let view = readonly.as_array();
     let (n, d) = match *view.shape() {
         [n] => (n, 1),
@@ -238,19 +231,26 @@ fn read_recording<'py>(
     Ok(out)
 }
 
-/// A float64 array of `obj` with the given number of dimensions, or a `ValueError` naming
-/// `what`.
+/// Any array-like of numbers as numpy reads it: a float64 array of it, copied only when it
+/// is not one already; else a `ValueError` naming `what`.
+fn float_array<'py>(
+    obj: &Bound<'py, PyAny>,
+    what: &str,
+) -> PyResult<numpy::PyReadonlyArrayDyn<'py, f64>> {
+    obj.py()
+        .import("numpy")?
+        .call_method1("asarray", (obj, "float64"))
+        .and_then(|a| Ok(a.extract::<numpy::PyReadonlyArrayDyn<'py, f64>>()?))
+        .map_err(|_| value_error(format!("{what}: expected an array of numbers")))
+}
+
+/// A float64 array of `obj` with `ndim` dimensions, or a `ValueError` naming `what`.
 fn array_of<'py>(
     obj: &Bound<'py, PyAny>,
     ndim: usize,
     what: &str,
 ) -> PyResult<numpy::PyReadonlyArrayDyn<'py, f64>> {
-    let array = obj
-        .py()
-        .import("numpy")?
-        .call_method1("asarray", (obj, "float64"))
-        .and_then(|a| Ok(a.extract::<numpy::PyReadonlyArrayDyn<'py, f64>>()?))
-        .map_err(|_| value_error(format!("{what}: expected an array of numbers")))?;
+    let array = float_array(obj, what)?;
     let got = array.as_array().ndim();
     if got != ndim {
         return Err(value_error(format!(
