@@ -515,31 +515,24 @@ fn explore_learns_the_manipulation_graph_from_a_saved_skill_graph() {
     let sim_dir = path(&sim);
     let as_mcap = path(&dir.join("missed.mcap"));
     let as_csv = path(&dir.join("missed"));
-    let (ok, stdout, stderr) = monitor(&[
-        "--seed",
-        "5",
-        "--fault",
-        "missed_grasp",
-        "--demos",
-        &sim_dir,
-        "--record",
-        &as_mcap,
-    ]);
-    assert!(ok, "{stderr}");
-    let missed = report(&stdout);
-    // The same execution recorded, then monitored from its recording, as MCAP and as CSV:
-    // the verdicts it had live.
-    let (ok, _, stderr) = monitor(&[
-        "--seed",
-        "5",
-        "--fault",
-        "missed_grasp",
-        "--demos",
-        &sim_dir,
-        "--record",
-        &as_csv,
-    ]);
-    assert!(ok, "{stderr}");
+    // The same execution, recorded as MCAP and as CSV, then monitored from each recording
+    // below: the verdicts it had live.
+    let record = |out: &str| {
+        let (ok, stdout, stderr) = monitor(&[
+            "--seed",
+            "5",
+            "--fault",
+            "missed_grasp",
+            "--demos",
+            &sim_dir,
+            "--record",
+            out,
+        ]);
+        assert!(ok, "{stderr}");
+        report(&stdout)
+    };
+    let missed = record(&as_mcap);
+    assert_eq!(record(&as_csv), missed);
     for file in [&as_mcap, &as_csv] {
         let model = path(&model);
         let (ok, stdout, stderr) =

@@ -5,7 +5,7 @@ use manigraph::explore::{ArmStop, Exploration};
 use manigraph::replay::{SKILL_EVENTS, SkillRun, monitored};
 use manigraph::robot::recorded::{frames_from_recording, frames_to_recording};
 use manigraph::robot::{BioTacFrame, ELECTRODES, HandState, PAC_PER_FRAME, SensorFrame};
-use manigraph::signals::{Recording, StreamKind};
+use manigraph::signals::{Recording, Stream};
 use nalgebra::Isometry3;
 
 /// Frame `i` (at (i + 1) × 10 ms): the tool 1 mm further along x each frame, two
@@ -45,6 +45,15 @@ fn runs() -> Vec<SkillRun> {
             }
         })
         .collect()
+}
+
+/// The stream of `recording` named `name`, to break.
+fn stream<'a>(recording: &'a mut Recording, name: &str) -> &'a mut Stream {
+    recording
+        .streams
+        .iter_mut()
+        .find(|s| s.name == name)
+        .expect("the stream")
 }
 
 fn short_exploration() -> Exploration {
@@ -112,11 +121,7 @@ fn broken_recordings_are_refused_naming_the_stream() {
     // A frame's electrodes lost.
     refused(
         &|r| {
-            let s = r
-                .streams
-                .iter_mut()
-                .find(|s| s.name == "tip0/electrodes")
-                .expect("tip0");
+            let s = stream(r, "tip0/electrodes");
             s.times.remove(40);
             s.values.drain(40 * ELECTRODES..41 * ELECTRODES);
         },
@@ -125,11 +130,7 @@ fn broken_recordings_are_refused_naming_the_stream() {
     // An object pose that is none.
     refused(
         &|r| {
-            let s = r
-                .streams
-                .iter_mut()
-                .find(|s| s.name == "object/pose")
-                .expect("object");
+            let s = stream(r, "object/pose");
             s.channels.truncate(3);
             let rows = s.times.len();
             s.values.truncate(3 * rows);
@@ -139,23 +140,14 @@ fn broken_recordings_are_refused_naming_the_stream() {
     // A count that is none.
     refused(
         &|r| {
-            let s = r
-                .streams
-                .iter_mut()
-                .find(|s| s.kind == StreamKind::Pressure)
-                .expect("pdc");
-            s.values[7] = 2400.5;
+            stream(r, "tip0/pressure").values[7] = 2400.5;
         },
-        "2400.5 is not a sensor count",
+        "tip0/pressure: at 0.08 s: 2400.5 is not a sensor count",
     );
     // An exploration cut short by the next skill.
     refused(
         &|r| {
-            let s = r
-                .streams
-                .iter_mut()
-                .find(|s| s.name == SKILL_EVENTS)
-                .expect("events");
+            let s = stream(r, SKILL_EVENTS);
             s.times[2] = s.times[1] + 0.1;
         },
         "expected 32",
@@ -163,11 +155,7 @@ fn broken_recordings_are_refused_naming_the_stream() {
     // An exploration event for a skill that did not just run.
     refused(
         &|r| {
-            let s = r
-                .streams
-                .iter_mut()
-                .find(|s| s.name == SKILL_EVENTS)
-                .expect("events");
+            let s = stream(r, SKILL_EVENTS);
             s.values[9] = 7.0;
         },
         "event 1: an exploration of skill 7 that did not just run",
