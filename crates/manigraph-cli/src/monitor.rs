@@ -8,7 +8,7 @@ use anyhow::{Context, Result};
 use clap::Args;
 use manigraph::explore::Exploration;
 use manigraph::io::{csv_recording, mcap, recording};
-use manigraph::manipulation::{Assessment, ManipulationGraph, NovelBy, SUCCESS};
+use manigraph::manipulation::{Assessment, ManipulationGraph, SUCCESS};
 use manigraph::replay::{Monitored, monitored_recording};
 use manigraph_sim::scene::Scene;
 use manigraph_sim::training::execute;
@@ -88,14 +88,9 @@ fn verdict(manipulation: &ManipulationGraph, m: &Monitored) -> serde_json::Value
         Assessment::Success { mode } | Assessment::KnownFailure { mode, .. } => {
             (Some(*mode), None, None)
         }
-        Assessment::Novel { mode, score, by } => (
-            *mode,
-            score.is_finite().then_some(*score),
-            Some(match by {
-                NovelBy::Touch => "touch",
-                NovelBy::Stop => "stop",
-            }),
-        ),
+        Assessment::Novel { mode, score, by } => {
+            (*mode, score.is_finite().then_some(*score), Some(by.name()))
+        }
     };
     json!({
         "skill": m.skill,

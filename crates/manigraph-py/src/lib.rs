@@ -16,7 +16,7 @@
 use manigraph::explore::{ArmStop, TactileSignature};
 use manigraph::io::write_atomic;
 use manigraph::manipulation::{
-    Assessment, ManipulationGraph, ManipulationGraphParams, NovelBy, Observation,
+    Assessment, ManipulationGraph, ManipulationGraphParams, Observation,
 };
 use manigraph::segment::defaults::{Hazard, MeanModel, SegmentSettings};
 use manigraph::segment::{Bocpd, Covariance};
@@ -262,13 +262,8 @@ fn array_of<'py>(
 
 /// A BioTac count: a whole number from 0 to 65535.
 fn count(v: f64, what: &str) -> PyResult<u16> {
-    if v.fract() == 0.0 && (0.0..=f64::from(u16::MAX)).contains(&v) {
-        Ok(v as u16)
-    } else {
-        Err(value_error(format!(
-            "{what}: {v} is not a sensor count (0 to 65535)"
-        )))
-    }
+    manigraph::robot::sensor_count(v)
+        .ok_or_else(|| value_error(format!("{what}: {v} is not a sensor count (0 to 65535)")))
 }
 
 /// The tactile signature of one exploration (the eight movements of
@@ -696,13 +691,7 @@ impl PyManipulationGraph {
             Assessment::Novel { mode, score, by } => {
                 out.set_item("mode", *mode)?;
                 out.set_item("novelty_score", score.is_finite().then_some(*score))?;
-                out.set_item(
-                    "novel_by",
-                    match by {
-                        NovelBy::Touch => "touch",
-                        NovelBy::Stop => "stop",
-                    },
-                )?;
+                out.set_item("novel_by", by.name())?;
             }
         }
         Ok(out)

@@ -272,6 +272,16 @@ pub enum NovelBy {
     Stop,
 }
 
+impl NovelBy {
+    /// `"touch"` or `"stop"`, as the command line and the bindings print it.
+    pub fn name(self) -> &'static str {
+        match self {
+            NovelBy::Touch => "touch",
+            NovelBy::Stop => "stop",
+        }
+    }
+}
+
 impl Assessment {
     /// `"success"`, the failure kind, or `"novel"`.
     pub fn label(&self) -> &str {

@@ -12,12 +12,12 @@
 
 use crate::explore::{ArmStop, Exploration, TactileSignature, TipRest};
 use crate::robot::recorded::{
-    RecordedError, SAME_TIME, frames_from_recording, frames_to_recording,
+    RecordedError, SAME_TIME, frames_from_recording, frames_to_recording, pose,
 };
 use crate::robot::{HandCommand, ImpedanceTarget, Robot, SensorFrame};
 use crate::signals::{Recording, Stream, StreamKind};
 use crate::skills::{GoalFrame, SkillGraph, mean_orientation};
-use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Quaternion, Translation3, Vector3};
 
 /// Settings of a replay.
 #[derive(Debug, Clone, PartialEq)]
@@ -385,16 +385,12 @@ impl SkillRun {
                 return Err(bad(format!("event {k}: skill {skill} is not a skill id")));
             }
             let skill = skill as usize;
-            let q = Quaternion::new(row[5], row[6], row[7], row[8]);
-            if (q.norm() - 1.0).abs() > 1e-6 {
+            if (Quaternion::new(row[5], row[6], row[7], row[8]).norm() - 1.0).abs() > 1e-6 {
                 return Err(bad(format!(
                     "event {k}: the goal's quaternion is not a unit one"
                 )));
             }
-            let goal = Isometry3::from_parts(
-                Translation3::new(row[2], row[3], row[4]),
-                UnitQuaternion::from_quaternion(q),
-            );
+            let goal = pose(&row[2..]);
             let at = index_at(events.times[k], k)?;
             match (phase, skills.last_mut()) {
                 (0.0, _) => skills.push((skill, goal, at, None)),

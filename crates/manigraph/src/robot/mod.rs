@@ -122,6 +122,19 @@ pub trait Robot {
     fn step(&mut self) -> Result<SensorFrame, Self::Error>;
 }
 
+/// A raw sensor count read back as a number: `Some` for a whole number from 0 to 65535,
+/// the range of a [`BioTacFrame`]'s values.
+///
+/// ```
+/// use manigraph::robot::sensor_count;
+/// assert_eq!(sensor_count(2400.0), Some(2400));
+/// assert_eq!(sensor_count(2400.5), None);
+/// assert_eq!(sensor_count(-1.0), None);
+/// ```
+pub fn sensor_count(v: f64) -> Option<u16> {
+    (v.fract() == 0.0 && (0.0..=f64::from(u16::MAX)).contains(&v)).then_some(v as u16)
+}
+
 /// A pose from a position and a rotation about the world z axis of a tool pointing down
 /// (tool z along world −z): the convention of the shipped tasks.
 ///

@@ -3,7 +3,9 @@
 //! recorded as MCAP or as a CSV folder can be monitored after the fact as it would have
 //! been live (with when each skill began and explored: [`crate::replay::SKILL_EVENTS`]).
 
-use super::{BioTacFrame, ELECTRODES, HandState, PAC_PER_FRAME, PAC_RATE, SensorFrame};
+use super::{
+    BioTacFrame, ELECTRODES, HandState, PAC_PER_FRAME, PAC_RATE, SensorFrame, sensor_count,
+};
 use crate::signals::{Recording, Stream, StreamKind};
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
 
@@ -153,17 +155,12 @@ fn row_at(stream: &Stream, t: f64) -> Result<&[f64], RecordedError> {
 
 /// A raw sensor count: a whole number from 0 to 65535.
 fn count(stream: &Stream, t: f64, v: f64) -> Result<u16, RecordedError> {
-    if v.fract() == 0.0 && (0.0..=f64::from(u16::MAX)).contains(&v) {
-        Ok(v as u16)
-    } else {
-        Err(fault(
-            &stream.name,
-            format!("at {t} s: {v} is not a sensor count"),
-        ))
-    }
+    sensor_count(v)
+        .ok_or_else(|| fault(&stream.name, format!("at {t} s: {v} is not a sensor count")))
 }
 
-fn pose(row: &[f64]) -> Isometry3<f64> {
+/// The pose of a row of x y z qw qx qy qz (the quaternion normalised).
+pub(crate) fn pose(row: &[f64]) -> Isometry3<f64> {
     Isometry3::from_parts(
         Translation3::new(row[0], row[1], row[2]),
         UnitQuaternion::from_quaternion(Quaternion::new(row[3], row[4], row[5], row[6])),
