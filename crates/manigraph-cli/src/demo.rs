@@ -158,7 +158,8 @@ fn section(task: &str, evaluation: &Evaluation, models: &Models, seconds: f64) -
          it is the skill's success, orange where it is a failure; one mode can be both.</figcaption></figure>\n\
          <figure><img src=\"{task}/similarity.svg\" alt=\"{task} signature similarity\"><figcaption>Fig. 7: \
          similarity of the tactile signatures of every training exploration (successful and \
-         faulty), grouped by the contact mode they were clustered into (red lines).</figcaption></figure>\n\
+         faulty), grouped by the contact mode they were clustered into (each mode a red square \
+         on the diagonal).</figcaption></figure>\n\
          <figure><img src=\"{task}/rates.svg\" alt=\"{task} detection rates\"><figcaption>Fig. 10: \
          share of test executions of each (skill, truth) class the monitor labelled correctly.</figcaption></figure>\n"
     );

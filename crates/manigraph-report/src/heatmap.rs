@@ -5,8 +5,63 @@ use plotters::prelude::*;
 
 use crate::{ReportError, register_font};
 
+/// Colour levels of the map and its scale: a cell is drawn in the level its value falls
+/// in, so that the scale beside the map is its legend exactly.
+const LEVELS: usize = 50;
+
+/// The colour of level `k` of [`LEVELS`]: white (0) to dark blue (1).
+fn colour(k: usize) -> RGBColor {
+    let v = k as f64 / (LEVELS - 1) as f64;
+    RGBColor(
+        (255.0 * (1.0 - 0.9 * v)) as u8,
+        (255.0 * (1.0 - 0.7 * v)) as u8,
+        (255.0 * (1.0 - 0.3 * v)) as u8,
+    )
+}
+
+/// The level of `value` (clamped to `[0, 1]`).
+fn level(value: f64) -> usize {
+    ((value.clamp(0.0, 1.0) * (LEVELS - 1) as f64).round() as usize).min(LEVELS - 1)
+}
+
+/// Each row of the `n × n` matrix as runs of cells of one level: `(row, first column,
+/// columns, level)`, the white level left out, as the background draws it. A matrix of
+/// tight clusters is mostly white off its diagonal blocks, so the runs are far fewer than
+/// the cells (a few thousand for the peg's 451 signatures instead of 203 401).
+fn runs(similarity: &[f64], n: usize) -> Vec<(usize, usize, usize, usize)> {
+    let mut out = Vec::new();
+    for i in 0..n {
+        let row = &similarity[i * n..(i + 1) * n];
+        let mut j = 0;
+        while j < n {
+            let k = level(row[j]);
+            let start = j;
+            while j < n && level(row[j]) == k {
+                j += 1;
+            }
+            if k > 0 {
+                out.push((i, start, j - start, k));
+            }
+        }
+    }
+    out
+}
+
+/// The groups as `(first index, size)`, in the order given (`groups` sorted, one per row).
+fn blocks(groups: &[usize]) -> Vec<(usize, usize)> {
+    let mut out: Vec<(usize, usize)> = Vec::new();
+    for (i, g) in groups.iter().enumerate() {
+        match out.last_mut() {
+            Some((start, size)) if groups[*start] == *g => *size += 1,
+            _ => out.push((i, 1)),
+        }
+    }
+    out
+}
+
 /// The SVG of the `n × n` matrix `similarity` (row-major, values in `[0, 1]`), its rows and
-/// columns in the order given, with a line wherever `groups` (one per row) changes.
+/// columns in the order given, each run of equal `groups` (one per row) outlined as a
+/// block on the diagonal.
 ///
 /// ```
 /// use manigraph_report::heatmap::plot;
@@ -23,71 +78,112 @@ pub fn plot(similarity: &[f64], groups: &[usize], title: &str) -> Result<String,
             similarity.len()
         )));
     }
+    if let Some(k) = similarity.iter().position(|v| !v.is_finite()) {
+        return Err(ReportError::Data(format!(
+            "similarity ({}, {}) is {}, not a number in [0, 1]",
+            k / n,
+            k % n,
+            similarity[k]
+        )));
+    }
+    let size = n as f64;
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (700, 620)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, (720, 640)).into_drawing_area();
         root.fill(&WHITE)?;
-        let (map, bar) = root.split_horizontally(600);
+        let (map, bar) = root.split_horizontally(620);
         let mut chart = ChartBuilder::on(&map)
             .caption(title, ("sans-serif", 16))
             .margin(10)
             .x_label_area_size(40)
             .y_label_area_size(50)
-            .build_cartesian_2d(0.0..n as f64, 0.0..n as f64)?;
+            .build_cartesian_2d(0.0..size, 0.0..size)?;
         chart
             .configure_mesh()
             .disable_mesh()
-            .x_desc("training exploration (grouped by contact mode)")
-            .y_desc("training exploration (grouped by contact mode)")
+            .x_desc("training exploration, grouped by contact mode (index)")
+            .y_desc("training exploration, grouped by contact mode (index)")
+            .x_label_formatter(&|x| format!("{}", x.round()))
+            .y_label_formatter(&|y| format!("{}", y.round()))
             .label_style(("sans-serif", 11))
             .draw()?;
-        let colour = |v: f64| {
-            let v = v.clamp(0.0, 1.0);
-            // White (0) to dark blue (1).
-            RGBColor(
-                (255.0 * (1.0 - 0.9 * v)) as u8,
-                (255.0 * (1.0 - 0.7 * v)) as u8,
-                (255.0 * (1.0 - 0.3 * v)) as u8,
-            )
-        };
-        chart.draw_series((0..n * n).map(|k| {
-            let (i, j) = (k / n, k % n);
-            let y = (n - 1 - i) as f64;
+        // Row i from y = i up, so that both axes count from the origin.
+        chart.draw_series(runs(similarity, n).into_iter().map(|(i, j, len, k)| {
+            let y = i as f64;
             Rectangle::new(
-                [(j as f64, y), (j as f64 + 1.0, y + 1.0)],
-                colour(similarity[k]).filled(),
+                [(j as f64, y), ((j + len) as f64, y + 1.0)],
+                colour(k).filled(),
             )
         }))?;
-        // Mode boundaries.
-        for i in 1..n {
-            if groups[i] != groups[i - 1] {
-                let x = i as f64;
-                let y = (n - i) as f64;
-                chart.draw_series([
-                    PathElement::new(vec![(x, 0.0), (x, n as f64)], RED.stroke_width(1)),
-                    PathElement::new(vec![(0.0, y), (n as f64, y)], RED.stroke_width(1)),
-                ])?;
-            }
-        }
-        // Colour scale.
+        // Each mode's block on the diagonal.
+        let outline = RGBColor(200, 30, 30);
+        chart
+            .draw_series(blocks(groups).into_iter().map(|(start, len)| {
+                let (a, b) = (start as f64, (start + len) as f64);
+                Rectangle::new([(a, a), (b, b)], outline.stroke_width(1))
+            }))?
+            .label("one contact mode (its signatures)")
+            .legend(move |(x, y)| {
+                Rectangle::new([(x, y - 5), (x + 10, y + 5)], outline.stroke_width(1))
+            });
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .label_font(("sans-serif", 11))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK.mix(0.3))
+            .draw()?;
+        // Colour scale, its labels on the right.
         let mut scale = ChartBuilder::on(&bar)
             .margin_top(40)
             .margin_bottom(50)
-            .margin_right(30)
-            .y_label_area_size(40)
+            .margin_right(10)
+            .set_label_area_size(LabelAreaPosition::Right, 30)
             .build_cartesian_2d(0.0..1.0, 0.0..1.0)?;
         scale
             .configure_mesh()
             .disable_mesh()
             .disable_x_axis()
-            .y_desc("similarity")
+            .y_desc("similarity (kernel, 0 to 1)")
             .label_style(("sans-serif", 10))
             .draw()?;
-        scale.draw_series((0..50).map(|k| {
-            let v = k as f64 / 50.0;
-            Rectangle::new([(0.0, v), (1.0, v + 0.02)], colour(v).filled())
+        let step = 1.0 / LEVELS as f64;
+        scale.draw_series((0..LEVELS).map(|k| {
+            let v = k as f64 * step;
+            Rectangle::new([(0.0, v), (1.0, v + step)], colour(k).filled())
         }))?;
+        scale.draw_series([Rectangle::new(
+            [(0.0, 0.0), (1.0, 1.0)],
+            BLACK.mix(0.3).stroke_width(1),
+        )])?;
         root.present()?;
     }
     Ok(svg)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn runs_join_equal_levels_and_leave_out_white() {
+        // Row 0: two dark cells then white; row 1: white, mid, mid.
+        let s = [1.0, 1.0, 0.0, 0.0, 0.5, 0.5, 0.0, 0.0, 0.0];
+        let r = runs(&s, 3);
+        assert_eq!(r, vec![(0, 0, 2, LEVELS - 1), (1, 1, 2, level(0.5))]);
+    }
+
+    #[test]
+    fn blocks_are_the_runs_of_equal_groups() {
+        assert_eq!(blocks(&[0, 0, 1, 2, 2, 2]), vec![(0, 2), (2, 1), (3, 3)]);
+        assert_eq!(blocks(&[]), vec![]);
+    }
+
+    #[test]
+    fn a_value_that_is_not_a_number_is_refused_by_its_cell() {
+        match plot(&[1.0, f64::NAN, 0.0, 1.0], &[0, 1], "t") {
+            Err(err) => assert!(err.to_string().contains("(0, 1)"), "{err}"),
+            Ok(_) => panic!("a NaN similarity was drawn"),
+        }
+    }
 }

@@ -130,6 +130,16 @@ fn panels(recording: &Recording) -> Vec<Panel> {
         .iter()
         .filter(|s| s.kind == StreamKind::Other)
     {
+        // The hand's aperture (m), as the skills read it, in mm; its rate beside it in the
+        // same stream is left out, a line on another scale.
+        if let Some(j) = stream.channels.iter().position(|c| c == "aperture") {
+            panels.push(Panel {
+                title: format!("{}: aperture", stream.name),
+                unit: "mm".into(),
+                lines: vec![("aperture".into(), column(stream, j, 1000.0, 0.0))],
+            });
+            continue;
+        }
         let lines = (0..stream.dim().min(4))
             .map(|j| (stream.channels[j].clone(), column(stream, j, 1.0, 0.0)))
             .collect();
@@ -326,4 +336,46 @@ pub fn plot(
         root.present()?;
     }
     Ok(svg)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn stream(name: &str, kind: StreamKind, channels: &[&str], values: Vec<f64>) -> Stream {
+        let dim = channels.len();
+        Stream {
+            name: name.into(),
+            kind,
+            channels: channels.iter().map(|c| (*c).to_owned()).collect(),
+            times: (0..values.len() / dim).map(|i| i as f64 * 0.01).collect(),
+            values,
+        }
+    }
+
+    #[test]
+    fn the_hands_aperture_is_drawn_in_mm_and_other_streams_as_recorded() {
+        let recording = Recording {
+            streams: vec![
+                stream(
+                    "hand/joints",
+                    StreamKind::Other,
+                    &["aperture", "velocity"],
+                    vec![0.1, 0.0, 0.09, -1.0],
+                ),
+                stream(
+                    "gripper/effort",
+                    StreamKind::Other,
+                    &["effort"],
+                    vec![3.0, 4.0],
+                ),
+            ],
+        };
+        let p = panels(&recording);
+        assert_eq!(p.len(), 2);
+        assert_eq!((p[0].unit.as_str(), p[0].lines.len()), ("mm", 1));
+        assert!((p[0].lines[0].1[1].1 - 90.0).abs() < 1e-9);
+        assert_eq!(p[1].unit, "as recorded");
+        assert_eq!(p[1].lines[0].1[1].1, 4.0);
+    }
 }
