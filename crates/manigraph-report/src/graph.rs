@@ -31,7 +31,8 @@ pub struct Arrow {
 }
 
 /// The SVG of `nodes` and `arrows` on a grid, with a legend naming each class
-/// (`classes[k]` for nodes of class `k`), the axes naming what columns and rows stand for.
+/// (`classes[k]` for nodes of class `k`), the axes naming what columns and rows stand for
+/// (no row axis where its name is empty).
 ///
 /// ```
 /// use manigraph_report::graph::{Arrow, Node, plot};
@@ -79,17 +80,22 @@ pub fn plot(
             .x_label_area_size(40)
             .y_label_area_size(50)
             .build_cartesian_2d(-0.6..columns as f64 - 0.4, -0.6..rows as f64 - 0.4)?;
-        chart
-            .configure_mesh()
-            .disable_mesh()
+        let column_label = |x: &f64| format!("{}", x.round());
+        let row_label = |y: &f64| format!("{}", (rows as f64 - 1.0 - y).round());
+        let mut mesh = chart.configure_mesh();
+        mesh.disable_mesh()
             .x_labels(columns)
             .y_labels(rows)
-            .x_label_formatter(&|x| format!("{}", x.round()))
-            .y_label_formatter(&|y| format!("{}", (rows as f64 - 1.0 - y).round()))
+            .x_label_formatter(&column_label)
+            .y_label_formatter(&row_label)
             .x_desc(axes.0)
             .y_desc(axes.1)
-            .label_style(("sans-serif", 11))
-            .draw()?;
+            .label_style(("sans-serif", 11));
+        // Rows that stand for nothing (a chain drawn on one) get no axis.
+        if axes.1.is_empty() {
+            mesh.disable_y_axis();
+        }
+        mesh.draw()?;
         let at = |n: &Node| (n.column as f64, rows as f64 - 1.0 - n.row as f64);
         for a in arrows {
             let (p, q) = (at(&nodes[a.from]), at(&nodes[a.to]));
