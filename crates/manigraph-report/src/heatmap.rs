@@ -3,7 +3,7 @@
 
 use plotters::prelude::*;
 
-use crate::{ReportError, register_font};
+use crate::{ReportError, draw_legend_at, register_font};
 
 /// Colour levels of the map and its scale: a cell is drawn in the level its value falls
 /// in, so that the scale beside the map is its legend exactly.
@@ -126,13 +126,7 @@ pub fn plot(similarity: &[f64], groups: &[usize], title: &str) -> Result<String,
             .legend(move |(x, y)| {
                 Rectangle::new([(x, y - 5), (x + 10, y + 5)], outline.stroke_width(1))
             });
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .label_font(("sans-serif", 11))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.3))
-            .draw()?;
+        draw_legend_at(&mut chart, SeriesLabelPosition::UpperLeft)?;
         // Colour scale, its labels on the right.
         let mut scale = ChartBuilder::on(&bar)
             .margin_top(40)
