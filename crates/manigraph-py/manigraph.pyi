@@ -1,0 +1,195 @@
+"""Manipulation graphs from demonstrations: BOCPD segmentation, skill and contact-mode
+graphs, execution monitoring by touch (type stubs of the compiled module; checked against
+it by `python -m mypy.stubtest manigraph` in the tests)."""
+
+import os
+from typing import Literal, Optional, Sequence, TypedDict, Union, final, type_check_only
+
+import numpy as np
+import numpy.typing as npt
+
+__all__ = [
+    "__version__",
+    "segment",
+    "read_recording",
+    "tactile_signature",
+    "arm_stop",
+    "recorded_skills",
+    "SkillGraph",
+    "ManipulationGraph",
+]
+
+__version__: str
+
+_Path = Union[str, "os.PathLike[str]"]
+_Floats = npt.ArrayLike
+
+@type_check_only
+class Stream(TypedDict):
+    """One stream of a recording, as `read_recording` gives it."""
+
+    kind: Literal[
+        "pose",
+        "object_pose",
+        "electrodes",
+        "pressure",
+        "vibration",
+        "wrench",
+        "temperature",
+        "other",
+    ]
+    channels: list[str]
+    times: npt.NDArray[np.float64]
+    values: npt.NDArray[np.float64]
+
+@type_check_only
+class RecordedSkill(TypedDict):
+    """One executed skill of a recording, as `recorded_skills` gives it."""
+
+    skill: int
+    signature: Optional[npt.NDArray[np.float64]]
+    stop: Optional[list[float]]
+
+@type_check_only
+class Goal(TypedDict):
+    """One skill's goal, as `SkillGraph.goals` gives it."""
+
+    skill: int
+    position: list[float]
+    orientation: list[float]
+    aperture: Optional[float]
+    count: int
+
+@type_check_only
+class State(TypedDict):
+    """One (skill, mode) state, as `ManipulationGraph.states` gives it."""
+
+    skill: int
+    mode: int
+    kind: str
+    count: int
+
+@type_check_only
+class Verdict(TypedDict):
+    """The monitor's verdict on one executed skill."""
+
+    verdict: str
+    mode: Optional[int]
+    novelty_score: Optional[float]
+    novel_by: Optional[Literal["touch", "stop"]]
+
+@type_check_only
+class _Observation(TypedDict):
+    skill: int
+    signature: _Floats
+    outcome: str
+
+@type_check_only
+class Observation(_Observation, total=False):
+    """One training observation for `ManipulationGraph.learn` (`stop` optional)."""
+
+    stop: _Floats
+
+def segment(
+    values: _Floats,
+    times: Optional[_Floats] = None,
+    hazard: Union[int, float, str, None] = None,
+    model: Literal["niw", "diag"] = "niw",
+    mean: Literal["constant", "linear", "mixed"] = "mixed",
+    exact: bool = False,
+    online: bool = False,
+) -> npt.NDArray[np.int64]:
+    """The indices where segments begin, as `manigraph segment` finds them."""
+
+def read_recording(
+    path: _Path, format: Optional[Literal["mcap", "csv", "hiro"]] = None
+) -> dict[str, Stream]:
+    """The streams of a robot recording (MCAP, CSV folder or HIRO trial)."""
+
+def tactile_signature(
+    electrodes: _Floats,
+    pdc: _Floats,
+    pac: _Floats,
+    rest_electrodes: _Floats,
+    rest_pdc: _Floats,
+    period: float = 0.01,
+    move_time: float = 0.25,
+    hold_time: float = 0.1,
+) -> npt.NDArray[np.float64]:
+    """The tactile signature of one exploration from its BioTac frames (raw counts)."""
+
+def arm_stop(
+    goal_position: _Floats,
+    goal_orientation: _Floats,
+    reached_position: _Floats,
+    reached_orientation: _Floats,
+) -> list[float]:
+    """Where the arm stopped against its goal: x y z (mm) in the goal's frame."""
+
+def recorded_skills(path: _Path) -> list[RecordedSkill]:
+    """What the monitor takes from each skill of a recorded execution."""
+
+@final
+class SkillGraph:
+    """The skills and their transitions (`skill_graph.json`)."""
+
+    @staticmethod
+    def load(path: _Path) -> "SkillGraph":
+        """Reads `skill_graph.json` at `path`."""
+
+    @staticmethod
+    def from_json(text: str) -> "SkillGraph":
+        """The graph in `text`."""
+
+    def to_json(self) -> str:
+        """The JSON `load` reads."""
+
+    def to_dot(self) -> str:
+        """Graphviz DOT of the skills and their transitions."""
+
+    def __len__(self) -> int:
+        """Number of skills."""
+
+    def goals(self) -> list[Goal]:
+        """Per skill its goal."""
+
+    def sample_traversal(self, seed: int, max_steps: int = 50) -> list[int]:
+        """A traversal sampled by edge strength from `seed`: skill ids in order."""
+
+@final
+class ManipulationGraph:
+    """Skills × contact modes, and the monitor (`manipulation_graph.json`)."""
+
+    @staticmethod
+    def learn(executions: Sequence[Sequence[Observation]]) -> "ManipulationGraph":
+        """Learns the graph from training executions."""
+
+    @staticmethod
+    def load(path: _Path) -> "ManipulationGraph":
+        """Reads `manipulation_graph.json` at `path`."""
+
+    @staticmethod
+    def from_json(text: str) -> "ManipulationGraph":
+        """The graph in `text`."""
+
+    def to_json(self) -> str:
+        """The JSON `load` reads."""
+
+    def save(self, path: _Path) -> None:
+        """Writes the JSON to `path` atomically."""
+
+    def to_dot(self) -> str:
+        """Graphviz DOT of the states and transitions."""
+
+    @property
+    def n_modes(self) -> int:
+        """Number of contact modes."""
+
+    @property
+    def states(self) -> list[State]:
+        """The (skill, mode) states."""
+
+    def monitor(
+        self, skill: int, signature: _Floats, stop: Optional[_Floats] = None
+    ) -> Verdict:
+        """The verdict on one executed skill."""
