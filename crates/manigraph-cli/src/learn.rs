@@ -9,6 +9,7 @@ use manigraph::io::write_atomic;
 use manigraph::segment::RestSettings;
 use manigraph::segment::defaults::SegmentSettings;
 use manigraph::skills::{DemoSegmentation, DemoSegments, SkillGraphParams};
+use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
 #[derive(Args)]
@@ -147,9 +148,13 @@ pub(crate) fn run_learn(args: &LearnArgs) -> Result<()> {
             dir.display()
         );
     }
+    // The demonstrations read and segmented side by side; the results, and the first
+    // error, in the order of the files.
     let demos = trials
-        .iter()
+        .par_iter()
         .map(|(t, format)| segment_trial(t, *format, args))
+        .collect::<Vec<_>>()
+        .into_iter()
         .collect::<Result<Vec<_>>>()?;
     let mut params = SkillGraphParams::default();
     params.clustering.seed = args.seed;

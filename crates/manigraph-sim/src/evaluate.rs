@@ -26,6 +26,7 @@ use manigraph::manipulation::{
 };
 use manigraph::modes::ModeError;
 use manigraph::skills::{DemoSegmentation, SkillError, SkillGraph, SkillGraphParams};
+use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::{BTreeMap, BTreeSet};
 
@@ -33,8 +34,8 @@ use crate::execution::{SimulateError, derive_seed, simulate};
 use crate::scene::Scene;
 pub use crate::training::FaultSummary;
 use crate::training::{
-    FaultTraining, all_successes, fault_kinds, harmful_fault, nominal_states, skills_of_steps,
-    successful_replays, train_faults, up_to_failure,
+    FaultTraining, all_successes, fault_kinds, harmful_fault, in_parallel, nominal_states,
+    skills_of_steps, successful_replays, train_faults, up_to_failure,
 };
 
 /// Faulty executions drawn per execution a held-out failure class still wants for the
@@ -217,8 +218,10 @@ pub fn evaluate_with_progress(
     // Demonstrations → skills.
     let demos = simulate(scene, protocol.demos, 0, demonstration_seed(seed))?;
     let segmented = demos
-        .iter()
+        .par_iter()
         .map(|e| DemoSegmentation::default().segment(&e.name, &e.recording))
+        .collect::<Vec<_>>()
+        .into_iter()
         .collect::<Result<Vec<_>, _>>()?;
     // A step a demonstration went without, where the others take it: the boundary the
     // detector missed, as `manigraph learn` restores it.
@@ -245,17 +248,15 @@ pub fn evaluate_with_progress(
 
     // Training: successful traversals, the contact states they end their skills in, then
     // harmful faults of every kind.
+    progress(&format!(
+        "{} training replays",
+        protocol.training_traversals
+    ));
     let successes = successful_replays(
         scene,
         &graph,
         protocol.training_traversals,
         derive_seed(seed, &[3]),
-        &mut |k| {
-            progress(&format!(
-                "training replay {k} of {}",
-                protocol.training_traversals
-            ))
-        },
     )?;
     if successes.is_empty() {
         return Err(EvaluateError::Empty(
@@ -264,17 +265,12 @@ pub fn evaluate_with_progress(
     }
     // The successful test executions, replayed now so that what success looks like is
     // known from every successful replay before any failure is labelled.
+    progress(&format!("{} successful tests", protocol.test_successes));
     let test_successes = successful_replays(
         scene,
         &graph,
         protocol.test_successes,
         derive_seed(seed, &[5]),
-        &mut |k| {
-            progress(&format!(
-                "successful test {k} of {}",
-                protocol.test_successes
-            ))
-        },
     )?;
     let nominal = nominal_states(successes.iter().chain(&test_successes));
     let successes: Vec<Vec<Observation>> = successes.iter().map(all_successes).collect();
@@ -320,8 +316,8 @@ pub fn evaluate_with_progress(
         .into_iter()
         .collect();
     let mut turns = vec![0usize; kinds.len()];
-    // The failed skill of each failed test execution, with its fault kind.
-    let mut failed_by_kind: Vec<(usize, Observation)> = Vec::new();
+    // The kind, site and seed of each faulty test execution.
+    let mut faulty_tests: Vec<(usize, Option<usize>, u64)> = Vec::new();
     for k in 0..protocol.test_failures {
         let Some(&ki) = harmful_kinds.get(k % harmful_kinds.len().max(1)) else {
             break;
@@ -333,14 +329,16 @@ pub fn evaluate_with_progress(
             .collect();
         let site = sites[turns[ki] % sites.len()];
         turns[ki] += 1;
-        progress(&format!(
-            "faulty test {} of {} ({})",
-            k + 1,
-            protocol.test_failures,
-            kinds[ki].kind
-        ));
-        let s = derive_seed(seed, &[6, k as u64]);
-        if let Some(r) = harmful_fault(scene, &graph, &chain, &kinds[ki], site, s)? {
+        faulty_tests.push((ki, site, derive_seed(seed, &[6, k as u64])));
+    }
+    progress(&format!("{} faulty tests", faulty_tests.len()));
+    let replayed = in_parallel(&faulty_tests, |&(ki, site, s)| {
+        harmful_fault(scene, &graph, &chain, &kinds[ki], site, s)
+    })?;
+    // The failed skill of each failed test execution, with its fault kind.
+    let mut failed_by_kind: Vec<(usize, Observation)> = Vec::new();
+    for (&(ki, _, _), r) in faulty_tests.iter().zip(replayed) {
+        if let Some(r) = r {
             summaries[ki].test += 1;
             let mut observed = Vec::new();
             summaries[ki].record(up_to_failure(&r, &nominal), &mut observed);
@@ -358,10 +356,14 @@ pub fn evaluate_with_progress(
         .map(|o| o.outcome.as_str())
         .filter(|&l| l != SUCCESS)
         .collect();
-    let mut held_out: BTreeMap<&str, ManipulationGraph> = BTreeMap::new();
-    for &label in &labels {
-        held_out.insert(label, params.learn(&training_of(Some(label)))?);
-    }
+    let labelled: Vec<&str> = labels.iter().copied().collect();
+    let held_out: BTreeMap<&str, ManipulationGraph> = labelled
+        .iter()
+        .copied()
+        .zip(in_parallel(&labelled, |&label| {
+            Ok(params.learn(&training_of(Some(label)))?)
+        })?)
+        .collect();
     // Classes the failed test executions reached too rarely for a rate get more, for the
     // novelty test only.
     let mut reached: BTreeMap<&str, usize> = BTreeMap::new();
@@ -375,27 +377,37 @@ pub fn evaluate_with_progress(
             continue;
         };
         let mut have = reached.get(label).copied().unwrap_or(0);
-        let wanted = protocol.novelty_executions.saturating_sub(have);
-        for attempt in 0..wanted * NOVELTY_ATTEMPTS {
-            if have >= protocol.novelty_executions {
-                break;
-            }
+        let attempts = protocol.novelty_executions.saturating_sub(have) * NOVELTY_ATTEMPTS;
+        let mut next = 0;
+        // In batches of as many draws as executions are still wanted, side by side, taken
+        // in order up to the last one wanted: the draws a sequential loop would take.
+        while next < attempts && have < protocol.novelty_executions {
             progress(&format!(
                 "novelty: drawing executions that end in {label} ({have} of {})",
                 protocol.novelty_executions
             ));
-            let (ki, site) = from[attempt % from.len()];
-            let s = derive_seed(seed, &[7, li as u64, attempt as u64]);
-            let Some(r) = harmful_fault(scene, &graph, &chain, &kinds[ki], site, s)? else {
-                continue;
-            };
-            summaries[ki].novelty += 1;
-            if let Some(last) = up_to_failure(&r, &nominal)
-                .and_then(|o| o.into_iter().last())
-                .filter(|o| o.outcome == label)
-            {
-                drawn.push(last);
-                have += 1;
+            let batch: Vec<usize> =
+                (next..attempts.min(next + protocol.novelty_executions - have)).collect();
+            next += batch.len();
+            let replayed = in_parallel(&batch, |&attempt| {
+                let (ki, site) = from[attempt % from.len()];
+                let s = derive_seed(seed, &[7, li as u64, attempt as u64]);
+                harmful_fault(scene, &graph, &chain, &kinds[ki], site, s)
+            })?;
+            for (&attempt, r) in batch.iter().zip(replayed) {
+                if have >= protocol.novelty_executions {
+                    break;
+                }
+                let Some(r) = r else { continue };
+                let (ki, _) = from[attempt % from.len()];
+                summaries[ki].novelty += 1;
+                if let Some(last) = up_to_failure(&r, &nominal)
+                    .and_then(|o| o.into_iter().last())
+                    .filter(|o| o.outcome == label)
+                {
+                    drawn.push(last);
+                    have += 1;
+                }
             }
         }
     }

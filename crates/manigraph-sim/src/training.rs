@@ -43,6 +43,7 @@ use manigraph::skills::SkillGraph;
 use nalgebra::Vector3;
 use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
+use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::{BTreeMap, BTreeSet};
 
@@ -498,27 +499,36 @@ fn harmful_replay(
     Ok(None)
 }
 
+/// `f` of each of `items` on rayon's threads, the results — or the first error — in the
+/// order of `items` (each replay draws from its own seed, so the order they run in
+/// changes nothing).
+pub(crate) fn in_parallel<T: Sync, R: Send>(
+    items: &[T],
+    f: impl Fn(&T) -> Result<R, EvaluateError> + Sync + Send,
+) -> Result<Vec<R>, EvaluateError> {
+    items
+        .par_iter()
+        .map(f)
+        .collect::<Vec<_>>()
+        .into_iter()
+        .collect()
+}
+
 /// Those of `count` sampled traversals, each replayed on a fresh draw (seeds derived from
-/// `seed`), that the simulator judges successful; `progress` hears the number (from 1) of
-/// each replay before it runs.
+/// `seed`), that the simulator judges successful (the replays side by side, on rayon's
+/// threads).
 pub(crate) fn successful_replays(
     scene: &Scene,
     graph: &SkillGraph,
     count: usize,
     seed: u64,
-    progress: &mut dyn FnMut(usize),
 ) -> Result<Vec<Executed>, EvaluateError> {
-    let mut out = Vec::new();
-    for k in 0..count {
-        progress(k + 1);
-        let s = derive_seed(seed, &[k as u64]);
+    let seeds: Vec<u64> = (0..count).map(|k| derive_seed(seed, &[k as u64])).collect();
+    let replays = in_parallel(&seeds, |&s| {
         let traversal = graph.sample_traversal(s, 30);
-        let (r, _) = replay_once(scene, graph, &traversal, s, None, &Fault::default())?;
-        if r.success {
-            out.push(r);
-        }
-    }
-    Ok(out)
+        Ok(replay_once(scene, graph, &traversal, s, None, &Fault::default())?.0)
+    })?;
+    Ok(replays.into_iter().filter(|r| r.success).collect())
 }
 
 /// The labelled training executions with injected faults, and where each kind did harm.
@@ -566,25 +576,31 @@ pub(crate) fn train_faults(
                     chain.len()
                 ))
             ));
+            let seeds: Vec<u64> = (0..per_site)
+                .map(|k| derive_seed(seed, &[4, ki as u64, si as u64, k as u64]))
+                .collect();
+            let fault = |&s: &u64| harmful_fault(scene, graph, chain, kind, site, s);
+            // A site where the first fault drawn does no harm is not tried further; the
+            // others run side by side.
+            let Some((first, rest)) = seeds.split_first() else {
+                continue;
+            };
+            let Some(first) = fault(first)? else {
+                continue;
+            };
             let mut found = 0;
-            for k in 0..per_site {
-                let s = derive_seed(seed, &[4, ki as u64, si as u64, k as u64]);
-                match harmful_fault(scene, graph, chain, kind, site, s)? {
-                    Some(r) => {
-                        found += 1;
-                        let observed = up_to_failure(&r, nominal);
-                        if let Some(last) = observed.as_ref().and_then(|o| o.last()) {
-                            out.sources
-                                .entry(last.outcome.clone())
-                                .or_default()
-                                .push((ki, site));
-                        }
-                        out.summaries[ki].record(observed, &mut out.failures);
-                        out.failure_kinds.resize(out.failures.len(), ki);
-                    }
-                    None if found == 0 && k == 0 => break,
-                    None => {}
+            for r in std::iter::once(Some(first)).chain(in_parallel(rest, fault)?) {
+                let Some(r) = r else { continue };
+                found += 1;
+                let observed = up_to_failure(&r, nominal);
+                if let Some(last) = observed.as_ref().and_then(|o| o.last()) {
+                    out.sources
+                        .entry(last.outcome.clone())
+                        .or_default()
+                        .push((ki, site));
                 }
+                out.summaries[ki].record(observed, &mut out.failures);
+                out.failure_kinds.resize(out.failures.len(), ki);
             }
             out.summaries[ki].training += found;
             if found > 0 {
@@ -681,13 +697,8 @@ pub fn explore(
     let seed = protocol.seed;
     let chain = graph.sample_traversal(derive_seed(seed, &[2]), 30);
     let kinds = fault_kinds(scene, graph, &chain, steps);
-    let replays = successful_replays(
-        scene,
-        graph,
-        protocol.traversals,
-        derive_seed(seed, &[3]),
-        &mut |k| progress(&format!("training replay {k} of {}", protocol.traversals)),
-    )?;
+    progress(&format!("{} training replays", protocol.traversals));
+    let replays = successful_replays(scene, graph, protocol.traversals, derive_seed(seed, &[3]))?;
     if replays.is_empty() {
         return Err(EvaluateError::Empty(
             "no training replay of the skill graph succeeded".into(),

@@ -1,5 +1,6 @@
 //! The whole pipeline on a small simulated grasp: every class scored, the numbers
-//! consistent with each other, and the same seed giving the same evaluation.
+//! consistent with each other, and the same seed giving the same evaluation on one thread
+//! or many.
 
 use manigraph_sim::evaluate::{Protocol, evaluate};
 use manigraph_sim::scene::Scene;
@@ -149,9 +150,18 @@ fn a_small_grasp_evaluation_scores_every_class_and_repeats() {
         assert_eq!(n, c.executions, "{c:?}");
     }
     assert_eq!(models.drawn.len(), drawn);
-    // Determinism.
+    // Determinism, on any number of threads: the replays run side by side on rayon's
+    // pool (as many threads as cores), and here one after the other.
     let (again, _) = evaluate(&scene, &protocol).expect("evaluates");
     assert_eq!(again, evaluation);
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("a pool of one thread");
+    let (in_turn, in_turn_models) = one.install(|| evaluate(&scene, &protocol).expect("evaluates"));
+    assert_eq!(in_turn, evaluation);
+    assert_eq!(in_turn_models.tested, models.tested);
+    assert_eq!(in_turn_models.drawn, models.drawn);
 }
 
 /// A skipped insertion leaves the screwdriver where it hovered: the twist after it turns
