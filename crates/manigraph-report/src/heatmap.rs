@@ -47,6 +47,36 @@ fn runs(similarity: &[f64], n: usize) -> Vec<(usize, usize, usize, usize)> {
     out
 }
 
+/// Most cells drawn along a side: about the map's width in pixels, beyond which cells
+/// narrower than a pixel only add to the file.
+const MAX_CELLS: usize = 512;
+
+/// The `n × n` matrix in bins of `step × step` cells, each their mean (the last row and
+/// column of bins over what remains), so that at most [`MAX_CELLS`] bins lie along a side:
+/// `(bins, bins along a side, step)`; the matrix itself where `n` is no more than that.
+fn binned(similarity: &[f64], n: usize) -> (Vec<f64>, usize, usize) {
+    if n <= MAX_CELLS {
+        return (similarity.to_vec(), n, 1);
+    }
+    let step = n.div_ceil(MAX_CELLS);
+    let m = n.div_ceil(step);
+    let mut sums = vec![0.0; m * m];
+    let mut counts = vec![0usize; m * m];
+    for i in 0..n {
+        for j in 0..n {
+            let b = (i / step) * m + j / step;
+            sums[b] += similarity[i * n + j];
+            counts[b] += 1;
+        }
+    }
+    let means = sums
+        .iter()
+        .zip(&counts)
+        .map(|(s, &c)| s / c as f64)
+        .collect();
+    (means, m, step)
+}
+
 /// The groups as `(first index, size)`, in the order given (`groups` sorted, one per row).
 fn blocks(groups: &[usize]) -> Vec<(usize, usize)> {
     let mut out: Vec<(usize, usize)> = Vec::new();
@@ -107,11 +137,13 @@ pub fn plot(similarity: &[f64], groups: &[usize], title: &str) -> Result<String,
             .y_label_formatter(&|y| format!("{}", y.round()))
             .label_style(("sans-serif", 11))
             .draw()?;
-        // Row i from y = i up, so that both axes count from the origin.
-        chart.draw_series(runs(similarity, n).into_iter().map(|(i, j, len, k)| {
-            let y = i as f64;
+        // Row i from y = i up, so that both axes count from the origin; a large matrix
+        // in bins of `step` cells.
+        let (bins, m, step) = binned(similarity, n);
+        let at = |b: usize| ((b * step).min(n)) as f64;
+        chart.draw_series(runs(&bins, m).into_iter().map(|(i, j, len, k)| {
             Rectangle::new(
-                [(j as f64, y), ((j + len) as f64, y + 1.0)],
+                [(at(j), at(i)), (at(j + len), at(i + 1))],
                 colour(k).filled(),
             )
         }))?;
@@ -165,6 +197,25 @@ mod tests {
         let s = [1.0, 1.0, 0.0, 0.0, 0.5, 0.5, 0.0, 0.0, 0.0];
         let r = runs(&s, 3);
         assert_eq!(r, vec![(0, 0, 2, LEVELS - 1), (1, 1, 2, level(0.5))]);
+    }
+
+    #[test]
+    fn a_large_matrix_is_drawn_in_bins_of_its_mean() {
+        // Two modes of 700 signatures each, similar within and not across.
+        let n = 1400;
+        let groups: Vec<usize> = (0..n).map(|i| i / 700).collect();
+        let s: Vec<f64> = (0..n * n)
+            .map(|k| f64::from(u8::from(groups[k / n] == groups[k % n])))
+            .collect();
+        let (bins, m, step) = binned(&s, n);
+        assert_eq!((m, step), (467, 3));
+        // The bin across the boundary (rows and columns 699..702) holds 5 of 9 similar
+        // pairs; the last bin is the last two rows and columns.
+        assert!((bins[233 * m + 233] - 5.0 / 9.0).abs() < 1e-12);
+        assert!((bins[m * m - 1] - 1.0).abs() < 1e-12);
+        let svg = plot(&s, &groups, "two modes").expect("drawn");
+        assert!(svg.len() < 200_000, "{} bytes", svg.len());
+        assert_eq!(binned(&s[..4], 2), (s[..4].to_vec(), 2, 1));
     }
 
     #[test]
