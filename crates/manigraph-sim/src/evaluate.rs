@@ -26,7 +26,6 @@ use manigraph::manipulation::{
 };
 use manigraph::modes::ModeError;
 use manigraph::skills::{DemoSegmentation, SkillError, SkillGraph, SkillGraphParams};
-use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::{BTreeMap, BTreeSet};
 
@@ -217,12 +216,9 @@ pub fn evaluate_with_progress(
     ));
     // Demonstrations → skills.
     let demos = simulate(scene, protocol.demos, 0, demonstration_seed(seed))?;
-    let segmented = demos
-        .par_iter()
-        .map(|e| DemoSegmentation::default().segment(&e.name, &e.recording))
-        .collect::<Vec<_>>()
-        .into_iter()
-        .collect::<Result<Vec<_>, _>>()?;
+    let segmented = in_parallel(&demos, |e| {
+        Ok(DemoSegmentation::default().segment(&e.name, &e.recording)?)
+    })?;
     // A step a demonstration went without, where the others take it: the boundary the
     // detector missed, as `manigraph learn` restores it.
     let graph = SkillGraphParams::default()
