@@ -27,7 +27,7 @@ fn level(value: f64) -> usize {
 /// Each row of the `n × n` matrix as runs of cells of one level: `(row, first column,
 /// columns, level)`, the white level left out, as the background draws it. A matrix of
 /// tight clusters is mostly white off its diagonal blocks, so the runs are far fewer than
-/// the cells (a few thousand for the peg's 451 signatures instead of 203 401).
+/// the cells (about 22 000 rectangles for the peg's 451 signatures instead of 203 401).
 fn runs(similarity: &[f64], n: usize) -> Vec<(usize, usize, usize, usize)> {
     let mut out = Vec::new();
     for i in 0..n {
