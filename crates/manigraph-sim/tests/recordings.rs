@@ -148,3 +148,167 @@ fn each_shipped_task_has_the_papers_primitive_count_and_its_failures_fail() {
         }
     }
 }
+
+/// `bytes` (an MCAP of ROS 2 messages, as the project writes it) with every message
+/// re-serialised as ROS 1 (message encoding `ros1`, schema names without `/msg/`, headers
+/// with a sequence number): what `mcap convert` makes of a ROS 1 bag of the same messages.
+fn as_ros1(bytes: &[u8]) -> Vec<u8> {
+    use manigraph::io::{ros1, ros2};
+    use std::collections::BTreeMap;
+    let header = |h: ros2::Header, seq: u32| ros1::Header {
+        seq,
+        stamp: ros1::Time {
+            secs: u32::try_from(h.stamp.sec).expect("after the epoch"),
+            nsecs: h.stamp.nanosec,
+        },
+        frame_id: h.frame_id,
+    };
+    let mut writer = ::mcap::WriteOptions::new()
+        .compression(None)
+        .profile("ros1")
+        .create(std::io::Cursor::new(Vec::new()))
+        .expect("writer");
+    let mut channels: BTreeMap<u16, u16> = BTreeMap::new();
+    for (seq, message) in ::mcap::MessageStream::new(bytes).expect("mcap").enumerate() {
+        let message = message.expect("message");
+        let channel = &message.channel;
+        let schema = channel.schema.as_ref().expect("schema");
+        let ros1_name = schema.name.replace("/msg/", "/");
+        let seq = seq as u32;
+        let data = match schema.name.as_str() {
+            ros2::POSE_STAMPED => {
+                let m: ros2::PoseStamped = ros2::decode(&message.data).expect("cdr");
+                ros1::encode(&ros1::PoseStamped {
+                    header: header(m.header, seq),
+                    position: m.position,
+                    orientation: m.orientation,
+                })
+            }
+            ros2::WRENCH_STAMPED => {
+                let m: ros2::WrenchStamped = ros2::decode(&message.data).expect("cdr");
+                ros1::encode(&ros1::WrenchStamped {
+                    header: header(m.header, seq),
+                    force: m.force,
+                    torque: m.torque,
+                })
+            }
+            ros2::JOINT_STATE => {
+                let m: ros2::JointState = ros2::decode(&message.data).expect("cdr");
+                ros1::encode(&ros1::JointState {
+                    header: header(m.header, seq),
+                    name: m.name,
+                    position: m.position,
+                    velocity: m.velocity,
+                    effort: m.effort,
+                })
+            }
+            ros2::BIOTAC => {
+                let m: ros2::BioTac = ros2::decode(&message.data).expect("cdr");
+                ros1::encode(&ros1::BioTac {
+                    header: header(m.header, seq),
+                    electrodes: m.electrodes,
+                    pdc: m.pdc,
+                    tac: m.tac,
+                    tdc: m.tdc,
+                    pac: m.pac,
+                })
+            }
+            other => panic!("unexpected schema {other}"),
+        }
+        .expect("ros1");
+        let id = match channels.get(&channel.id) {
+            Some(&id) => id,
+            None => {
+                let schema_id = writer
+                    .add_schema(&ros1_name, "ros1msg", &schema.data)
+                    .expect("schema");
+                let id = writer
+                    .add_channel(schema_id, &channel.topic, "ros1", &channel.metadata)
+                    .expect("channel");
+                channels.insert(channel.id, id);
+                id
+            }
+        };
+        let header = ::mcap::records::MessageHeader {
+            channel_id: id,
+            sequence: seq,
+            log_time: message.log_time,
+            publish_time: message.publish_time,
+        };
+        writer
+            .write_to_known_channel(&header, &data)
+            .expect("write");
+    }
+    writer.finish().expect("finish");
+    writer.into_inner().into_inner()
+}
+
+#[test]
+fn an_mcap_converted_from_a_ros1_bag_reads_as_its_ros2_twin() {
+    let e = simulate_one(&scene("grasp"), 5, 0, false).expect("demo");
+    let ros2_bytes = mcap::to_bytes(&e.recording).expect("write");
+    let ros1_bytes = as_ros1(&ros2_bytes);
+    let ros2 = mcap::parse(Path::new("grasp.mcap"), &ros2_bytes).expect("read ROS 2");
+    let ros1 = mcap::parse(Path::new("grasp-ros1.mcap"), &ros1_bytes).expect("read ROS 1");
+    assert_same(&ros2, &ros1, 0.0);
+    assert!(
+        ros1.streams
+            .iter()
+            .any(|s| s.kind == StreamKind::Electrodes)
+    );
+}
+
+#[test]
+fn a_cut_ros1_message_is_refused_by_its_topic_and_index() {
+    let e = simulate_one(&scene("grasp"), 5, 0, false).expect("demo");
+    let ros1_bytes = as_ros1(&mcap::to_bytes(&e.recording).expect("write"));
+    // The same file with the first wrench message two bytes short.
+    let mut writer = ::mcap::WriteOptions::new()
+        .compression(None)
+        .create(std::io::Cursor::new(Vec::new()))
+        .expect("writer");
+    let mut cut = false;
+    let mut ids = std::collections::BTreeMap::new();
+    for message in ::mcap::MessageStream::new(&ros1_bytes).expect("mcap") {
+        let mut message = message.expect("message");
+        if !cut && message.channel.topic == "/wrist/wrench" {
+            let n = message.data.len();
+            message.data = message.data[..n - 2].to_vec().into();
+            cut = true;
+        }
+        let channel = &message.channel;
+        let id = *ids.entry(channel.id).or_insert_with(|| {
+            let schema = channel.schema.as_ref().expect("schema");
+            let s = writer
+                .add_schema(&schema.name, &schema.encoding, &schema.data)
+                .expect("schema");
+            writer
+                .add_channel(
+                    s,
+                    &channel.topic,
+                    &channel.message_encoding,
+                    &channel.metadata,
+                )
+                .expect("channel")
+        });
+        let header = ::mcap::records::MessageHeader {
+            channel_id: id,
+            sequence: message.sequence,
+            log_time: message.log_time,
+            publish_time: message.publish_time,
+        };
+        writer
+            .write_to_known_channel(&header, &message.data)
+            .expect("write");
+    }
+    writer.finish().expect("finish");
+    let bytes = writer.into_inner().into_inner();
+    let err = mcap::parse(Path::new("cut.mcap"), &bytes).expect_err("refused");
+    let text = err.to_string();
+    assert!(
+        text.starts_with("cut.mcap")
+            && text.contains("topic /wrist/wrench, message ")
+            && text.contains("ROS 1"),
+        "{text}"
+    );
+}

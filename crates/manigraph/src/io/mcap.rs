@@ -10,6 +10,10 @@
 //!
 //! Each channel's metadata carries `manigraph.kind`, so that a pose is read back as the
 //! tool's or the object's; files from elsewhere fall back on the topic name.
+//!
+//! The reader also takes the same messages ROS 1 serialised (message encoding `ros1`,
+//! schema names without `/msg/`, e.g. `geometry_msgs/PoseStamped`), as `mcap convert`
+//! writes a ROS 1 bag ([`super::ros1`]).
 
 use std::borrow::Cow;
 use std::collections::BTreeMap;
@@ -17,6 +21,7 @@ use std::io::Cursor;
 use std::path::Path;
 
 use super::ReadError;
+use super::ros1;
 use super::ros2::{self, BioTac, Header, JointState, PoseStamped, Time, WrenchStamped};
 use crate::robot::{PAC_PER_FRAME, PAC_RATE};
 use crate::signals::{Recording, Stream, StreamKind};
@@ -275,6 +280,27 @@ fn strings(names: &[&str]) -> Vec<String> {
     names.iter().map(|s| (*s).to_owned()).collect()
 }
 
+/// How a channel's messages are serialised.
+#[derive(Debug, Clone, Copy)]
+enum Encoding {
+    /// ROS 2: CDR.
+    Cdr,
+    /// ROS 1 (an MCAP converted from a ROS 1 bag).
+    Ros1,
+}
+
+/// A message as its ROS 2 type `T`, decoded from CDR or from the ROS 1 layout `R`.
+fn decode<T, R>(encoding: Encoding, data: &[u8]) -> Result<T, String>
+where
+    T: for<'de> serde::Deserialize<'de>,
+    R: for<'de> serde::Deserialize<'de> + Into<T>,
+{
+    match encoding {
+        Encoding::Cdr => ros2::decode(data),
+        Encoding::Ros1 => ros1::decode::<R>(data).map(Into::into),
+    }
+}
+
 /// Parses MCAP bytes; `path` names the file in errors.
 pub fn parse(path: &Path, bytes: &[u8]) -> Result<Recording, ReadError> {
     let messages = mcap::MessageStream::new(bytes)
@@ -286,9 +312,15 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<Recording, ReadError> {
         let Some(schema) = &channel.schema else {
             continue;
         };
-        if channel.message_encoding != "cdr" {
-            continue;
-        }
+        let encoding = match channel.message_encoding.as_str() {
+            "cdr" => Encoding::Cdr,
+            "ros1" => Encoding::Ros1,
+            _ => continue,
+        };
+        let schema_name = match encoding {
+            Encoding::Cdr => schema.name.clone(),
+            Encoding::Ros1 => ros1::ros2_name(&schema.name),
+        };
         let topic = channel.topic.trim_start_matches('/');
         let bad = |e: String| {
             ReadError::new(
@@ -298,9 +330,9 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<Recording, ReadError> {
         };
         let data: &Cow<[u8]> = &message.data;
         let kind_hint = channel.metadata.get(KIND_KEY).map(String::as_str);
-        match schema.name.as_str() {
+        match schema_name.as_str() {
             ros2::POSE_STAMPED => {
-                let m: PoseStamped = ros2::decode(data).map_err(bad)?;
+                let m = decode::<PoseStamped, ros1::PoseStamped>(encoding, data).map_err(bad)?;
                 let kind = match kind_hint {
                     Some("object_pose") => StreamKind::ObjectPose,
                     Some(_) => StreamKind::Pose,
@@ -327,7 +359,8 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<Recording, ReadError> {
                 ]);
             }
             ros2::WRENCH_STAMPED => {
-                let m: WrenchStamped = ros2::decode(data).map_err(bad)?;
+                let m =
+                    decode::<WrenchStamped, ros1::WrenchStamped>(encoding, data).map_err(bad)?;
                 let s = streams.entry(channel.id).or_insert_with(|| {
                     vec![Stream::empty(
                         topic,
@@ -340,7 +373,7 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<Recording, ReadError> {
                 s[0].values.extend_from_slice(&m.torque);
             }
             ros2::JOINT_STATE => {
-                let m: JointState = ros2::decode(data).map_err(bad)?;
+                let m = decode::<JointState, ros1::JointState>(encoding, data).map_err(bad)?;
                 let s = streams.entry(channel.id).or_insert_with(|| {
                     vec![Stream::empty(topic, StreamKind::Other, m.name.clone())]
                 });
@@ -355,7 +388,7 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<Recording, ReadError> {
                 s[0].values.extend_from_slice(&m.position);
             }
             ros2::BIOTAC => {
-                let m: BioTac = ros2::decode(data).map_err(bad)?;
+                let m = decode::<BioTac, ros1::BioTac>(encoding, data).map_err(bad)?;
                 let prefix = topic.strip_suffix("/biotac").unwrap_or(topic);
                 let s = streams.entry(channel.id).or_insert_with(|| {
                     vec![
@@ -403,7 +436,7 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<Recording, ReadError> {
     if streams.is_empty() {
         return Err(ReadError::new(
             path,
-            "no channel with a known ROS 2 message (PoseStamped, WrenchStamped, JointState, manigraph_msgs/BioTac)",
+            "no channel with a known ROS 2 or ROS 1 message (PoseStamped, WrenchStamped, JointState, manigraph_msgs/BioTac)",
         ));
     }
     for s in &streams {

@@ -9,6 +9,7 @@ pub mod csv_recording;
 pub mod hiro;
 pub mod mcap;
 pub mod recording;
+pub mod ros1;
 pub mod ros2;
 pub mod tcpd;
 

@@ -1,0 +1,220 @@
+//! ROS 1 messages as ROS 1 serialises them (little-endian, packed, strings and variable
+//! arrays prefixed by their length), as MCAP files converted from ROS 1 bags hold them
+//! (`mcap convert in.bag out.mcap`: message encoding `ros1`), read into the same messages
+//! as their ROS 2 counterparts ([`super::ros2`]).
+//!
+//! The serialisation is `roslibrust_serde_rosmsg`'s; these are the messages' ROS 1 layouts,
+//! whose header carries a sequence number and a time of unsigned seconds.
+
+use serde::{Deserialize, Serialize};
+
+use super::ros2;
+
+/// `time`: seconds and nanoseconds, unsigned.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Time {
+    /// Seconds.
+    pub secs: u32,
+    /// Nanoseconds.
+    pub nsecs: u32,
+}
+
+/// `std_msgs/Header`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Header {
+    /// Sequence number.
+    pub seq: u32,
+    /// Sample time.
+    pub stamp: Time,
+    /// Frame name.
+    pub frame_id: String,
+}
+
+/// `geometry_msgs/PoseStamped`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PoseStamped {
+    /// Header.
+    pub header: Header,
+    /// x y z.
+    pub position: [f64; 3],
+    /// Quaternion x y z w.
+    pub orientation: [f64; 4],
+}
+
+/// `geometry_msgs/WrenchStamped`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WrenchStamped {
+    /// Header.
+    pub header: Header,
+    /// Force (N).
+    pub force: [f64; 3],
+    /// Torque (N·m).
+    pub torque: [f64; 3],
+}
+
+/// `sensor_msgs/JointState`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct JointState {
+    /// Header.
+    pub header: Header,
+    /// Joint names.
+    pub name: Vec<String>,
+    /// Positions.
+    pub position: Vec<f64>,
+    /// Velocities.
+    pub velocity: Vec<f64>,
+    /// Efforts.
+    pub effort: Vec<f64>,
+}
+
+/// `manigraph_msgs/BioTac`: one 10 ms frame of a BioTac, as [`ros2::BioTac`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BioTac {
+    /// Header.
+    pub header: Header,
+    /// Electrode impedances (counts).
+    pub electrodes: [u16; 19],
+    /// DC pressure (counts).
+    pub pdc: u16,
+    /// AC temperature (counts).
+    pub tac: u16,
+    /// DC temperature (counts).
+    pub tdc: u16,
+    /// AC pressure at 2200 Hz, oldest first (counts).
+    pub pac: [u16; 22],
+}
+
+impl From<Header> for ros2::Header {
+    fn from(h: Header) -> Self {
+        // A ROS 1 time is unsigned seconds since the epoch; ROS 2's are signed, enough
+        // until 2038 as in ROS 2 itself.
+        ros2::Header {
+            stamp: ros2::Time {
+                sec: h.stamp.secs as i32,
+                nanosec: h.stamp.nsecs,
+            },
+            frame_id: h.frame_id,
+        }
+    }
+}
+
+impl From<PoseStamped> for ros2::PoseStamped {
+    fn from(m: PoseStamped) -> Self {
+        ros2::PoseStamped {
+            header: m.header.into(),
+            position: m.position,
+            orientation: m.orientation,
+        }
+    }
+}
+
+impl From<WrenchStamped> for ros2::WrenchStamped {
+    fn from(m: WrenchStamped) -> Self {
+        ros2::WrenchStamped {
+            header: m.header.into(),
+            force: m.force,
+            torque: m.torque,
+        }
+    }
+}
+
+impl From<JointState> for ros2::JointState {
+    fn from(m: JointState) -> Self {
+        ros2::JointState {
+            header: m.header.into(),
+            name: m.name,
+            position: m.position,
+            velocity: m.velocity,
+            effort: m.effort,
+        }
+    }
+}
+
+impl From<BioTac> for ros2::BioTac {
+    fn from(m: BioTac) -> Self {
+        ros2::BioTac {
+            header: m.header.into(),
+            electrodes: m.electrodes,
+            pdc: m.pdc,
+            tac: m.tac,
+            tdc: m.tdc,
+            pac: m.pac,
+        }
+    }
+}
+
+/// The ROS 2 name of a ROS 1 message type: `geometry_msgs/PoseStamped` →
+/// `geometry_msgs/msg/PoseStamped`.
+///
+/// ```
+/// assert_eq!(manigraph::io::ros1::ros2_name("sensor_msgs/JointState"), "sensor_msgs/msg/JointState");
+/// ```
+pub fn ros2_name(name: &str) -> String {
+    match name.split_once('/') {
+        Some((package, message)) if !message.contains('/') => format!("{package}/msg/{message}"),
+        _ => name.to_owned(),
+    }
+}
+
+/// A message from its ROS 1 serialisation (without the length prefix the wire adds), all
+/// of the bytes.
+pub fn decode<T: for<'de> Deserialize<'de>>(bytes: &[u8]) -> Result<T, String> {
+    let length = u32::try_from(bytes.len()).map_err(|_| "message longer than 4 GiB".to_owned())?;
+    let mut framed = Vec::with_capacity(bytes.len() + 4);
+    framed.extend_from_slice(&length.to_le_bytes());
+    framed.extend_from_slice(bytes);
+    roslibrust_serde_rosmsg::from_slice(&framed).map_err(|e| format!("not ROS 1 serialised: {e}"))
+}
+
+/// The ROS 1 serialisation of a message (without the wire's length prefix).
+pub fn encode<T: Serialize>(message: &T) -> Result<Vec<u8>, String> {
+    let framed = roslibrust_serde_rosmsg::to_vec(message).map_err(|e| e.to_string())?;
+    Ok(framed.get(4..).unwrap_or_default().to_vec())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A `geometry_msgs/PoseStamped` laid out by hand as ROS 1 serialises it.
+    fn pose_bytes() -> Vec<u8> {
+        let mut b = Vec::new();
+        b.extend_from_slice(&7u32.to_le_bytes()); // seq
+        b.extend_from_slice(&12u32.to_le_bytes()); // stamp.secs
+        b.extend_from_slice(&500_000_000u32.to_le_bytes()); // stamp.nsecs
+        b.extend_from_slice(&5u32.to_le_bytes()); // frame_id: length, then bytes
+        b.extend_from_slice(b"world");
+        for v in [0.1, 0.2, 0.3, 0.0, 0.0, 0.0, 1.0f64] {
+            b.extend_from_slice(&v.to_le_bytes());
+        }
+        b
+    }
+
+    #[test]
+    fn a_pose_reads_field_by_field_from_its_ros1_bytes() {
+        let m: PoseStamped = decode(&pose_bytes()).expect("decodes");
+        assert_eq!(m.header.seq, 7);
+        assert_eq!(m.header.frame_id, "world");
+        assert_eq!(m.position, [0.1, 0.2, 0.3]);
+        assert_eq!(m.orientation, [0.0, 0.0, 0.0, 1.0]);
+        let m: ros2::PoseStamped = m.into();
+        assert!((m.header.stamp.seconds() - 12.5).abs() < 1e-12);
+        assert_eq!(
+            encode(&decode::<PoseStamped>(&pose_bytes()).expect("decodes")),
+            Ok(pose_bytes())
+        );
+    }
+
+    #[test]
+    fn a_cut_message_is_refused() {
+        let b = pose_bytes();
+        assert!(decode::<PoseStamped>(&b[..b.len() - 3]).is_err());
+        assert!(decode::<PoseStamped>(&[]).is_err());
+        let mut longer = b.clone();
+        longer.extend_from_slice(&[0, 0]);
+        assert!(
+            decode::<PoseStamped>(&longer).is_err(),
+            "two bytes beyond the message"
+        );
+    }
+}
