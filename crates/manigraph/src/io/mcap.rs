@@ -293,11 +293,11 @@ enum Encoding {
 fn decode<T, R>(encoding: Encoding, data: &[u8]) -> Result<T, String>
 where
     T: for<'de> serde::Deserialize<'de>,
-    R: for<'de> serde::Deserialize<'de> + Into<T>,
+    R: for<'de> serde::Deserialize<'de> + TryInto<T, Error = String>,
 {
     match encoding {
         Encoding::Cdr => ros2::decode(data),
-        Encoding::Ros1 => ros1::decode::<R>(data).map(Into::into),
+        Encoding::Ros1 => ros1::decode::<R>(data)?.try_into(),
     }
 }
 

@@ -84,62 +84,69 @@ pub struct BioTac {
     pub pac: [u16; 22],
 }
 
-impl From<Header> for ros2::Header {
-    fn from(h: Header) -> Self {
-        // A ROS 1 time is unsigned seconds since the epoch; ROS 2's are signed, enough
-        // until 2038 as in ROS 2 itself.
-        ros2::Header {
+impl TryFrom<Header> for ros2::Header {
+    type Error = String;
+    /// A ROS 1 time is unsigned seconds since the epoch; ROS 2's are signed, which reach
+    /// 2038: a later stamp is refused rather than wrapped.
+    fn try_from(h: Header) -> Result<Self, String> {
+        let sec = i32::try_from(h.stamp.secs)
+            .map_err(|_| format!("stamp {} s is beyond a ROS 2 time", h.stamp.secs))?;
+        Ok(ros2::Header {
             stamp: ros2::Time {
-                sec: h.stamp.secs as i32,
+                sec,
                 nanosec: h.stamp.nsecs,
             },
             frame_id: h.frame_id,
-        }
+        })
     }
 }
 
-impl From<PoseStamped> for ros2::PoseStamped {
-    fn from(m: PoseStamped) -> Self {
-        ros2::PoseStamped {
-            header: m.header.into(),
+impl TryFrom<PoseStamped> for ros2::PoseStamped {
+    type Error = String;
+    fn try_from(m: PoseStamped) -> Result<Self, String> {
+        Ok(ros2::PoseStamped {
+            header: m.header.try_into()?,
             position: m.position,
             orientation: m.orientation,
-        }
+        })
     }
 }
 
-impl From<WrenchStamped> for ros2::WrenchStamped {
-    fn from(m: WrenchStamped) -> Self {
-        ros2::WrenchStamped {
-            header: m.header.into(),
+impl TryFrom<WrenchStamped> for ros2::WrenchStamped {
+    type Error = String;
+    fn try_from(m: WrenchStamped) -> Result<Self, String> {
+        Ok(ros2::WrenchStamped {
+            header: m.header.try_into()?,
             force: m.force,
             torque: m.torque,
-        }
+        })
     }
 }
 
-impl From<JointState> for ros2::JointState {
-    fn from(m: JointState) -> Self {
-        ros2::JointState {
-            header: m.header.into(),
+impl TryFrom<JointState> for ros2::JointState {
+    type Error = String;
+    fn try_from(m: JointState) -> Result<Self, String> {
+        Ok(ros2::JointState {
+            header: m.header.try_into()?,
             name: m.name,
             position: m.position,
             velocity: m.velocity,
             effort: m.effort,
-        }
+        })
     }
 }
 
-impl From<BioTac> for ros2::BioTac {
-    fn from(m: BioTac) -> Self {
-        ros2::BioTac {
-            header: m.header.into(),
+impl TryFrom<BioTac> for ros2::BioTac {
+    type Error = String;
+    fn try_from(m: BioTac) -> Result<Self, String> {
+        Ok(ros2::BioTac {
+            header: m.header.try_into()?,
             electrodes: m.electrodes,
             pdc: m.pdc,
             tac: m.tac,
             tdc: m.tdc,
             pac: m.pac,
-        }
+        })
     }
 }
 
@@ -197,7 +204,7 @@ mod tests {
         assert_eq!(m.header.frame_id, "world");
         assert_eq!(m.position, [0.1, 0.2, 0.3]);
         assert_eq!(m.orientation, [0.0, 0.0, 0.0, 1.0]);
-        let m: ros2::PoseStamped = m.into();
+        let m: ros2::PoseStamped = m.try_into().expect("a time ROS 2 holds");
         assert!((m.header.stamp.seconds() - 12.5).abs() < 1e-12);
         assert_eq!(
             encode(&decode::<PoseStamped>(&pose_bytes()).expect("decodes")),
@@ -216,5 +223,13 @@ mod tests {
             decode::<PoseStamped>(&longer).is_err(),
             "two bytes beyond the message"
         );
+    }
+
+    #[test]
+    fn a_stamp_beyond_2038_is_refused_not_wrapped() {
+        let mut m: PoseStamped = decode(&pose_bytes()).expect("decodes");
+        m.header.stamp.secs = u32::MAX;
+        let err = ros2::PoseStamped::try_from(m).expect_err("refused");
+        assert!(err.contains("4294967295 s"), "{err}");
     }
 }
