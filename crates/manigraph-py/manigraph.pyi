@@ -104,7 +104,8 @@ def segment(
 def read_recording(
     path: _Path, format: Optional[Literal["mcap", "csv", "hiro"]] = None
 ) -> dict[str, Stream]:
-    """The streams of a robot recording (MCAP, CSV folder or HIRO trial)."""
+    """The streams of a robot recording (MCAP of ROS 2 or ROS 1 messages, CSV folder or
+    HIRO trial)."""
 
 def tactile_signature(
     electrodes: _Floats,
