@@ -187,9 +187,9 @@ fn segment<'py>(
         .into_pyarray(py))
 }
 
-/// The streams of a robot recording — an `.mcap` file of ROS 2 or ROS 1 messages, a folder of CSV
-/// streams, or a HIRO trial folder (`format`: `"mcap"`, `"csv"`, `"hiro"`; inferred when
-/// `None`) — as a dict from stream name to a dict of `kind` (`StreamKind::name`: `"pose"`,
+/// The streams of a robot recording — an `.mcap` file of ROS 2 or ROS 1 messages, a
+/// folder of CSV streams, or a HIRO trial folder (`format`: `"mcap"`, `"csv"`, `"hiro"`;
+/// inferred when `None`) — as a dict from stream name to a dict of `kind` (`StreamKind::name`: `"pose"`,
 /// `"object_pose"`, `"electrodes"`, `"pressure"`, `"vibration"`, `"wrench"`,
 /// `"temperature"` or `"other"`), `channels` (names), `times` (seconds, 1-D) and `values`
 /// (rows × channels).
