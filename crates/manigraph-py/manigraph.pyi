@@ -102,10 +102,10 @@ def segment(
     """The indices where segments begin, as `manigraph segment` finds them."""
 
 def read_recording(
-    path: _Path, format: Optional[Literal["mcap", "csv", "hiro"]] = None
+    path: _Path, format: Optional[Literal["mcap", "bag", "csv", "hiro"]] = None
 ) -> dict[str, Stream]:
-    """The streams of a robot recording (MCAP of ROS 2 or ROS 1 messages, CSV folder or
-    HIRO trial)."""
+    """The streams of a robot recording (MCAP of ROS 2 or ROS 1 messages, ROS 1 bag, CSV
+    folder or HIRO trial)."""
 
 def tactile_signature(
     electrodes: _Floats,

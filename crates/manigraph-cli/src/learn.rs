@@ -93,7 +93,7 @@ fn recordings(dir: &Path, format: Option<RecordingFormat>) -> Result<Vec<(PathBu
 /// default settings.
 fn segmentation(format: Format, args: &LearnArgs) -> DemoSegmentation {
     let base = match format {
-        Format::Mcap | Format::CsvFolder => SegmentSettings::recording_default(),
+        Format::Mcap | Format::Bag | Format::CsvFolder => SegmentSettings::recording_default(),
         Format::Hiro => SegmentSettings::timed_default(),
     };
     DemoSegmentation {

@@ -11,7 +11,8 @@ use crate::recordings::{RecordingFormat, read_recording};
 
 #[derive(Debug, Args)]
 pub(crate) struct PlotArgs {
-    /// The recording: an .mcap file, a folder of CSV streams or a HIRO trial folder.
+    /// The recording: an .mcap or ROS 1 .bag file, a folder of CSV streams or a HIRO trial
+    /// folder.
     recording: PathBuf,
     /// Recording format; inferred when not given.
     #[arg(long, value_enum)]

@@ -9,8 +9,10 @@ use manigraph::signals::Recording;
 /// Multi-stream recording formats.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub(crate) enum RecordingFormat {
-    /// MCAP with ROS 2 messages.
+    /// MCAP with ROS 2 (or ROS 1) messages.
     Mcap,
+    /// A ROS 1 bag.
+    Bag,
     /// A folder of CSV files, one per stream.
     Csv,
     /// A HIRO trial folder.
@@ -21,6 +23,7 @@ impl From<RecordingFormat> for Format {
     fn from(f: RecordingFormat) -> Self {
         match f {
             RecordingFormat::Mcap => Format::Mcap,
+            RecordingFormat::Bag => Format::Bag,
             RecordingFormat::Csv => Format::CsvFolder,
             RecordingFormat::Hiro => Format::Hiro,
         }

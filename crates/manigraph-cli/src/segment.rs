@@ -17,6 +17,7 @@ pub(crate) enum FormatArg {
     Csv,
     Hiro,
     Mcap,
+    Bag,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -148,9 +149,12 @@ pub(crate) fn read_series(
         Some(FormatArg::Mcap) => {
             return recording_series(&read_recording(path, Some(RecordingFormat::Mcap))?);
         }
+        Some(FormatArg::Bag) => {
+            return recording_series(&read_recording(path, Some(RecordingFormat::Bag))?);
+        }
         None => match Format::infer(path) {
             Some(f) => f,
-            // Multi-stream recordings: an MCAP file, a folder of CSV streams.
+            // Multi-stream recordings: an MCAP or bag file, a folder of CSV streams.
             None if manigraph::io::recording::RecordingFormat::infer(path).is_some() => {
                 return recording_series(&read_recording(path, None)?);
             }

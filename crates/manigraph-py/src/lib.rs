@@ -187,9 +187,9 @@ fn segment<'py>(
         .into_pyarray(py))
 }
 
-/// The streams of a robot recording — an `.mcap` file of ROS 2 or ROS 1 messages, a
-/// folder of CSV streams, or a HIRO trial folder (`format`: `"mcap"`, `"csv"`, `"hiro"`;
-/// inferred when `None`) — as a dict from stream name to a dict of `kind` (`StreamKind::name`: `"pose"`,
+/// The streams of a robot recording — an `.mcap` file of ROS 2 or ROS 1 messages, a ROS 1
+/// `.bag`, a folder of CSV streams, or a HIRO trial folder (`format`: `"mcap"`, `"bag"`,
+/// `"csv"`, `"hiro"`; inferred when `None`) — as a dict from stream name to a dict of `kind` (`StreamKind::name`: `"pose"`,
 /// `"object_pose"`, `"electrodes"`, `"pressure"`, `"vibration"`, `"wrench"`,
 /// `"temperature"` or `"other"`), `channels` (names), `times` (seconds, 1-D) and `values`
 /// (rows × channels).
@@ -204,11 +204,12 @@ fn read_recording<'py>(
     let format = match format {
         None => None,
         Some("mcap") => Some(RecordingFormat::Mcap),
+        Some("bag") => Some(RecordingFormat::Bag),
         Some("csv") => Some(RecordingFormat::CsvFolder),
         Some("hiro") => Some(RecordingFormat::Hiro),
         Some(other) => {
             return Err(value_error(format!(
-                "format: {other:?} is not \"mcap\", \"csv\" or \"hiro\""
+                "format: {other:?} is not \"mcap\", \"bag\", \"csv\" or \"hiro\""
             )));
         }
     };

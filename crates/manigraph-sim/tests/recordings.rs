@@ -312,3 +312,106 @@ fn a_cut_ros1_message_is_refused_by_its_topic_and_index() {
         "{text}"
     );
 }
+
+/// A ROS 1 bag (format 2.0, one uncompressed chunk) of the messages of `ros1_mcap`, an
+/// MCAP of ROS 1 messages: as `rosbag record` would have written them. The layout is the
+/// bag format's: records of a header (length-prefixed `name=value` fields) and data.
+fn as_bag(ros1_mcap: &[u8]) -> Vec<u8> {
+    fn fields(fields: &[(&str, &[u8])]) -> Vec<u8> {
+        let mut out = Vec::new();
+        for (name, value) in fields {
+            out.extend_from_slice(&((name.len() + 1 + value.len()) as u32).to_le_bytes());
+            out.extend_from_slice(name.as_bytes());
+            out.push(b'=');
+            out.extend_from_slice(value);
+        }
+        out
+    }
+    fn record(header: &[(&str, &[u8])], data: &[u8]) -> Vec<u8> {
+        let header = fields(header);
+        let mut out = (header.len() as u32).to_le_bytes().to_vec();
+        out.extend_from_slice(&header);
+        out.extend_from_slice(&(data.len() as u32).to_le_bytes());
+        out.extend_from_slice(data);
+        out
+    }
+    let mut connections: Vec<Vec<u8>> = Vec::new();
+    let mut chunk = Vec::new();
+    let mut seen = std::collections::BTreeMap::new();
+    for message in ::mcap::MessageStream::new(ros1_mcap).expect("mcap") {
+        let message = message.expect("message");
+        let channel = &message.channel;
+        let conn = u32::from(channel.id).to_le_bytes();
+        if seen.insert(channel.id, ()).is_none() {
+            let schema = channel.schema.as_ref().expect("schema");
+            let info = fields(&[
+                ("topic", channel.topic.as_bytes()),
+                ("type", schema.name.as_bytes()),
+                ("md5sum", &[b'0'; 32]),
+                ("message_definition", &schema.data),
+            ]);
+            let c = record(
+                &[
+                    ("op", &[0x07]),
+                    ("conn", &conn),
+                    ("topic", channel.topic.as_bytes()),
+                ],
+                &info,
+            );
+            chunk.extend_from_slice(&c);
+            connections.push(c);
+        }
+        let t = message.log_time;
+        let mut time = ((t / 1_000_000_000) as u32).to_le_bytes().to_vec();
+        time.extend_from_slice(&((t % 1_000_000_000) as u32).to_le_bytes());
+        chunk.extend_from_slice(&record(
+            &[("op", &[0x02]), ("conn", &conn), ("time", &time)],
+            &message.data,
+        ));
+    }
+    let size = (chunk.len() as u32).to_le_bytes();
+    let chunk = record(
+        &[("op", &[0x05]), ("compression", b"none"), ("size", &size)],
+        &chunk,
+    );
+    let header = |index_pos: u64| {
+        record(
+            &[
+                ("op", &[0x03]),
+                ("index_pos", &index_pos.to_le_bytes()),
+                ("conn_count", &(connections.len() as u32).to_le_bytes()),
+                ("chunk_count", &1u32.to_le_bytes()),
+            ],
+            &[b' '; 64],
+        )
+    };
+    let magic = b"#ROSBAG V2.0\n";
+    let index_pos = (magic.len() + header(0).len() + chunk.len()) as u64;
+    let mut out = magic.to_vec();
+    out.extend_from_slice(&header(index_pos));
+    out.extend_from_slice(&chunk);
+    for c in &connections {
+        out.extend_from_slice(c);
+    }
+    out
+}
+
+#[test]
+fn a_ros1_bag_reads_as_the_mcap_of_the_same_messages() {
+    let e = simulate_one(&scene("grasp"), 5, 0, false).expect("demo");
+    let ros2_bytes = mcap::to_bytes(&e.recording).expect("write");
+    let dir = tempfile::tempdir().expect("dir");
+    let bag = dir.path().join("grasp.bag");
+    std::fs::write(&bag, as_bag(&as_ros1(&ros2_bytes))).expect("write bag");
+    let from_bag = manigraph::io::recording::read(&bag, None).expect("read bag");
+    let from_mcap = mcap::parse(Path::new("grasp.mcap"), &ros2_bytes).expect("read");
+    assert_same(&from_mcap, &from_bag, 0.0);
+    // Not a bag: named, and said so.
+    let fake = dir.path().join("fake.bag");
+    std::fs::write(&fake, b"#ROSBAG V1.2\nnothing").expect("write");
+    let err = manigraph::io::recording::read(&fake, None).expect_err("refused");
+    assert!(
+        err.to_string().contains("fake.bag") && err.to_string().contains("not a ROS 1 bag"),
+        "{err}"
+    );
+}

@@ -282,10 +282,10 @@ fn strings(names: &[&str]) -> Vec<String> {
 
 /// How a channel's messages are serialised.
 #[derive(Debug, Clone, Copy)]
-enum Encoding {
+pub(crate) enum Encoding {
     /// ROS 2: CDR.
     Cdr,
-    /// ROS 1 (an MCAP converted from a ROS 1 bag).
+    /// ROS 1 (a ROS 1 bag, or an MCAP converted from one).
     Ros1,
 }
 
@@ -301,45 +301,37 @@ where
     }
 }
 
-/// Parses MCAP bytes; `path` names the file in errors.
-pub fn parse(path: &Path, bytes: &[u8]) -> Result<Recording, ReadError> {
-    let messages = mcap::MessageStream::new(bytes)
-        .map_err(|e| ReadError::new(path, format!("not MCAP: {e}")))?;
-    let mut streams: BTreeMap<u16, Vec<Stream>> = BTreeMap::new();
-    for (index, message) in messages.enumerate() {
-        let message = message.map_err(|e| ReadError::new(path, format!("message {index}: {e}")))?;
-        let channel = &message.channel;
-        let Some(schema) = &channel.schema else {
-            continue;
-        };
-        let encoding = match channel.message_encoding.as_str() {
-            "cdr" => Encoding::Cdr,
-            "ros1" => Encoding::Ros1,
-            _ => continue,
-        };
-        let schema_name = match encoding {
-            Encoding::Cdr => schema.name.clone(),
-            Encoding::Ros1 => ros1::ros2_name(&schema.name),
-        };
-        let topic = channel.topic.trim_start_matches('/');
-        let bad = |e: String| {
-            ReadError::new(
-                path,
-                format!("topic {}, message {index}: {e}", channel.topic),
-            )
-        };
-        let data: &Cow<[u8]> = &message.data;
-        let kind_hint = channel.metadata.get(KIND_KEY).map(String::as_str);
-        match schema_name.as_str() {
+/// The streams of ROS messages as they are read, one entry per channel (an MCAP channel,
+/// a bag's connection): the messages this project writes, from CDR or ROS 1 bytes.
+#[derive(Default)]
+pub(crate) struct RosStreams {
+    streams: BTreeMap<u32, Vec<Stream>>,
+}
+
+impl RosStreams {
+    /// Adds one message of `channel` on `topic` (without its leading `/`): `message_type` is
+    /// its ROS 2 name, `kind_hint` the `manigraph.kind` its channel carries. A type it does
+    /// not know is skipped.
+    pub(crate) fn add(
+        &mut self,
+        channel: u32,
+        topic: &str,
+        message_type: &str,
+        encoding: Encoding,
+        kind_hint: Option<&str>,
+        data: &[u8],
+    ) -> Result<(), String> {
+        let streams = &mut self.streams;
+        match message_type {
             ros2::POSE_STAMPED => {
-                let m = decode::<PoseStamped, ros1::PoseStamped>(encoding, data).map_err(bad)?;
+                let m = decode::<PoseStamped, ros1::PoseStamped>(encoding, data)?;
                 let kind = match kind_hint {
                     Some("object_pose") => StreamKind::ObjectPose,
                     Some(_) => StreamKind::Pose,
                     None if topic.contains("object") => StreamKind::ObjectPose,
                     None => StreamKind::Pose,
                 };
-                let s = streams.entry(channel.id).or_insert_with(|| {
+                let s = streams.entry(channel).or_insert_with(|| {
                     vec![Stream::empty(
                         topic,
                         kind,
@@ -359,9 +351,8 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<Recording, ReadError> {
                 ]);
             }
             ros2::WRENCH_STAMPED => {
-                let m =
-                    decode::<WrenchStamped, ros1::WrenchStamped>(encoding, data).map_err(bad)?;
-                let s = streams.entry(channel.id).or_insert_with(|| {
+                let m = decode::<WrenchStamped, ros1::WrenchStamped>(encoding, data)?;
+                let s = streams.entry(channel).or_insert_with(|| {
                     vec![Stream::empty(
                         topic,
                         StreamKind::Wrench,
@@ -373,24 +364,24 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<Recording, ReadError> {
                 s[0].values.extend_from_slice(&m.torque);
             }
             ros2::JOINT_STATE => {
-                let m = decode::<JointState, ros1::JointState>(encoding, data).map_err(bad)?;
-                let s = streams.entry(channel.id).or_insert_with(|| {
+                let m = decode::<JointState, ros1::JointState>(encoding, data)?;
+                let s = streams.entry(channel).or_insert_with(|| {
                     vec![Stream::empty(topic, StreamKind::Other, m.name.clone())]
                 });
                 if m.position.len() != s[0].dim() {
-                    return Err(bad(format!(
+                    return Err(format!(
                         "{} positions where earlier messages had {}",
                         m.position.len(),
                         s[0].dim()
-                    )));
+                    ));
                 }
                 s[0].times.push(m.header.stamp.seconds());
                 s[0].values.extend_from_slice(&m.position);
             }
             ros2::BIOTAC => {
-                let m = decode::<BioTac, ros1::BioTac>(encoding, data).map_err(bad)?;
+                let m = decode::<BioTac, ros1::BioTac>(encoding, data)?;
                 let prefix = topic.strip_suffix("/biotac").unwrap_or(topic);
-                let s = streams.entry(channel.id).or_insert_with(|| {
+                let s = streams.entry(channel).or_insert_with(|| {
                     vec![
                         Stream::empty(
                             &format!("{prefix}/electrodes"),
@@ -431,21 +422,63 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<Recording, ReadError> {
             }
             _ => {}
         }
+        Ok(())
     }
-    let streams: Vec<Stream> = streams.into_values().flatten().collect();
-    if streams.is_empty() {
-        return Err(ReadError::new(
-            path,
-            "no channel with a known ROS 2 or ROS 1 message (PoseStamped, WrenchStamped, JointState, manigraph_msgs/BioTac)",
-        ));
-    }
-    for s in &streams {
-        if s.times.windows(2).any(|w| w[1] <= w[0]) {
+
+    /// The recording of `path`: its streams in the order of their channels, each with
+    /// strictly increasing times.
+    pub(crate) fn finish(self, path: &Path) -> Result<Recording, ReadError> {
+        let streams: Vec<Stream> = self.streams.into_values().flatten().collect();
+        if streams.is_empty() {
             return Err(ReadError::new(
                 path,
-                format!("stream {}: timestamps are not strictly increasing", s.name),
+                "no topic with a known ROS 2 or ROS 1 message (PoseStamped, WrenchStamped, JointState, manigraph_msgs/BioTac)",
             ));
         }
+        for s in &streams {
+            if s.times.windows(2).any(|w| w[1] <= w[0]) {
+                return Err(ReadError::new(
+                    path,
+                    format!("stream {}: timestamps are not strictly increasing", s.name),
+                ));
+            }
+        }
+        Ok(Recording { streams })
     }
-    Ok(Recording { streams })
+}
+
+/// Parses MCAP bytes; `path` names the file in errors.
+pub fn parse(path: &Path, bytes: &[u8]) -> Result<Recording, ReadError> {
+    let messages = mcap::MessageStream::new(bytes)
+        .map_err(|e| ReadError::new(path, format!("not MCAP: {e}")))?;
+    let mut streams = RosStreams::default();
+    for (index, message) in messages.enumerate() {
+        let message = message.map_err(|e| ReadError::new(path, format!("message {index}: {e}")))?;
+        let channel = &message.channel;
+        let Some(schema) = &channel.schema else {
+            continue;
+        };
+        let (encoding, message_type) = match channel.message_encoding.as_str() {
+            "cdr" => (Encoding::Cdr, schema.name.clone()),
+            "ros1" => (Encoding::Ros1, ros1::ros2_name(&schema.name)),
+            _ => continue,
+        };
+        let data: &Cow<[u8]> = &message.data;
+        streams
+            .add(
+                u32::from(channel.id),
+                channel.topic.trim_start_matches('/'),
+                &message_type,
+                encoding,
+                channel.metadata.get(KIND_KEY).map(String::as_str),
+                data,
+            )
+            .map_err(|e| {
+                ReadError::new(
+                    path,
+                    format!("topic {}, message {index}: {e}", channel.topic),
+                )
+            })?;
+    }
+    streams.finish(path)
 }

@@ -11,6 +11,7 @@ pub mod mcap;
 pub mod recording;
 pub mod ros1;
 pub mod ros2;
+pub mod rosbag;
 pub mod tcpd;
 
 use std::fmt;

@@ -2,14 +2,16 @@
 
 use std::path::Path;
 
-use super::{ReadError, csv_recording, hiro, mcap};
+use super::{ReadError, csv_recording, hiro, mcap, rosbag};
 use crate::signals::Recording;
 
 /// Formats a multi-stream [`Recording`] is read from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum RecordingFormat {
-    /// An `.mcap` file with ROS 2 messages ([`mcap`]).
+    /// An `.mcap` file with ROS 2 or ROS 1 messages ([`mcap`]).
     Mcap,
+    /// A ROS 1 `.bag` file ([`rosbag`]).
+    Bag,
     /// A folder of CSV files, one per stream ([`csv_recording`]).
     CsvFolder,
     /// A HIRO trial folder ([`hiro`]).
@@ -27,14 +29,22 @@ fn has_csv(dir: &Path, depth: usize) -> bool {
 }
 
 impl RecordingFormat {
-    /// The format of `path`: an `.mcap` file, a HIRO trial folder (`R_Torques.dat`), a
-    /// folder holding CSV files (directly or one level down); `None` otherwise.
+    /// The format of `path`: an `.mcap` or a `.bag` file, a HIRO trial folder
+    /// (`R_Torques.dat`), a folder holding CSV files (directly or one level down); `None`
+    /// otherwise.
     pub fn infer(path: &Path) -> Option<Self> {
         if path.is_file() {
-            return path
-                .extension()
-                .is_some_and(|e| e.eq_ignore_ascii_case("mcap"))
-                .then_some(Self::Mcap);
+            let is = |ext: &str| {
+                path.extension()
+                    .is_some_and(|e| e.eq_ignore_ascii_case(ext))
+            };
+            return if is("mcap") {
+                Some(Self::Mcap)
+            } else if is("bag") {
+                Some(Self::Bag)
+            } else {
+                None
+            };
         }
         if path.join(hiro::TORQUES).is_file() {
             return Some(Self::Hiro);
@@ -49,7 +59,7 @@ pub fn read(path: &Path, format: Option<RecordingFormat>) -> Result<Recording, R
         return Err(ReadError::new(
             path,
             if path.exists() {
-                "not a recording (an .mcap file, a HIRO trial folder, a folder of CSV streams)"
+                "not a recording (an .mcap or .bag file, a HIRO trial folder, a folder of CSV streams)"
             } else {
                 "no such file or folder"
             },
@@ -57,6 +67,7 @@ pub fn read(path: &Path, format: Option<RecordingFormat>) -> Result<Recording, R
     };
     match format {
         RecordingFormat::Mcap => mcap::read(path),
+        RecordingFormat::Bag => rosbag::read(path),
         RecordingFormat::CsvFolder => csv_recording::read_dir(path),
         RecordingFormat::Hiro => hiro::read_trial(path),
     }

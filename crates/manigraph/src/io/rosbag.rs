@@ -1,0 +1,63 @@
+//! ROS 1 bag files (format 2.0; chunks uncompressed, bz2 or lz4), read with the `rosbag`
+//! crate: the messages of [`super::mcap`]'s table on their ROS 1 types
+//! (`geometry_msgs/PoseStamped`, `geometry_msgs/WrenchStamped`, `sensor_msgs/JointState`,
+//! `manigraph_msgs/BioTac`), one stream per topic as from an MCAP file, each message at
+//! its header's stamp. Other topics are skipped; a bag with none of these is an error.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use rosbag::{ChunkRecord, MessageRecord, RosBag};
+
+use super::ReadError;
+use super::mcap::{Encoding, RosStreams};
+use super::ros1;
+use crate::signals::Recording;
+
+/// Reads the streams of the bag at `path`.
+pub fn read(path: &Path) -> Result<Recording, ReadError> {
+    let bag =
+        RosBag::new(path).map_err(|e| ReadError::new(path, format!("not a ROS 1 bag: {e}")))?;
+    // Connection id → topic and ROS 2 message type.
+    let mut connections: BTreeMap<u32, (String, String)> = BTreeMap::new();
+    let mut streams = RosStreams::default();
+    let mut index = 0usize;
+    for record in bag.chunk_records() {
+        let record = record.map_err(|e| ReadError::new(path, format!("chunk: {e}")))?;
+        let ChunkRecord::Chunk(chunk) = record else {
+            continue;
+        };
+        for message in chunk.messages() {
+            match message.map_err(|e| ReadError::new(path, format!("message {index}: {e}")))? {
+                MessageRecord::Connection(c) => {
+                    connections.insert(c.id, (c.topic.to_owned(), ros1::ros2_name(c.tp)));
+                }
+                MessageRecord::MessageData(m) => {
+                    let Some((topic, message_type)) = connections.get(&m.conn_id) else {
+                        return Err(ReadError::new(
+                            path,
+                            format!(
+                                "message {index}: connection {} has no connection record before it",
+                                m.conn_id
+                            ),
+                        ));
+                    };
+                    streams
+                        .add(
+                            m.conn_id,
+                            topic.trim_start_matches('/'),
+                            message_type,
+                            Encoding::Ros1,
+                            None,
+                            m.data,
+                        )
+                        .map_err(|e| {
+                            ReadError::new(path, format!("topic {topic}, message {index}: {e}"))
+                        })?;
+                    index += 1;
+                }
+            }
+        }
+    }
+    streams.finish(path)
+}
