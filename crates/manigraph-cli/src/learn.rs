@@ -144,7 +144,7 @@ pub(crate) fn run_learn(args: &LearnArgs) -> Result<()> {
     let trials = recordings(&dir, args.format)?;
     if trials.is_empty() {
         bail!(
-            "{}: no demonstrations found (.mcap files, folders of CSV streams or HIRO trial folders)",
+            "{}: no demonstrations found (.mcap or .bag files, folders of CSV streams or HIRO trial folders)",
             dir.display()
         );
     }

@@ -42,7 +42,8 @@ enum Command {
     /// Execute a saved skill graph once on the simulated robot, judging each skill by
     /// touch with the saved manipulation graph.
     Monitor(monitor::MonitorArgs),
-    /// Draw a recording (MCAP or CSV folder) over time as SVG, with its truth if given.
+    /// Draw a recording (MCAP, ROS 1 bag, CSV folder or HIRO trial) over time as SVG, with its
+    /// truth if given.
     Plot(plot::PlotArgs),
     /// Run the whole pipeline on fresh simulated data and score the execution monitor.
     Evaluate(evaluate::EvaluateArgs),
