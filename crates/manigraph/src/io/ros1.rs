@@ -3,8 +3,8 @@
 //! (`mcap convert in.bag out.mcap`: message encoding `ros1`), read into the same messages
 //! as their ROS 2 counterparts ([`super::ros2`]).
 //!
-//! The serialisation is `roslibrust_serde_rosmsg`'s; these are the messages' ROS 1 layouts,
-//! whose header carries a sequence number and a time of unsigned seconds.
+//! The serialisation is `roslibrust_serde_rosmsg`'s; the messages are the ROS 2 ones with
+//! the ROS 1 header, which carries a sequence number and a time of unsigned seconds.
 
 use serde::{Deserialize, Serialize};
 
@@ -31,58 +31,16 @@ pub struct Header {
 }
 
 /// `geometry_msgs/PoseStamped`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct PoseStamped {
-    /// Header.
-    pub header: Header,
-    /// x y z.
-    pub position: [f64; 3],
-    /// Quaternion x y z w.
-    pub orientation: [f64; 4],
-}
+pub type PoseStamped = ros2::PoseStamped<Header>;
 
 /// `geometry_msgs/WrenchStamped`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct WrenchStamped {
-    /// Header.
-    pub header: Header,
-    /// Force (N).
-    pub force: [f64; 3],
-    /// Torque (N·m).
-    pub torque: [f64; 3],
-}
+pub type WrenchStamped = ros2::WrenchStamped<Header>;
 
 /// `sensor_msgs/JointState`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct JointState {
-    /// Header.
-    pub header: Header,
-    /// Joint names.
-    pub name: Vec<String>,
-    /// Positions.
-    pub position: Vec<f64>,
-    /// Velocities.
-    pub velocity: Vec<f64>,
-    /// Efforts.
-    pub effort: Vec<f64>,
-}
+pub type JointState = ros2::JointState<Header>;
 
 /// `manigraph_msgs/BioTac`: one 10 ms frame of a BioTac, as [`ros2::BioTac`].
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct BioTac {
-    /// Header.
-    pub header: Header,
-    /// Electrode impedances (counts).
-    pub electrodes: [u16; 19],
-    /// DC pressure (counts).
-    pub pdc: u16,
-    /// AC temperature (counts).
-    pub tac: u16,
-    /// DC temperature (counts).
-    pub tdc: u16,
-    /// AC pressure at 2200 Hz, oldest first (counts).
-    pub pac: [u16; 22],
-}
+pub type BioTac = ros2::BioTac<Header>;
 
 impl TryFrom<Header> for ros2::Header {
     type Error = String;
@@ -229,7 +187,7 @@ mod tests {
     fn a_stamp_beyond_2038_is_refused_not_wrapped() {
         let mut m: PoseStamped = decode(&pose_bytes()).expect("decodes");
         m.header.stamp.secs = u32::MAX;
-        let err = ros2::PoseStamped::try_from(m).expect_err("refused");
+        let err = ros2::PoseStamped::<ros2::Header>::try_from(m).expect_err("refused");
         assert!(err.contains("4294967295 s"), "{err}");
     }
 }

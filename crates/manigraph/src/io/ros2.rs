@@ -40,11 +40,13 @@ pub struct Header {
     pub frame_id: String,
 }
 
-/// `geometry_msgs/msg/PoseStamped`: position and orientation (x y z w).
+/// `geometry_msgs/msg/PoseStamped`: position and orientation (x y z w). The messages are
+/// generic over their header, which is all that ROS 1's layout of them changes
+/// ([`super::ros1`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct PoseStamped {
+pub struct PoseStamped<H = Header> {
     /// Header.
-    pub header: Header,
+    pub header: H,
     /// x y z.
     pub position: [f64; 3],
     /// Quaternion x y z w (the ROS order).
@@ -53,9 +55,9 @@ pub struct PoseStamped {
 
 /// `geometry_msgs/msg/WrenchStamped`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct WrenchStamped {
+pub struct WrenchStamped<H = Header> {
     /// Header.
-    pub header: Header,
+    pub header: H,
     /// Force (N).
     pub force: [f64; 3],
     /// Torque (N·m).
@@ -64,9 +66,9 @@ pub struct WrenchStamped {
 
 /// `sensor_msgs/msg/JointState`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct JointState {
+pub struct JointState<H = Header> {
     /// Header.
-    pub header: Header,
+    pub header: H,
     /// Joint names.
     pub name: Vec<String>,
     /// Positions.
@@ -79,9 +81,9 @@ pub struct JointState {
 
 /// `manigraph_msgs/msg/BioTac`: one 10 ms frame of a BioTac.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct BioTac {
+pub struct BioTac<H = Header> {
     /// Header; the stamp is the frame's time, that of its last AC-pressure sample.
-    pub header: Header,
+    pub header: H,
     /// Electrode impedances (counts).
     pub electrodes: [u16; 19],
     /// DC pressure (counts).
