@@ -149,20 +149,37 @@ fn each_shipped_task_has_the_papers_primitive_count_and_its_failures_fail() {
     }
 }
 
+/// The ROS 1 bytes of the ROS 2 message `M` in CDR `data`, its header given the
+/// sequence number `seq`.
+fn reheader<M>(data: &[u8], seq: u32) -> Vec<u8>
+where
+    M: for<'de> serde::Deserialize<'de>
+        + manigraph::io::ros2::Stamped<Header = manigraph::io::ros2::Header>,
+    M::With<manigraph::io::ros1::Header>: serde::Serialize,
+{
+    use manigraph::io::{ros1, ros2};
+    let m: M = ros2::decode(data).expect("cdr");
+    let m = m
+        .with_header(|h: ros2::Header| {
+            Ok::<_, std::num::TryFromIntError>(ros1::Header {
+                seq,
+                stamp: ros1::Time {
+                    secs: u32::try_from(h.stamp.sec)?,
+                    nsecs: h.stamp.nanosec,
+                },
+                frame_id: h.frame_id,
+            })
+        })
+        .expect("after the epoch");
+    ros1::encode(&m).expect("ros1")
+}
+
 /// `bytes` (an MCAP of ROS 2 messages, as the project writes it) with every message
 /// re-serialised as ROS 1 (message encoding `ros1`, schema names without `/msg/`, headers
 /// with a sequence number): what `mcap convert` makes of a ROS 1 bag of the same messages.
 fn as_ros1(bytes: &[u8]) -> Vec<u8> {
-    use manigraph::io::{ros1, ros2};
+    use manigraph::io::ros2;
     use std::collections::BTreeMap;
-    let header = |h: ros2::Header, seq: u32| ros1::Header {
-        seq,
-        stamp: ros1::Time {
-            secs: u32::try_from(h.stamp.sec).expect("after the epoch"),
-            nsecs: h.stamp.nanosec,
-        },
-        frame_id: h.frame_id,
-    };
     let mut writer = ::mcap::WriteOptions::new()
         .compression(None)
         .profile("ros1")
@@ -175,47 +192,14 @@ fn as_ros1(bytes: &[u8]) -> Vec<u8> {
         let schema = channel.schema.as_ref().expect("schema");
         let ros1_name = schema.name.replace("/msg/", "/");
         let seq = seq as u32;
+        let data = &message.data;
         let data = match schema.name.as_str() {
-            ros2::POSE_STAMPED => {
-                let m: ros2::PoseStamped = ros2::decode(&message.data).expect("cdr");
-                ros1::encode(&ros1::PoseStamped {
-                    header: header(m.header, seq),
-                    position: m.position,
-                    orientation: m.orientation,
-                })
-            }
-            ros2::WRENCH_STAMPED => {
-                let m: ros2::WrenchStamped = ros2::decode(&message.data).expect("cdr");
-                ros1::encode(&ros1::WrenchStamped {
-                    header: header(m.header, seq),
-                    force: m.force,
-                    torque: m.torque,
-                })
-            }
-            ros2::JOINT_STATE => {
-                let m: ros2::JointState = ros2::decode(&message.data).expect("cdr");
-                ros1::encode(&ros1::JointState {
-                    header: header(m.header, seq),
-                    name: m.name,
-                    position: m.position,
-                    velocity: m.velocity,
-                    effort: m.effort,
-                })
-            }
-            ros2::BIOTAC => {
-                let m: ros2::BioTac = ros2::decode(&message.data).expect("cdr");
-                ros1::encode(&ros1::BioTac {
-                    header: header(m.header, seq),
-                    electrodes: m.electrodes,
-                    pdc: m.pdc,
-                    tac: m.tac,
-                    tdc: m.tdc,
-                    pac: m.pac,
-                })
-            }
+            ros2::POSE_STAMPED => reheader::<ros2::PoseStamped>(data, seq),
+            ros2::WRENCH_STAMPED => reheader::<ros2::WrenchStamped>(data, seq),
+            ros2::JOINT_STATE => reheader::<ros2::JointState>(data, seq),
+            ros2::BIOTAC => reheader::<ros2::BioTac>(data, seq),
             other => panic!("unexpected schema {other}"),
-        }
-        .expect("ros1");
+        };
         let id = match channels.get(&channel.id) {
             Some(&id) => id,
             None => {

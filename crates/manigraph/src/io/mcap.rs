@@ -293,11 +293,12 @@ pub(crate) enum Encoding {
 fn decode<T, R>(encoding: Encoding, data: &[u8]) -> Result<T, String>
 where
     T: for<'de> serde::Deserialize<'de>,
-    R: for<'de> serde::Deserialize<'de> + TryInto<T, Error = String>,
+    R: for<'de> serde::Deserialize<'de>
+        + ros2::Stamped<Header = ros1::Header, With<ros2::Header> = T>,
 {
     match encoding {
         Encoding::Cdr => ros2::decode(data),
-        Encoding::Ros1 => ros1::decode::<R>(data)?.try_into(),
+        Encoding::Ros1 => ros1::to_ros2(ros1::decode::<R>(data)?),
     }
 }
 

@@ -59,53 +59,12 @@ impl TryFrom<Header> for ros2::Header {
     }
 }
 
-impl TryFrom<PoseStamped> for ros2::PoseStamped {
-    type Error = String;
-    fn try_from(m: PoseStamped) -> Result<Self, String> {
-        Ok(ros2::PoseStamped {
-            header: m.header.try_into()?,
-            position: m.position,
-            orientation: m.orientation,
-        })
-    }
-}
-
-impl TryFrom<WrenchStamped> for ros2::WrenchStamped {
-    type Error = String;
-    fn try_from(m: WrenchStamped) -> Result<Self, String> {
-        Ok(ros2::WrenchStamped {
-            header: m.header.try_into()?,
-            force: m.force,
-            torque: m.torque,
-        })
-    }
-}
-
-impl TryFrom<JointState> for ros2::JointState {
-    type Error = String;
-    fn try_from(m: JointState) -> Result<Self, String> {
-        Ok(ros2::JointState {
-            header: m.header.try_into()?,
-            name: m.name,
-            position: m.position,
-            velocity: m.velocity,
-            effort: m.effort,
-        })
-    }
-}
-
-impl TryFrom<BioTac> for ros2::BioTac {
-    type Error = String;
-    fn try_from(m: BioTac) -> Result<Self, String> {
-        Ok(ros2::BioTac {
-            header: m.header.try_into()?,
-            electrodes: m.electrodes,
-            pdc: m.pdc,
-            tac: m.tac,
-            tdc: m.tdc,
-            pac: m.pac,
-        })
-    }
+/// The ROS 2 message of a ROS 1 one: the same fields under a ROS 2 header (refused for a
+/// stamp a ROS 2 time cannot hold).
+pub fn to_ros2<M: ros2::Stamped<Header = Header>>(
+    message: M,
+) -> Result<M::With<ros2::Header>, String> {
+    message.with_header(ros2::Header::try_from)
 }
 
 /// The ROS 2 name of a ROS 1 message type: `geometry_msgs/PoseStamped` →
@@ -162,7 +121,7 @@ mod tests {
         assert_eq!(m.header.frame_id, "world");
         assert_eq!(m.position, [0.1, 0.2, 0.3]);
         assert_eq!(m.orientation, [0.0, 0.0, 0.0, 1.0]);
-        let m: ros2::PoseStamped = m.try_into().expect("a time ROS 2 holds");
+        let m: ros2::PoseStamped = to_ros2(m).expect("a time ROS 2 holds");
         assert!((m.header.stamp.seconds() - 12.5).abs() < 1e-12);
         assert_eq!(
             encode(&decode::<PoseStamped>(&pose_bytes()).expect("decodes")),
@@ -187,7 +146,7 @@ mod tests {
     fn a_stamp_beyond_2038_is_refused_not_wrapped() {
         let mut m: PoseStamped = decode(&pose_bytes()).expect("decodes");
         m.header.stamp.secs = u32::MAX;
-        let err = ros2::PoseStamped::<ros2::Header>::try_from(m).expect_err("refused");
+        let err = to_ros2(m).expect_err("refused");
         assert!(err.contains("4294967295 s"), "{err}");
     }
 }

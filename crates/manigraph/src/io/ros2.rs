@@ -96,6 +96,60 @@ pub struct BioTac<H = Header> {
     pub pac: [u16; 22],
 }
 
+/// A message with a header, which it can trade for another: the one place that lists each
+/// message's other fields, so that a ROS 1 message ([`super::ros1`]) becomes its ROS 2
+/// counterpart by its header alone.
+pub trait Stamped: Sized {
+    /// The header it has.
+    type Header;
+    /// The same message with a header of type `G`.
+    type With<G>;
+    /// The message with the header `f` makes of this one's.
+    fn with_header<G, E>(
+        self,
+        f: impl FnOnce(Self::Header) -> Result<G, E>,
+    ) -> Result<Self::With<G>, E>;
+}
+
+/// [`Stamped`] for a message type generic over its header: the fields other than the
+/// header moved over as they are.
+macro_rules! stamped {
+    ($message:ident { $($field:ident),* }) => {
+        impl<H> Stamped for $message<H> {
+            type Header = H;
+            type With<G> = $message<G>;
+            fn with_header<G, E>(
+                self,
+                f: impl FnOnce(H) -> Result<G, E>,
+            ) -> Result<$message<G>, E> {
+                Ok($message {
+                    header: f(self.header)?,
+                    $($field: self.$field),*
+                })
+            }
+        }
+    };
+}
+
+stamped!(PoseStamped {
+    position,
+    orientation
+});
+stamped!(WrenchStamped { force, torque });
+stamped!(JointState {
+    name,
+    position,
+    velocity,
+    effort
+});
+stamped!(BioTac {
+    electrodes,
+    pdc,
+    tac,
+    tdc,
+    pac
+});
+
 /// Schema names.
 pub const POSE_STAMPED: &str = "geometry_msgs/msg/PoseStamped";
 /// Schema name of [`WrenchStamped`].
