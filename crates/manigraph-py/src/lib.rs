@@ -465,6 +465,11 @@ fn read_text(path: &Path) -> PyResult<String> {
         .map_err(|e| PyOSError::new_err(format!("{}: cannot read: {e}", path.display())))
 }
 
+/// A model read from the JSON file at `path` by `from_json`, its errors naming the file.
+fn load_json<T>(path: &Path, from_json: impl FnOnce(&str) -> PyResult<T>) -> PyResult<T> {
+    from_json(&read_text(path)?).map_err(|e| value_error(format!("{}: {e}", path.display())))
+}
+
 fn save_text(path: &Path, text: &str) -> PyResult<()> {
     write_atomic(path, text.as_bytes())
         .map_err(|e| PyOSError::new_err(format!("{}: cannot write: {e}", path.display())))
@@ -481,8 +486,7 @@ impl PySkillGraph {
     /// Reads `skill_graph.json` at `path` (checked: an error names the field at fault).
     #[staticmethod]
     fn load(path: PathBuf) -> PyResult<Self> {
-        let text = read_text(&path)?;
-        Self::from_json(&text).map_err(|e| value_error(format!("{}: {e}", path.display())))
+        load_json(&path, Self::from_json)
     }
 
     /// The graph in `text` (the JSON of `skill_graph.json`).
@@ -606,8 +610,7 @@ impl PyManipulationGraph {
     /// fault).
     #[staticmethod]
     fn load(path: PathBuf) -> PyResult<Self> {
-        let text = read_text(&path)?;
-        Self::from_json(&text).map_err(|e| value_error(format!("{}: {e}", path.display())))
+        load_json(&path, Self::from_json)
     }
 
     /// The graph in `text` (the JSON of `manipulation_graph.json`).
