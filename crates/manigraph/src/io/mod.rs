@@ -1,5 +1,5 @@
-//! Readers (and writers) of recordings and series: MCAP with ROS 2 messages, CSV, HIRO
-//! trial folders, TCPD JSON.
+//! Readers (and writers) of recordings and series: MCAP with ROS 2 or ROS 1 messages, ROS 1
+//! bags, LeRobot datasets (Parquet), CSV, HIRO trial folders, TCPD JSON.
 //!
 //! Every reader returns a [`ReadError`] naming the file, and where it applies the line and
 //! column, instead of panicking or returning partial data.
@@ -7,6 +7,7 @@
 pub mod csv;
 pub mod csv_recording;
 pub mod hiro;
+pub mod lerobot;
 pub mod mcap;
 pub mod recording;
 pub mod ros1;

@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use super::{ReadError, csv_recording, hiro, mcap, rosbag};
+use super::{ReadError, csv_recording, hiro, lerobot, mcap, rosbag};
 use crate::signals::Recording;
 
 /// Formats a multi-stream [`Recording`] is read from.
@@ -16,6 +16,9 @@ pub enum RecordingFormat {
     CsvFolder,
     /// A HIRO trial folder ([`hiro`]).
     Hiro,
+    /// A LeRobot dataset holding one episode, or one of its `.parquet` files
+    /// ([`lerobot`]; [`lerobot::read_episode`] picks one of several).
+    LeRobot,
 }
 
 fn has_csv(dir: &Path, depth: usize) -> bool {
@@ -29,9 +32,9 @@ fn has_csv(dir: &Path, depth: usize) -> bool {
 }
 
 impl RecordingFormat {
-    /// The format of `path`: an `.mcap` or a `.bag` file, a HIRO trial folder
-    /// (`R_Torques.dat`), a folder holding CSV files (directly or one level down); `None`
-    /// otherwise.
+    /// The format of `path`: an `.mcap`, `.bag` or `.parquet` file, a HIRO trial folder
+    /// (`R_Torques.dat`), a LeRobot dataset (`meta/info.json`), a folder holding CSV files
+    /// (directly or one level down); `None` otherwise.
     pub fn infer(path: &Path) -> Option<Self> {
         if path.is_file() {
             let is = |ext: &str| {
@@ -42,12 +45,17 @@ impl RecordingFormat {
                 Some(Self::Mcap)
             } else if is("bag") {
                 Some(Self::Bag)
+            } else if is("parquet") {
+                Some(Self::LeRobot)
             } else {
                 None
             };
         }
         if path.join(hiro::TORQUES).is_file() {
             return Some(Self::Hiro);
+        }
+        if lerobot::is_dataset(path) {
+            return Some(Self::LeRobot);
         }
         (path.is_dir() && has_csv(path, 1)).then_some(Self::CsvFolder)
     }
@@ -59,7 +67,7 @@ pub fn read(path: &Path, format: Option<RecordingFormat>) -> Result<Recording, R
         return Err(ReadError::new(
             path,
             if path.exists() {
-                "not a recording (an .mcap or .bag file, a HIRO trial folder, a folder of CSV streams)"
+                "not a recording (an .mcap, .bag or .parquet file, a HIRO trial folder, a LeRobot dataset, a folder of CSV streams)"
             } else {
                 "no such file or folder"
             },
@@ -70,5 +78,6 @@ pub fn read(path: &Path, format: Option<RecordingFormat>) -> Result<Recording, R
         RecordingFormat::Bag => rosbag::read(path),
         RecordingFormat::CsvFolder => csv_recording::read_dir(path),
         RecordingFormat::Hiro => hiro::read_trial(path),
+        RecordingFormat::LeRobot => lerobot::read_single(path, &lerobot::LeRobotOptions::default()),
     }
 }

@@ -41,6 +41,29 @@ impl StreamKind {
             StreamKind::Other => "other",
         }
     }
+
+    /// Every kind, in the order of [`StreamKind::name`]'s list.
+    pub const ALL: [StreamKind; 8] = [
+        StreamKind::Pose,
+        StreamKind::ObjectPose,
+        StreamKind::Electrodes,
+        StreamKind::Pressure,
+        StreamKind::Vibration,
+        StreamKind::Wrench,
+        StreamKind::Temperature,
+        StreamKind::Other,
+    ];
+
+    /// The kind of a [`StreamKind::name`].
+    ///
+    /// ```
+    /// use manigraph::signals::StreamKind;
+    /// assert_eq!(StreamKind::from_name("wrench"), Some(StreamKind::Wrench));
+    /// assert_eq!(StreamKind::from_name("force"), None);
+    /// ```
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|k| k.name() == name)
+    }
 }
 
 /// One timestamped stream: `times.len()` rows of `channels.len()` values, row-major.
