@@ -1,21 +1,25 @@
 //! `manigraph learn`: segment the successful demonstrations and build the skill graph.
 
-use crate::recordings::RecordingFormat;
+use crate::recordings::{ColumnKinds, RecordingFormat};
 use crate::segment::ModelOptions;
 use anyhow::{Context, Result, bail};
 use clap::Args;
+use manigraph::io::lerobot;
 use manigraph::io::recording::{self, RecordingFormat as Format};
 use manigraph::io::write_atomic;
 use manigraph::segment::RestSettings;
 use manigraph::segment::defaults::SegmentSettings;
+use manigraph::signals::Recording;
 use manigraph::skills::{DemoSegmentation, DemoSegments, SkillGraphParams};
 use rayon::prelude::*;
+use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 
 #[derive(Args)]
 pub(crate) struct LearnArgs {
-    /// Folder of demonstrations: simulator output (its `demos/` is used) or one recording or
-    /// trial folder per demonstration directly inside.
+    /// Folder of demonstrations: simulator output (its `demos/` is used), one recording or
+    /// trial folder per demonstration directly inside, or a LeRobot dataset (each episode a
+    /// demonstration).
     dir: PathBuf,
     /// Recording format; inferred when not given.
     #[arg(long, value_enum)]
@@ -69,6 +73,79 @@ pub(crate) struct LearnArgs {
     no_split_repeats: bool,
     #[command(flatten)]
     model: ModelOptions,
+    #[command(flatten)]
+    columns: ColumnKinds,
+}
+
+/// One demonstration: a recording file or folder, read when needed, or an episode of a
+/// LeRobot dataset, read with the others.
+enum Demo {
+    File {
+        path: PathBuf,
+        format: Format,
+    },
+    Episode {
+        id: String,
+        dataset: PathBuf,
+        recording: Recording,
+    },
+}
+
+impl Demo {
+    /// A recording file's name without its extension, a folder's name, an episode's name.
+    fn id(&self) -> String {
+        match self {
+            Demo::File { path, .. } => trial_id(path),
+            Demo::Episode { id, .. } => id.clone(),
+        }
+    }
+
+    fn format(&self) -> Format {
+        match self {
+            Demo::File { format, .. } => *format,
+            Demo::Episode { .. } => Format::LeRobot,
+        }
+    }
+
+    /// Where it is, for messages.
+    fn place(&self) -> String {
+        match self {
+            Demo::File { path, .. } => path.display().to_string(),
+            Demo::Episode { id, dataset, .. } => format!("{} ({id})", dataset.display()),
+        }
+    }
+
+    fn recording(&self, args: &LearnArgs) -> Result<Cow<'_, Recording>> {
+        Ok(match self {
+            Demo::File {
+                path,
+                format: Format::LeRobot,
+            } => Cow::Owned(lerobot::read_single(path, &args.columns.options())?),
+            Demo::File { path, format } => Cow::Owned(recording::read(path, Some(*format))?),
+            Demo::Episode { recording, .. } => Cow::Borrowed(recording),
+        })
+    }
+}
+
+/// The demonstrations in `dir`: a LeRobot dataset's episodes, or the recordings directly
+/// inside it ([`recordings`]).
+fn demos(dir: &Path, args: &LearnArgs) -> Result<Vec<Demo>> {
+    let lerobot_format = matches!(args.format, None | Some(RecordingFormat::Lerobot));
+    if lerobot_format && lerobot::is_dataset(dir) {
+        let episodes = lerobot::read_episodes(dir, &args.columns.options())?;
+        return Ok(episodes
+            .into_iter()
+            .map(|e| Demo::Episode {
+                id: e.name(),
+                dataset: dir.to_path_buf(),
+                recording: e.recording,
+            })
+            .collect());
+    }
+    Ok(recordings(dir, args.format)?
+        .into_iter()
+        .map(|(path, format)| Demo::File { path, format })
+        .collect())
 }
 
 /// Recordings directly inside `dir` in `format` (or any readable one), sorted; ground-truth
@@ -93,7 +170,9 @@ fn recordings(dir: &Path, format: Option<RecordingFormat>) -> Result<Vec<(PathBu
 /// default settings.
 fn segmentation(format: Format, args: &LearnArgs) -> DemoSegmentation {
     let base = match format {
-        Format::Mcap | Format::Bag | Format::CsvFolder => SegmentSettings::recording_default(),
+        Format::Mcap | Format::Bag | Format::CsvFolder | Format::LeRobot => {
+            SegmentSettings::recording_default()
+        }
         Format::Hiro => SegmentSettings::timed_default(),
     };
     DemoSegmentation {
@@ -104,17 +183,21 @@ fn segmentation(format: Format, args: &LearnArgs) -> DemoSegmentation {
     }
 }
 
-fn segment_trial(trial: &Path, format: Format, args: &LearnArgs) -> Result<DemoSegments> {
-    let recording = recording::read(trial, Some(format))?;
-    segmentation(format, args)
-        .segment(&trial_id(trial), &recording)
-        .with_context(|| match format {
+fn segment_demo(demo: &Demo, args: &LearnArgs) -> Result<DemoSegments> {
+    let recording = demo.recording(args)?;
+    segmentation(demo.format(), args)
+        .segment(&demo.id(), &recording)
+        .with_context(|| match demo.format() {
             Format::Hiro => format!(
                 "{} (a HIRO trial's pose log is {})",
-                trial.display(),
+                demo.place(),
                 manigraph::io::hiro::CART_POS
             ),
-            _ => trial.display().to_string(),
+            Format::LeRobot => format!(
+                "{} (a LeRobot column is a pose by its name, e.g. observation.pose, or by --column-kind COLUMN=pose)",
+                demo.place()
+            ),
+            _ => demo.place(),
         })
 }
 
@@ -141,10 +224,10 @@ pub(crate) fn run_learn(args: &LearnArgs) -> Result<()> {
             args.onset_window
         );
     }
-    let trials = recordings(&dir, args.format)?;
+    let trials = demos(&dir, args)?;
     if trials.is_empty() {
         bail!(
-            "{}: no demonstrations found (.mcap or .bag files, folders of CSV streams or HIRO trial folders)",
+            "{}: no demonstrations found (.mcap, .bag or .parquet files, folders of CSV streams, HIRO trial folders, or a LeRobot dataset's episodes)",
             dir.display()
         );
     }
@@ -152,7 +235,7 @@ pub(crate) fn run_learn(args: &LearnArgs) -> Result<()> {
     // error, in the order of the files.
     let demos = trials
         .par_iter()
-        .map(|(t, format)| segment_trial(t, *format, args))
+        .map(|demo| segment_demo(demo, args))
         .collect::<Vec<_>>()
         .into_iter()
         .collect::<Result<Vec<_>>>()?;
@@ -183,13 +266,13 @@ pub(crate) fn run_learn(args: &LearnArgs) -> Result<()> {
         graph
     } else {
         graph.restore_skipped(|step| {
-            let (trial, format) = &trials[step.demo];
-            let recording = recording::read(trial, Some(*format))?;
-            let first = segmentation(*format, args)
-                .split_stretch(&trial_id(trial), &recording, step.start, step.end)
-                .with_context(|| trial.display().to_string())?;
+            let demo = &trials[step.demo];
+            let recording = demo.recording(args)?;
+            let first = segmentation(demo.format(), args)
+                .split_stretch(&demo.id(), &recording, step.start, step.end)
+                .with_context(|| demo.place())?;
             if first.is_some() {
-                restored.push(trial_id(trial));
+                restored.push(demo.id());
             }
             Ok::<_, anyhow::Error>(first)
         })?

@@ -7,16 +7,18 @@ use clap::Args;
 use manigraph::io::write_atomic;
 use manigraph_report::recording::{Annotations, plot};
 
-use crate::recordings::{RecordingFormat, read_recording};
+use crate::recordings::{RecordingChoice, RecordingFormat, read_recording};
 
 #[derive(Debug, Args)]
 pub(crate) struct PlotArgs {
-    /// The recording: an .mcap or ROS 1 .bag file, a folder of CSV streams or a HIRO trial
-    /// folder.
+    /// The recording: an .mcap or ROS 1 .bag file, a folder of CSV streams, a HIRO trial
+    /// folder, or a LeRobot dataset or one of its .parquet files.
     recording: PathBuf,
     /// Recording format; inferred when not given.
     #[arg(long, value_enum)]
     format: Option<RecordingFormat>,
+    #[command(flatten)]
+    choice: RecordingChoice,
     /// Ground truth to draw over it (a simulator's NAME.truth.json).
     #[arg(long)]
     truth: Option<PathBuf>,
@@ -51,7 +53,7 @@ fn annotations(path: &PathBuf) -> Result<Annotations> {
 }
 
 pub(crate) fn run_plot(args: &PlotArgs) -> Result<()> {
-    let recording = read_recording(&args.recording, args.format)?;
+    let recording = read_recording(&args.recording, args.format, &args.choice)?;
     let annotations = match &args.truth {
         Some(path) => annotations(path)?,
         None => Annotations::default(),

@@ -1,10 +1,12 @@
-//! The `--format` of multi-stream recordings, for clap.
+//! The `--format` of multi-stream recordings, and the options of LeRobot datasets, for clap.
 
 use std::path::Path;
 
-use anyhow::Result;
+use anyhow::{Result, bail};
+use clap::Args;
+use manigraph::io::lerobot::{self, LeRobotOptions};
 use manigraph::io::recording::{self, RecordingFormat as Format};
-use manigraph::signals::Recording;
+use manigraph::signals::{Recording, StreamKind};
 
 /// Multi-stream recording formats.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -17,6 +19,8 @@ pub(crate) enum RecordingFormat {
     Csv,
     /// A HIRO trial folder.
     Hiro,
+    /// A LeRobot dataset (its root folder) or one of its Parquet files.
+    Lerobot,
 }
 
 impl From<RecordingFormat> for Format {
@@ -26,11 +30,81 @@ impl From<RecordingFormat> for Format {
             RecordingFormat::Bag => Format::Bag,
             RecordingFormat::Csv => Format::CsvFolder,
             RecordingFormat::Hiro => Format::Hiro,
+            RecordingFormat::Lerobot => Format::LeRobot,
         }
     }
 }
 
-/// Reads the recording at `path` in `format` (inferred when `None`).
-pub(crate) fn read_recording(path: &Path, format: Option<RecordingFormat>) -> Result<Recording> {
-    Ok(recording::read(path, format.map(Format::from))?)
+/// How the columns of a LeRobot dataset become streams.
+#[derive(Args, Debug, Clone, Default)]
+pub(crate) struct ColumnKinds {
+    /// LeRobot datasets: the kind of a column's stream where its name does not tell it, as
+    /// COLUMN=KIND, KIND one of pose, object_pose, wrench, electrodes, pressure, vibration,
+    /// temperature, other (e.g. `--column-kind observation.state=pose`); repeatable. A pose
+    /// is x y z qw qx qy qz, or x y z roll pitch yaw when so named in meta/info.json.
+    #[arg(long = "column-kind", value_name = "COLUMN=KIND", value_parser = column_kind)]
+    kinds: Vec<(String, StreamKind)>,
+}
+
+impl ColumnKinds {
+    /// The reader's options.
+    pub(crate) fn options(&self) -> LeRobotOptions {
+        LeRobotOptions {
+            kinds: self.kinds.iter().cloned().collect(),
+        }
+    }
+}
+
+fn column_kind(text: &str) -> Result<(String, StreamKind), String> {
+    let (column, kind) = text
+        .split_once('=')
+        .ok_or_else(|| format!("expected COLUMN=KIND, got {text:?}"))?;
+    let kind = StreamKind::from_name(kind.trim()).ok_or_else(|| {
+        let names: Vec<_> = StreamKind::ALL.iter().map(|k| k.name()).collect();
+        format!("unknown kind {kind:?}: one of {}", names.join(", "))
+    })?;
+    Ok((column.trim().to_owned(), kind))
+}
+
+/// Which recording of a path, for formats that hold several.
+#[derive(Args, Debug, Clone, Default)]
+pub(crate) struct RecordingChoice {
+    /// LeRobot datasets: the episode to read (its episode_index); needed where the dataset
+    /// or file holds more than one.
+    #[arg(long)]
+    episode: Option<i64>,
+    #[command(flatten)]
+    columns: ColumnKinds,
+}
+
+impl RecordingChoice {
+    /// An error unless nothing was chosen: for a `path` that is not a LeRobot dataset.
+    pub(crate) fn only_for_lerobot(&self, path: &Path) -> Result<()> {
+        if self.episode.is_some() || !self.columns.kinds.is_empty() {
+            bail!(
+                "{}: --episode and --column-kind are for LeRobot datasets (give --format lerobot if it is one)",
+                path.display()
+            );
+        }
+        Ok(())
+    }
+}
+
+/// Reads the recording at `path` in `format` (inferred when `None`), the episode `choice`
+/// names of a LeRobot dataset.
+pub(crate) fn read_recording(
+    path: &Path,
+    format: Option<RecordingFormat>,
+    choice: &RecordingChoice,
+) -> Result<Recording> {
+    let format = format.map(Format::from).or_else(|| Format::infer(path));
+    if format == Some(Format::LeRobot) {
+        let options = choice.columns.options();
+        return Ok(match choice.episode {
+            Some(episode) => lerobot::read_episode(path, episode, &options)?,
+            None => lerobot::read_single(path, &options)?,
+        });
+    }
+    choice.only_for_lerobot(path)?;
+    Ok(recording::read(path, format)?)
 }

@@ -1,6 +1,6 @@
 //! `manigraph segment` and `manigraph score-tcpd`.
 
-use crate::recordings::{RecordingFormat, read_recording};
+use crate::recordings::{RecordingChoice, RecordingFormat, read_recording};
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use manigraph::io::{Format, csv, hiro, tcpd, write_atomic};
@@ -18,6 +18,7 @@ pub(crate) enum FormatArg {
     Hiro,
     Mcap,
     Bag,
+    Lerobot,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -113,12 +114,14 @@ impl ModelOptions {
 
 #[derive(Args)]
 pub(crate) struct SegmentArgs {
-    /// A TCPD .json file, a .csv file, a HIRO trial folder, an .mcap recording or a folder
-    /// of CSV streams.
+    /// A TCPD .json file, a .csv file, a HIRO trial folder, an .mcap or ROS 1 .bag
+    /// recording, a folder of CSV streams, or a LeRobot dataset or one of its .parquet files.
     path: PathBuf,
     /// Input format; inferred from the extension or folder contents when not given.
     #[arg(long, value_enum)]
     format: Option<FormatArg>,
+    #[command(flatten)]
+    choice: RecordingChoice,
     #[command(flatten)]
     model: ModelOptions,
     /// Report the changepoints decided online (each a fixed lag after it happened) instead
@@ -135,6 +138,7 @@ pub(crate) struct SegmentArgs {
 pub(crate) fn read_series(
     path: &Path,
     format: Option<FormatArg>,
+    choice: &RecordingChoice,
 ) -> Result<(Series, SegmentSettings)> {
     let recording_series = |recording: &Recording| -> Result<(Series, SegmentSettings)> {
         Ok((
@@ -147,16 +151,23 @@ pub(crate) fn read_series(
         Some(FormatArg::Csv) => Format::Csv,
         Some(FormatArg::Hiro) => Format::Hiro,
         Some(FormatArg::Mcap) => {
-            return recording_series(&read_recording(path, Some(RecordingFormat::Mcap))?);
+            return recording_series(&read_recording(path, Some(RecordingFormat::Mcap), choice)?);
         }
         Some(FormatArg::Bag) => {
-            return recording_series(&read_recording(path, Some(RecordingFormat::Bag))?);
+            return recording_series(&read_recording(path, Some(RecordingFormat::Bag), choice)?);
+        }
+        Some(FormatArg::Lerobot) => {
+            return recording_series(&read_recording(
+                path,
+                Some(RecordingFormat::Lerobot),
+                choice,
+            )?);
         }
         None => match Format::infer(path) {
             Some(f) => f,
             // Multi-stream recordings: an MCAP or bag file, a folder of CSV streams.
             None if manigraph::io::recording::RecordingFormat::infer(path).is_some() => {
-                return recording_series(&read_recording(path, None)?);
+                return recording_series(&read_recording(path, None, choice)?);
             }
             None if !path.exists() => bail!("{}: no such file or folder", path.display()),
             None => bail!(
@@ -166,6 +177,7 @@ pub(crate) fn read_series(
             ),
         },
     };
+    choice.only_for_lerobot(path)?;
     let series = match format {
         Format::Tcpd => tcpd::read(path)?,
         Format::Csv => csv::read(path)?,
@@ -194,7 +206,7 @@ struct SegmentOutput {
 }
 
 pub(crate) fn run_segment(args: &SegmentArgs) -> Result<()> {
-    let (series, base) = read_series(&args.path, args.format)?;
+    let (series, base) = read_series(&args.path, args.format, &args.choice)?;
     let series = series.standardized();
     let settings = args.model.settings(base);
     let params = settings.params_for(&series).context("segment")?;

@@ -630,3 +630,67 @@ fn explore_names_a_skill_graph_it_cannot_read_and_writes_nothing() {
     assert!(!model.join("manipulation_graph.json").exists());
     assert!(!model.join("exploration.json").exists());
 }
+
+#[test]
+fn lerobot_datasets_segment_by_episode_and_learn_from_every_episode() {
+    let v2 = fixtures().join("lerobot/v2.1");
+    let v3 = fixtures().join("lerobot/v3.0");
+    let (v2, v3) = (v2.to_str().expect("utf-8"), v3.to_str().expect("utf-8"));
+    let kinds = [
+        "--column-kind",
+        "observation.state=pose",
+        "--column-kind",
+        "observation.force_torque=wrench",
+    ];
+    // One file of two episodes: an episode must be chosen.
+    let (ok, _, stderr) = manigraph(&["segment", v3]);
+    assert!(!ok && stderr.contains("2 episodes"), "{stderr}");
+    let (ok, stdout, stderr) =
+        manigraph(&[&["segment", v3, "--episode", "1"], &kinds[..]].concat());
+    assert!(ok, "{stderr}");
+    let (v, cps) = changepoints(&stdout);
+    assert_eq!(v["n_obs"], 2001, "E-06's rows");
+    assert!(!cps.is_empty());
+    let (ok, _, stderr) = manigraph(&[
+        "segment",
+        v3,
+        "--episode",
+        "1",
+        "--column-kind",
+        "observation.state=force",
+    ]);
+    assert!(
+        !ok && stderr.contains("unknown kind \"force\"") && stderr.contains("object_pose"),
+        "{stderr}"
+    );
+    // --episode is for LeRobot datasets alone.
+    let trial = fixtures().join("hiro_snap/success/S-02");
+    let (ok, _, stderr) = manigraph(&["segment", trial.to_str().expect("utf-8"), "--episode", "0"]);
+    assert!(!ok && stderr.contains("--episode"), "{stderr}");
+
+    let dir = scratch("lerobot");
+    let out = dir.path().join("model");
+    let out = out.to_str().expect("utf-8");
+    let (ok, stdout, stderr) = manigraph(&["learn", v2, "--out", out]);
+    assert!(ok, "{stderr}");
+    assert!(stdout.contains("2 demonstrations"), "{stdout}");
+    let json: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(Path::new(out).join("skill_graph.json")).expect("written"),
+    )
+    .expect("valid");
+    let ids: Vec<&str> = json["demos"]
+        .as_array()
+        .expect("demos")
+        .iter()
+        .map(|d| d["id"].as_str().expect("id"))
+        .collect();
+    assert_eq!(ids, ["episode_000000", "episode_000001"]);
+    // The v3.0 dataset's pose is `observation.state`: without its kind, no goal poses.
+    let (ok, _, stderr) = manigraph(&["learn", v3, "--out", out]);
+    assert!(
+        !ok && stderr.contains("--column-kind COLUMN=pose"),
+        "{stderr}"
+    );
+    let (ok, stdout, stderr) = manigraph(&[&["learn", v3, "--out", out], &kinds[..]].concat());
+    assert!(ok && stdout.contains("2 demonstrations"), "{stderr}");
+}
