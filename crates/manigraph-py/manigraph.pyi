@@ -3,7 +3,7 @@ graphs, execution monitoring by touch (type stubs of the compiled module; checke
 it by `python -m mypy.stubtest manigraph` in the tests)."""
 
 import os
-from typing import Literal, Optional, Sequence, TypedDict, Union, final, type_check_only
+from typing import Literal, Mapping, Optional, Sequence, TypedDict, Union, final, type_check_only
 
 import numpy as np
 import numpy.typing as npt
@@ -24,20 +24,22 @@ __version__: str
 _Path = Union[str, "os.PathLike[str]"]
 _Floats = npt.ArrayLike
 
+_StreamKind = Literal[
+    "pose",
+    "object_pose",
+    "electrodes",
+    "pressure",
+    "vibration",
+    "wrench",
+    "temperature",
+    "other",
+]
+
 @type_check_only
 class Stream(TypedDict):
     """One stream of a recording, as `read_recording` gives it."""
 
-    kind: Literal[
-        "pose",
-        "object_pose",
-        "electrodes",
-        "pressure",
-        "vibration",
-        "wrench",
-        "temperature",
-        "other",
-    ]
+    kind: _StreamKind
     channels: list[str]
     times: npt.NDArray[np.float64]
     values: npt.NDArray[np.float64]
@@ -102,10 +104,14 @@ def segment(
     """The indices where segments begin, as `manigraph segment` finds them."""
 
 def read_recording(
-    path: _Path, format: Optional[Literal["mcap", "bag", "csv", "hiro"]] = None
+    path: _Path,
+    format: Optional[Literal["mcap", "bag", "csv", "hiro", "lerobot"]] = None,
+    episode: Optional[int] = None,
+    column_kinds: Optional[Mapping[str, _StreamKind]] = None,
 ) -> dict[str, Stream]:
     """The streams of a robot recording (MCAP of ROS 2 or ROS 1 messages, ROS 1 bag, CSV
-    folder or HIRO trial)."""
+    folder, HIRO trial, LeRobot dataset or Parquet file); of a LeRobot dataset, `episode`
+    picks the episode and `column_kinds` gives a column's kind."""
 
 def tactile_signature(
     electrodes: _Floats,

@@ -20,13 +20,14 @@ use manigraph::manipulation::{
 };
 use manigraph::segment::defaults::{Hazard, MeanModel, SegmentSettings};
 use manigraph::segment::{Bocpd, Covariance};
-use manigraph::signals::Series;
+use manigraph::signals::{Series, StreamKind};
 use manigraph::skills::SkillGraph;
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1};
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 fn value_error(message: impl std::fmt::Display) -> PyErr {
@@ -188,33 +189,63 @@ fn segment<'py>(
 }
 
 /// The streams of a robot recording — an `.mcap` file of ROS 2 or ROS 1 messages, a ROS 1
-/// `.bag`, a folder of CSV streams, or a HIRO trial folder (`format`: `"mcap"`, `"bag"`,
-/// `"csv"`, `"hiro"`; inferred when `None`) — as a dict from stream name to a dict of `kind` (`StreamKind::name`: `"pose"`,
-/// `"object_pose"`, `"electrodes"`, `"pressure"`, `"vibration"`, `"wrench"`,
+/// `.bag`, a folder of CSV streams, a HIRO trial folder, or a LeRobot dataset or one of its
+/// `.parquet` files (`format`: `"mcap"`, `"bag"`, `"csv"`, `"hiro"`, `"lerobot"`; inferred
+/// when `None`) — as a dict from stream name to a dict of `kind` (`StreamKind::name`:
+/// `"pose"`, `"object_pose"`, `"electrodes"`, `"pressure"`, `"vibration"`, `"wrench"`,
 /// `"temperature"` or `"other"`), `channels` (names), `times` (seconds, 1-D) and `values`
-/// (rows × channels).
+/// (rows × channels). Of a LeRobot dataset, `episode` picks the episode (needed where it
+/// holds several) and `column_kinds` gives the kind of a column's stream where its name does
+/// not tell it (`{"observation.state": "pose"}`).
 #[pyfunction]
-#[pyo3(signature = (path, format=None))]
+#[pyo3(signature = (path, format=None, episode=None, column_kinds=None))]
 fn read_recording<'py>(
     py: Python<'py>,
     path: PathBuf,
     format: Option<&str>,
+    episode: Option<i64>,
+    column_kinds: Option<BTreeMap<String, String>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    use manigraph::io::lerobot::{self, LeRobotOptions};
     use manigraph::io::recording::{RecordingFormat, read};
     let format = match format {
-        None => None,
+        None => RecordingFormat::infer(&path),
         Some("mcap") => Some(RecordingFormat::Mcap),
         Some("bag") => Some(RecordingFormat::Bag),
         Some("csv") => Some(RecordingFormat::CsvFolder),
         Some("hiro") => Some(RecordingFormat::Hiro),
+        Some("lerobot") => Some(RecordingFormat::LeRobot),
         Some(other) => {
             return Err(value_error(format!(
-                "format: {other:?} is not \"mcap\", \"bag\", \"csv\" or \"hiro\""
+                "format: {other:?} is not \"mcap\", \"bag\", \"csv\", \"hiro\" or \"lerobot\""
             )));
         }
     };
+    let mut options = LeRobotOptions::default();
+    for (column, kind) in column_kinds.unwrap_or_default() {
+        let Some(k) = StreamKind::from_name(&kind) else {
+            let names: Vec<_> = StreamKind::ALL.iter().map(|k| k.name()).collect();
+            return Err(value_error(format!(
+                "column_kinds[{column:?}]: {kind:?} is not one of {}",
+                names.join(", ")
+            )));
+        };
+        options.kinds.insert(column, k);
+    }
+    if format != Some(RecordingFormat::LeRobot)
+        && (episode.is_some() || !options.kinds.is_empty())
+    {
+        return Err(value_error(format!(
+            "{}: episode and column_kinds are for LeRobot datasets",
+            path.display()
+        )));
+    }
     let recording = py
-        .detach(|| read(&path, format))
+        .detach(|| match (format, episode) {
+            (Some(RecordingFormat::LeRobot), Some(e)) => lerobot::read_episode(&path, e, &options),
+            (Some(RecordingFormat::LeRobot), None) => lerobot::read_single(&path, &options),
+            _ => read(&path, format),
+        })
         .map_err(|e| PyOSError::new_err(e.to_string()))?;
     let out = PyDict::new(py);
     for stream in recording.streams {

@@ -87,6 +87,57 @@ def test_read_recording_names_the_missing_file(tmp_path):
         manigraph.read_recording(tmp_path, format="rosbag1")
 
 
+def test_read_recording_reads_a_lerobot_episode_as_the_trial_it_came_from():
+    trial = manigraph.read_recording(FIXTURES / "hiro_snap/failure/E-06")
+    kinds = {"observation.state": "pose", "observation.force_torque": "wrench"}
+    streams = manigraph.read_recording(FIXTURES / "lerobot/v3.0", episode=1, column_kinds=kinds)
+    assert set(streams) == {"observation/state", "observation/force_torque"}
+    for kind in ("pose", "wrench"):
+        ours = next(s for s in streams.values() if s["kind"] == kind)
+        theirs = next(s for s in trial.values() if s["kind"] == kind)
+        assert ours["values"].shape == theirs["values"].shape
+        np.testing.assert_allclose(ours["times"], theirs["times"], atol=1e-9)
+        np.testing.assert_allclose(ours["values"], theirs["values"], rtol=2e-6, atol=2e-6)
+    with pytest.raises(OSError, match="2 episodes"):
+        manigraph.read_recording(FIXTURES / "lerobot/v3.0")
+    with pytest.raises(ValueError, match="is not one of"):
+        manigraph.read_recording(FIXTURES / "lerobot/v3.0", episode=1,
+                                 column_kinds={"observation.state": "joints"})
+    with pytest.raises(ValueError, match="for LeRobot datasets"):
+        manigraph.read_recording(FIXTURES / "hiro_snap/failure/E-06", episode=0)
+
+
+def test_read_recording_reorders_a_pose_named_in_ros_order(tmp_path):
+    pa = pytest.importorskip("pyarrow")
+    pq = pytest.importorskip("pyarrow.parquet")
+    root = tmp_path / "dataset"
+    (root / "meta").mkdir(parents=True)
+    (root / "data/chunk-000").mkdir(parents=True)
+    half = np.sqrt(0.5)
+    # x y z qx qy qz qw: a quarter turn about z, then none.
+    pose = [[0.1, 0.2, 0.3, 0.0, 0.0, half, half], [0.1, 0.2, 0.4, 0.0, 0.0, 0.0, 1.0]]
+    table = pa.table({
+        "observation.pose": pa.array(pose, pa.list_(pa.float32(), 7)),
+        "frame_index": pa.array([0, 1], pa.int64()),
+        "episode_index": pa.array([3, 3], pa.int64()),
+    })
+    pq.write_table(table, root / "data/chunk-000/file-000.parquet")
+    names = ["x", "y", "z", "qx", "qy", "qz", "qw"]
+    (root / "meta/info.json").write_text(json.dumps({
+        "codebase_version": "v3.0", "fps": 10,
+        "features": {"observation.pose": {"dtype": "float32", "shape": [7], "names": names}},
+    }))
+    streams = manigraph.read_recording(root)
+    pose = streams["observation/pose"]
+    assert pose["kind"] == "pose"
+    assert pose["channels"] == ["x", "y", "z", "qw", "qx", "qy", "qz"]
+    np.testing.assert_allclose(pose["times"], [0.0, 0.1])
+    np.testing.assert_allclose(pose["values"][0], [0.1, 0.2, 0.3, half, 0.0, 0.0, half], rtol=1e-6)
+    np.testing.assert_allclose(pose["values"][1][3:], [1.0, 0.0, 0.0, 0.0])
+    with pytest.raises(OSError, match="no episode 0"):
+        manigraph.read_recording(root, episode=0)
+
+
 def observation(skill, a, outcome, i):
     """Skill 0 succeeds near signature (0, 1) and fails ("slip") near (5, 1)."""
     return {
