@@ -232,8 +232,7 @@ fn read_recording<'py>(
         };
         options.kinds.insert(column, k);
     }
-    if format != Some(RecordingFormat::LeRobot)
-        && (episode.is_some() || !options.kinds.is_empty())
+    if format != Some(RecordingFormat::LeRobot) && (episode.is_some() || !options.kinds.is_empty())
     {
         return Err(value_error(format!(
             "{}: episode and column_kinds are for LeRobot datasets",
