@@ -40,6 +40,9 @@ def test_a_type_checker_accepts_the_readme_calls_and_names_a_wrong_one(tmp_path)
         skills = manigraph.SkillGraph.load("model/skill_graph.json")
         path: list[int] = skills.sample_traversal(seed=1)
         goal = skills.goals()[0]["position"]
+        episode = manigraph.read_recording(
+            "dataset", episode=1, column_kinds={"observation.state": "pose"})
+        rows = episode["observation/state"]["values"].shape[0]
         """))
     r = mypy("mypy", "--strict", str(good), cwd=tmp_path)
     assert r.returncode == 0, r.stdout + r.stderr
@@ -50,8 +53,10 @@ def test_a_type_checker_accepts_the_readme_calls_and_names_a_wrong_one(tmp_path)
         graph = manigraph.ManipulationGraph.load("m.json")
         graph.monitor("3", [0.0])
         manigraph.segment([0.0], model="full")
+        manigraph.read_recording("dataset", column_kinds={"observation.state": "joints"})
         """))
     r = mypy("mypy", str(bad), cwd=tmp_path)
     assert r.returncode == 1
     assert 'bad.py:4: error: Argument 1 to "monitor"' in r.stdout, r.stdout
     assert 'bad.py:5: error: Argument "model" to "segment"' in r.stdout, r.stdout
+    assert 'bad.py:6: error: Dict entry 0 has incompatible type' in r.stdout, r.stdout
