@@ -434,26 +434,58 @@ fn is_stream_type(t: &DataType) -> bool {
     }
 }
 
-/// Row `r`'s values of a numeric or list column, `Err` naming what is wrong.
-fn row_values(array: &dyn Array, r: usize) -> Result<Vec<f64>, String> {
-    if array.is_null(r) {
-        return Err("is empty (null)".into());
+/// A numeric or list column of one batch, converted once: row `r`'s values are
+/// `values[offsets[r]..offsets[r + 1]]` unless the row is null.
+struct ColumnRows {
+    values: Vec<Option<f64>>,
+    offsets: Vec<usize>,
+    /// Whether each row is null.
+    null_rows: Vec<bool>,
+}
+
+impl ColumnRows {
+    fn of(array: &dyn Array) -> Option<Self> {
+        let n = array.len();
+        let list = |child: &dyn Array, offsets: Vec<usize>| {
+            Some(Self {
+                values: numbers(child)?,
+                offsets,
+                null_rows: (0..n).map(|r| array.is_null(r)).collect(),
+            })
+        };
+        if let Some(l) = array.as_list_opt::<i32>() {
+            list(
+                l.values().as_ref(),
+                l.value_offsets().iter().map(|&o| o as usize).collect(),
+            )
+        } else if let Some(l) = array.as_list_opt::<i64>() {
+            list(
+                l.values().as_ref(),
+                l.value_offsets().iter().map(|&o| o as usize).collect(),
+            )
+        } else if let Some(l) = array.as_fixed_size_list_opt() {
+            let size = l.value_length() as usize;
+            let first = l.value_offset_at(0);
+            list(
+                l.values().as_ref(),
+                (0..=n).map(|i| first + i * size).collect(),
+            )
+        } else {
+            list(array, (0..=n).collect())
+        }
     }
-    let inner = if let Some(l) = array.as_list_opt::<i32>() {
-        l.value(r)
-    } else if let Some(l) = array.as_list_opt::<i64>() {
-        l.value(r)
-    } else if let Some(l) = array.as_fixed_size_list_opt() {
-        l.value(r)
-    } else {
-        let v = numbers(&array.slice(r, 1)).and_then(|v| v.first().copied().flatten());
-        return v.map(|v| vec![v]).ok_or_else(|| "is not a number".into());
-    };
-    let values = numbers(inner.as_ref()).ok_or("is not a list of numbers")?;
-    values
-        .into_iter()
-        .map(|v| v.ok_or_else(|| "holds an empty (null) value".to_owned()))
-        .collect()
+
+    /// Row `r`'s values, `Err` naming what is wrong.
+    fn row(&self, r: usize) -> Result<&[Option<f64>], &'static str> {
+        if self.null_rows[r] {
+            return Err("is empty (null)");
+        }
+        let values = &self.values[self.offsets[r]..self.offsets[r + 1]];
+        if values.iter().any(Option::is_none) {
+            return Err("holds an empty (null) value");
+        }
+        Ok(values)
+    }
 }
 
 /// Where a file's rows take their time from.
@@ -501,6 +533,8 @@ fn read_table(
         .build()
         .map_err(|e| ReadError::new(file, format!("cannot read: {e}")))?;
     let mut row = 0usize;
+    // Episodes whose columns were compared with this file's.
+    let mut checked = std::collections::BTreeSet::new();
     for batch in reader {
         let batch: RecordBatch =
             batch.map_err(|e| ReadError::new(file, format!("row {}: {e}", row + 1)))?;
@@ -517,10 +551,16 @@ fn read_table(
             Clock::Frames(i, fps) => (scalar(i)?, 1.0 / fps),
         };
         let indices = episode_at.map(scalar).transpose()?;
-        let arrays: Vec<_> = columns
+        let arrays = columns
             .iter()
-            .map(|c| batch.column_by_name(c).cloned())
-            .collect();
+            .map(|c| {
+                let array = batch
+                    .column_by_name(c)
+                    .ok_or_else(|| ReadError::new(file, format!("column {c} is missing")))?;
+                ColumnRows::of(array.as_ref())
+                    .ok_or_else(|| ReadError::new(file, format!("column {c} is not numeric")))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
         for r in 0..batch.num_rows() {
             row += 1;
             let at = |m: String| ReadError::new(file, format!("row {row}: {m}"));
@@ -552,8 +592,9 @@ fn read_table(
                 values: vec![Vec::new(); columns.len()],
                 dims: vec![None; columns.len()],
             });
-            if episode.columns.len() != columns.len()
-                || episode.columns.iter().zip(&columns).any(|(a, b)| &a.0 != b)
+            if checked.insert(index)
+                && (episode.columns.len() != columns.len()
+                    || episode.columns.iter().zip(&columns).any(|(a, b)| &a.0 != b))
             {
                 return Err(ReadError::new(
                     file,
@@ -567,11 +608,7 @@ fn read_table(
             episode.rows.push((file_index, row));
             for (j, array) in arrays.iter().enumerate() {
                 let name = &columns[j];
-                let values = array
-                    .as_ref()
-                    .ok_or_else(|| "is missing".to_owned())
-                    .and_then(|a| row_values(a.as_ref(), r))
-                    .map_err(|m| at(format!("column {name} {m}")))?;
+                let values = array.row(r).map_err(|m| at(format!("column {name} {m}")))?;
                 match episode.dims[j] {
                     _ if values.is_empty() => {
                         return Err(at(format!("column {name} is an empty list")));
@@ -585,10 +622,13 @@ fn read_table(
                     }
                     Some(_) => {}
                 }
-                if let Some(v) = values.iter().find(|v| !v.is_finite()) {
-                    return Err(at(format!("column {name} holds {v}")));
+                let column = &mut episode.values[j];
+                for v in values.iter().flatten() {
+                    if !v.is_finite() {
+                        return Err(at(format!("column {name} holds {v}")));
+                    }
+                    column.push(*v);
                 }
-                episode.values[j].extend_from_slice(&values);
             }
         }
     }
