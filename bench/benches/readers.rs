@@ -26,6 +26,7 @@ fn bench(c: &mut Criterion) {
             ("observation.force_torque".to_owned(), StreamKind::Wrench),
         ]
         .into(),
+        ..LeRobotOptions::default()
     };
     // The same rows from all three.
     let rows =

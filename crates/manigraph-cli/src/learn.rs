@@ -1,6 +1,6 @@
 //! `manigraph learn`: segment the successful demonstrations and build the skill graph.
 
-use crate::recordings::{ColumnKinds, RecordingFormat};
+use crate::recordings::{LeRobotArgs, RecordingFormat};
 use crate::segment::ModelOptions;
 use anyhow::{Context, Result, bail};
 use clap::Args;
@@ -74,7 +74,7 @@ pub(crate) struct LearnArgs {
     #[command(flatten)]
     model: ModelOptions,
     #[command(flatten)]
-    columns: ColumnKinds,
+    columns: LeRobotArgs,
 }
 
 /// One demonstration: a recording file or folder, read when needed, or an episode of a

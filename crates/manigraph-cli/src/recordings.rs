@@ -35,23 +35,32 @@ impl From<RecordingFormat> for Format {
     }
 }
 
-/// How the columns of a LeRobot dataset become streams.
+/// How the columns of a LeRobot dataset become streams, and which task's episodes are read.
 #[derive(Args, Debug, Clone, Default)]
-pub(crate) struct ColumnKinds {
+pub(crate) struct LeRobotArgs {
     /// LeRobot datasets: the kind of a column's stream where its name does not tell it, as
     /// COLUMN=KIND, KIND one of pose, object_pose, wrench, electrodes, pressure, vibration,
     /// temperature, other (e.g. `--column-kind observation.state=pose`); repeatable. A pose
     /// is x y z qw qx qy qz, or x y z roll pitch yaw when so named in meta/info.json.
     #[arg(long = "column-kind", value_name = "COLUMN=KIND", value_parser = column_kind)]
     kinds: Vec<(String, StreamKind)>,
+    /// LeRobot datasets: only the episodes of this task (its task_index, as
+    /// meta/tasks.jsonl or meta/tasks.parquet numbers the tasks).
+    #[arg(long)]
+    task_index: Option<i64>,
 }
 
-impl ColumnKinds {
+impl LeRobotArgs {
     /// The reader's options.
     pub(crate) fn options(&self) -> LeRobotOptions {
         LeRobotOptions {
             kinds: self.kinds.iter().cloned().collect(),
+            task: self.task_index,
         }
+    }
+
+    fn is_set(&self) -> bool {
+        !self.kinds.is_empty() || self.task_index.is_some()
     }
 }
 
@@ -74,15 +83,15 @@ pub(crate) struct RecordingChoice {
     #[arg(long)]
     episode: Option<i64>,
     #[command(flatten)]
-    columns: ColumnKinds,
+    columns: LeRobotArgs,
 }
 
 impl RecordingChoice {
     /// An error unless nothing was chosen: for a `path` that is not a LeRobot dataset.
     pub(crate) fn only_for_lerobot(&self, path: &Path) -> Result<()> {
-        if self.episode.is_some() || !self.columns.kinds.is_empty() {
+        if self.episode.is_some() || self.columns.is_set() {
             bail!(
-                "{}: --episode and --column-kind are for LeRobot datasets (give --format lerobot if it is one)",
+                "{}: --episode, --column-kind and --task-index are for LeRobot datasets (give --format lerobot if it is one)",
                 path.display()
             );
         }

@@ -685,6 +685,14 @@ fn lerobot_datasets_segment_by_episode_and_learn_from_every_episode() {
         .map(|d| d["id"].as_str().expect("id"))
         .collect();
     assert_eq!(ids, ["episode_000000", "episode_000001"]);
+    // Both episodes are of task 0.
+    let (ok, stdout, stderr) = manigraph(&["learn", v2, "--out", out, "--task-index", "0"]);
+    assert!(ok && stdout.contains("2 demonstrations"), "{stderr}");
+    let (ok, _, stderr) = manigraph(&["learn", v2, "--out", out, "--task-index", "3"]);
+    assert!(
+        !ok && stderr.contains("no demonstrations found"),
+        "{stderr}"
+    );
     // The v3.0 dataset's pose is `observation.state`: without its kind, no goal poses.
     let (ok, _, stderr) = manigraph(&["learn", v3, "--out", out]);
     assert!(

@@ -26,6 +26,7 @@ fn trials() -> [Recording; 2] {
 fn kinds(pairs: &[(&str, StreamKind)]) -> LeRobotOptions {
     LeRobotOptions {
         kinds: pairs.iter().map(|(c, k)| (c.to_string(), *k)).collect(),
+        ..LeRobotOptions::default()
     }
 }
 
@@ -326,4 +327,61 @@ fn unnamed_quaternion_poses_and_scalar_columns_read() {
     let gripper = &r.streams[1];
     assert_eq!((gripper.name.as_str(), gripper.dim()), ("gripper", 1));
     assert_eq!(gripper.values, [0.04, 0.02]);
+}
+
+#[test]
+fn outcomes_are_not_streams_and_one_task_is_kept() {
+    use arrow_array::BooleanArray;
+    // Episodes 4 and 5 of tasks 0 and 1, each two rows, with a done flag.
+    let batch = RecordBatch::try_from_iter([
+        (
+            "timestamp",
+            Arc::new(Float64Array::from(vec![0.0, 0.1, 0.0, 0.1])) as ArrayRef,
+        ),
+        (
+            "episode_index",
+            Arc::new(Int64Array::from(vec![4, 4, 5, 5])) as ArrayRef,
+        ),
+        (
+            "task_index",
+            Arc::new(Int64Array::from(vec![0, 0, 1, 1])) as ArrayRef,
+        ),
+        (
+            "action",
+            Arc::new(Float64Array::from(vec![1.0, 2.0, 3.0, 4.0])) as ArrayRef,
+        ),
+        (
+            "next.done",
+            Arc::new(BooleanArray::from(vec![false, true, false, true])) as ArrayRef,
+        ),
+    ])
+    .expect("batch");
+    let (_d, path) = write_batch(&batch);
+    let all = lerobot::read_episodes(&path, &LeRobotOptions::default()).expect("reads");
+    assert_eq!(all.iter().map(|e| e.index).collect::<Vec<_>>(), [4, 5]);
+    let names: Vec<&str> = all[0]
+        .recording
+        .streams
+        .iter()
+        .map(|s| s.name.as_str())
+        .collect();
+    assert_eq!(
+        names,
+        ["action"],
+        "next.done labels the episode, it is no signal"
+    );
+    let task = LeRobotOptions {
+        task: Some(1),
+        ..LeRobotOptions::default()
+    };
+    let kept = lerobot::read_episodes(&path, &task).expect("reads");
+    assert_eq!(kept.len(), 1);
+    assert_eq!(
+        (kept[0].index, kept[0].recording.streams[0].values.clone()),
+        (5, vec![3.0, 4.0])
+    );
+    // A task asked of a table without task indices.
+    let (_d, path) = write_table(&[0.0], "action", &[Some(vec![1.0])]);
+    let err = lerobot::read_episodes(&path, &task).expect_err("no task_index");
+    assert!(err.message.contains("no task_index column"), "{err}");
 }

@@ -4,8 +4,10 @@
 //!
 //! Each episode becomes a [`Recording`]: every numeric column — a number, or a list or
 //! fixed-size list of numbers — is one stream, except the bookkeeping columns
-//! (`timestamp`, `frame_index`, `episode_index`, `index`, `task_index`). Columns of other
-//! types (images, strings) are left out. Times are the `timestamp` column (s), or
+//! (`timestamp`, `frame_index`, `episode_index`, `index`, `task_index`) and the outcomes of
+//! reinforcement learning (`next.reward`, `next.done`, `next.success`: every column under
+//! [`OUTCOMES`]), which label a demonstration rather than measure it. Columns of other types
+//! (images, strings) are left out. [`LeRobotOptions::task`] keeps the episodes of one task. Times are the `timestamp` column (s), or
 //! `frame_index / fps` where a file has no timestamps.
 //!
 //! A column's stream is named after it with `.` as `/` (`observation.state` →
@@ -52,12 +54,19 @@ pub const BOOKKEEPING: [&str; 5] = [
     "task_index",
 ];
 
-/// How columns become streams.
+/// The prefix of the columns that hold outcomes (rewards, done and success flags): never
+/// streams.
+pub const OUTCOMES: &str = "next.";
+
+/// How columns become streams, and which episodes are read.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct LeRobotOptions {
     /// Column name → the kind of its stream, where its name does not tell it
     /// (`observation.state` → [`StreamKind::Pose`] for a state that is the tool's pose).
     pub kinds: BTreeMap<String, StreamKind>,
+    /// Only the rows of this task (their `task_index`; the dataset's `meta/tasks.jsonl` or
+    /// `meta/tasks.parquet` names the tasks); all when `None`.
+    pub task: Option<i64>,
 }
 
 /// One episode of a dataset.
@@ -230,7 +239,7 @@ fn read_selected(
     let info = root.map(read_info).transpose()?;
     let mut episodes: BTreeMap<i64, Builder> = BTreeMap::new();
     for (k, file) in files.iter().enumerate() {
-        read_table(file, k, info.as_ref(), wanted, &mut episodes)?;
+        read_table(file, k, info.as_ref(), options.task, wanted, &mut episodes)?;
     }
     let mut out = Vec::with_capacity(episodes.len());
     for (index, builder) in episodes {
@@ -500,6 +509,7 @@ fn read_table(
     file: &Path,
     file_index: usize,
     info: Option<&Info>,
+    task: Option<i64>,
     wanted: Option<i64>,
     episodes: &mut BTreeMap<i64, Builder>,
 ) -> Result<(), ReadError> {
@@ -510,7 +520,11 @@ fn read_table(
     let columns: Vec<String> = schema
         .fields()
         .iter()
-        .filter(|f| !BOOKKEEPING.contains(&f.name().as_str()) && is_stream_type(f.data_type()))
+        .filter(|f| {
+            !BOOKKEEPING.contains(&f.name().as_str())
+                && !f.name().starts_with(OUTCOMES)
+                && is_stream_type(f.data_type())
+        })
         .map(|f| f.name().clone())
         .collect();
     let position = |name: &str| schema.index_of(name).ok();
@@ -529,6 +543,15 @@ fn read_table(
         }
     };
     let episode_at = position("episode_index");
+    let task_at = match (task, position("task_index")) {
+        (Some(k), None) => {
+            return Err(ReadError::new(
+                file,
+                format!("no task_index column to keep task {k}'s rows by"),
+            ));
+        }
+        (_, at) => task.and(at),
+    };
     let reader = builder
         .build()
         .map_err(|e| ReadError::new(file, format!("cannot read: {e}")))?;
@@ -551,6 +574,7 @@ fn read_table(
             Clock::Frames(i, fps) => (scalar(i)?, 1.0 / fps),
         };
         let indices = episode_at.map(scalar).transpose()?;
+        let tasks = task_at.map(scalar).transpose()?;
         let arrays = columns
             .iter()
             .map(|c| {
@@ -569,6 +593,11 @@ fn read_table(
                 None => 0,
             };
             if wanted.is_some_and(|w| w != index) {
+                continue;
+            }
+            if let (Some(tasks), Some(k)) = (&tasks, task)
+                && tasks[r].ok_or_else(|| at("task_index is empty (null)".into()))? as i64 != k
+            {
                 continue;
             }
             let time =
