@@ -5,7 +5,7 @@
 //! `electrodes`, `pressure`, `vibration`, `temperature`; anything else is used as it is.
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use super::ReadError;
 use crate::signals::{Recording, Stream, StreamKind};
@@ -80,27 +80,9 @@ pub fn write_dir(dir: &Path, recording: &Recording) -> Result<(), std::io::Error
     result
 }
 
-fn collect(dir: &Path, out: &mut Vec<PathBuf>) -> Result<(), ReadError> {
-    let entries = std::fs::read_dir(dir).map_err(|e| ReadError::new(dir, e.to_string()))?;
-    let mut paths: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).collect();
-    paths.sort();
-    for path in paths {
-        if path.is_dir() {
-            collect(&path, out)?;
-        } else if path
-            .extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
-        {
-            out.push(path);
-        }
-    }
-    Ok(())
-}
-
 /// Reads a folder written by [`write_dir`] (or made by hand the same way).
 pub fn read_dir(dir: &Path) -> Result<Recording, ReadError> {
-    let mut files = Vec::new();
-    collect(dir, &mut files)?;
+    let files = super::files_below(dir, "csv")?;
     if files.is_empty() {
         return Err(ReadError::new(dir, "no CSV files in the folder"));
     }

@@ -136,28 +136,12 @@ fn read_info(root: &Path) -> Result<Info, ReadError> {
 }
 
 fn data_files(root: &Path) -> Result<Vec<PathBuf>, ReadError> {
-    fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> Result<(), ReadError> {
-        let entries =
-            std::fs::read_dir(dir).map_err(|e| ReadError::new(dir, format!("cannot list: {e}")))?;
-        for entry in entries.filter_map(|e| e.ok()) {
-            let p = entry.path();
-            if p.is_dir() {
-                walk(&p, out)?;
-            } else if p
-                .extension()
-                .is_some_and(|e| e.eq_ignore_ascii_case("parquet"))
-            {
-                out.push(p);
-            }
-        }
-        Ok(())
-    }
     let data = root.join("data");
-    let mut files = Vec::new();
-    if data.is_dir() {
-        walk(&data, &mut files)?;
-    }
-    files.sort();
+    let files = if data.is_dir() {
+        super::files_below(&data, "parquet")?
+    } else {
+        Vec::new()
+    };
     if files.is_empty() {
         return Err(ReadError::new(
             root,

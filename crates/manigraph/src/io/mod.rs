@@ -81,6 +81,30 @@ pub(crate) fn parse_field(text: &str) -> Option<f64> {
     }
 }
 
+/// Every file below `dir`, in it or in folders within it, whose extension is `ext` (in any
+/// case), sorted by path.
+pub(crate) fn files_below(dir: &Path, ext: &str) -> Result<Vec<PathBuf>, ReadError> {
+    fn walk(dir: &Path, ext: &str, out: &mut Vec<PathBuf>) -> Result<(), ReadError> {
+        let entries =
+            std::fs::read_dir(dir).map_err(|e| ReadError::new(dir, format!("cannot list: {e}")))?;
+        for path in entries.filter_map(|e| e.ok().map(|e| e.path())) {
+            if path.is_dir() {
+                walk(&path, ext, out)?;
+            } else if path
+                .extension()
+                .is_some_and(|e| e.eq_ignore_ascii_case(ext))
+            {
+                out.push(path);
+            }
+        }
+        Ok(())
+    }
+    let mut files = Vec::new();
+    walk(dir, ext, &mut files)?;
+    files.sort();
+    Ok(files)
+}
+
 /// Checks that times are finite and strictly increasing; `line_of(i)` gives row i's line.
 pub(crate) fn check_times(
     path: &Path,
