@@ -385,3 +385,53 @@ fn outcomes_are_not_streams_and_one_task_is_kept() {
     let err = lerobot::read_episodes(&path, &task).expect_err("no task_index");
     assert!(err.message.contains("no task_index column"), "{err}");
 }
+
+#[test]
+fn an_episode_is_read_from_its_row_groups_alone() {
+    use parquet::file::properties::WriterProperties;
+    // Episodes 0, 1, 2 in row groups of two rows: file rows 1–2, 3–4, 5–6. Row 4 holds a
+    // NaN, row 6 has no episode index.
+    let batch = RecordBatch::try_from_iter([
+        (
+            "timestamp",
+            Arc::new(Float64Array::from(vec![0.0, 0.1, 0.0, 0.1, 0.0, 0.1])) as ArrayRef,
+        ),
+        (
+            "episode_index",
+            Arc::new(Int64Array::from(vec![
+                Some(0),
+                Some(0),
+                Some(1),
+                Some(1),
+                Some(2),
+                None,
+            ])) as ArrayRef,
+        ),
+        (
+            "action",
+            Arc::new(Float64Array::from(vec![1.0, 2.0, 3.0, f64::NAN, 5.0, 6.0])) as ArrayRef,
+        ),
+    ])
+    .expect("batch");
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("file-000.parquet");
+    let properties = WriterProperties::builder()
+        .set_max_row_group_row_count(Some(2))
+        .build();
+    let file = std::fs::File::create(&path).expect("create");
+    let mut writer = ArrowWriter::try_new(file, batch.schema(), Some(properties)).expect("writer");
+    writer.write(&batch).expect("write");
+    writer.close().expect("close");
+    let plain = LeRobotOptions::default();
+    // Episode 0 alone: the later groups, with their faults, are not read.
+    let first = lerobot::read_episode(&path, 0, &plain).expect("episode 0");
+    assert_eq!(first.streams[0].values, [1.0, 2.0]);
+    // Episode 1: its fault named by the file's row.
+    let err = lerobot::read_episode(&path, 1, &plain).expect_err("NaN");
+    assert!(
+        err.message.starts_with("row 4: column action holds NaN"),
+        "{err}"
+    );
+    let err = lerobot::read_episodes(&path, &plain).expect_err("faults");
+    assert!(err.message.starts_with("row 4:"), "{err}");
+}

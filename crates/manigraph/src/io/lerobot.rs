@@ -170,7 +170,8 @@ pub fn read_episodes(path: &Path, options: &LeRobotOptions) -> Result<Vec<Episod
     read_selected(path, options, None)
 }
 
-/// The episode `index` at `path` (a dataset's root or one of its Parquet files).
+/// The episode `index` at `path` (a dataset's root or one of its Parquet files). Row
+/// groups whose statistics show no row of it (LeRobot's writers keep them) are not read.
 pub fn read_episode(
     path: &Path,
     index: i64,
@@ -481,6 +482,28 @@ impl ColumnRows {
     }
 }
 
+/// Whether the row group `group` may hold the value `v` in the integer column `name`: not
+/// when its statistics bound the column's values away from `v`.
+fn may_hold(group: &parquet::file::metadata::RowGroupMetaData, name: &str, v: i64) -> bool {
+    use parquet::file::statistics::Statistics;
+    let Some(column) = group
+        .columns()
+        .iter()
+        .find(|c| c.column_path().string() == name)
+    else {
+        return true;
+    };
+    let (min, max) = match column.statistics() {
+        Some(Statistics::Int64(s)) => (s.min_opt().copied(), s.max_opt().copied()),
+        Some(Statistics::Int32(s)) => (
+            s.min_opt().map(|&m| i64::from(m)),
+            s.max_opt().map(|&m| i64::from(m)),
+        ),
+        _ => (None, None),
+    };
+    min.is_none_or(|m| m <= v) && max.is_none_or(|m| v <= m)
+}
+
 /// Where a file's rows take their time from.
 enum Clock {
     /// Column index of `timestamp`.
@@ -500,6 +523,31 @@ fn read_table(
     let opened = File::open(file).map_err(|e| ReadError::new(file, format!("cannot open: {e}")))?;
     let builder = ParquetRecordBatchReaderBuilder::try_new(opened)
         .map_err(|e| ReadError::new(file, format!("not a Parquet file: {e}")))?;
+    // Row groups whose statistics say they hold no row of the wanted episode are not read:
+    // an episode picked out of a large dataset costs its own rows.
+    let metadata = builder.metadata().clone();
+    let groups = metadata.row_groups();
+    let holding: Vec<usize> = (0..groups.len())
+        .filter(|&g| wanted.is_none_or(|w| may_hold(&groups[g], "episode_index", w)))
+        .collect();
+    if holding.is_empty() {
+        return Ok(());
+    }
+    // The file's row number (1-based) of each row read: the rows of the groups read, in
+    // their order.
+    let size = |g: usize| usize::try_from(groups[g].num_rows()).unwrap_or(0);
+    let spans: Vec<(usize, usize)> = holding
+        .iter()
+        .map(|&g| ((0..g).map(size).sum::<usize>(), size(g)))
+        .collect();
+    let mut file_rows = spans
+        .into_iter()
+        .flat_map(|(before, n)| (before + 1)..=(before + n));
+    let builder = if holding.len() < groups.len() {
+        builder.with_row_groups(holding)
+    } else {
+        builder
+    };
     let schema = builder.schema().clone();
     let columns: Vec<String> = schema
         .fields()
@@ -540,6 +588,7 @@ fn read_table(
         .build()
         .map_err(|e| ReadError::new(file, format!("cannot read: {e}")))?;
     let mut row = 0usize;
+    let mut next_row = || file_rows.next().unwrap_or(0);
     // Episodes whose columns were compared with this file's.
     let mut checked = std::collections::BTreeSet::new();
     for batch in reader {
@@ -570,7 +619,7 @@ fn read_table(
             })
             .collect::<Result<Vec<_>, _>>()?;
         for r in 0..batch.num_rows() {
-            row += 1;
+            row = next_row();
             let at = |m: String| ReadError::new(file, format!("row {row}: {m}"));
             let index = match &indices {
                 Some(v) => v[r].ok_or_else(|| at("episode_index is empty (null)".into()))? as i64,
