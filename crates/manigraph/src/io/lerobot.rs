@@ -171,7 +171,7 @@ pub fn read_episodes(path: &Path, options: &LeRobotOptions) -> Result<Vec<Episod
 }
 
 /// The episode `index` at `path` (a dataset's root or one of its Parquet files). Row
-/// groups whose statistics show no row of it (LeRobot's writers keep them) are not read.
+/// groups whose statistics show no row of it (pyarrow writes them by default) are not read.
 pub fn read_episode(
     path: &Path,
     index: i64,
