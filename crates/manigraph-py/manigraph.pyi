@@ -12,6 +12,7 @@ __all__ = [
     "__version__",
     "segment",
     "read_recording",
+    "lerobot_episodes",
     "tactile_signature",
     "arm_stop",
     "recorded_skills",
@@ -112,6 +113,9 @@ def read_recording(
     """The streams of a robot recording (MCAP of ROS 2 or ROS 1 messages, ROS 1 bag, CSV
     folder, HIRO trial, LeRobot dataset or Parquet file); of a LeRobot dataset, `episode`
     picks the episode and `column_kinds` gives a column's kind."""
+
+def lerobot_episodes(path: _Path, task_index: Optional[int] = None) -> list[int]:
+    """The episode indices of a LeRobot dataset or Parquet file (of one task if given)."""
 
 def tactile_signature(
     electrodes: _Floats,

@@ -262,6 +262,20 @@ fn read_recording<'py>(
     Ok(out)
 }
 
+/// The `episode_index` of every episode of a LeRobot dataset (its root folder) or of one of
+/// its `.parquet` files, of task `task_index` if given, ascending: what
+/// `read_recording(path, episode=...)` takes.
+#[pyfunction]
+#[pyo3(signature = (path, task_index=None))]
+fn lerobot_episodes(py: Python<'_>, path: PathBuf, task_index: Option<i64>) -> PyResult<Vec<i64>> {
+    let options = manigraph::io::lerobot::LeRobotOptions {
+        task: task_index,
+        ..Default::default()
+    };
+    py.detach(|| manigraph::io::lerobot::episode_indices(&path, &options))
+        .map_err(|e| PyOSError::new_err(e.to_string()))
+}
+
 /// Any array-like of numbers as numpy reads it: a float64 array of it, copied only when it
 /// is not one already; else a `ValueError` naming `what`.
 fn float_array<'py>(
@@ -739,6 +753,7 @@ fn manigraph_py(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(segment, m)?)?;
     m.add_function(wrap_pyfunction!(read_recording, m)?)?;
+    m.add_function(wrap_pyfunction!(lerobot_episodes, m)?)?;
     m.add_function(wrap_pyfunction!(tactile_signature, m)?)?;
     m.add_function(wrap_pyfunction!(arm_stop, m)?)?;
     m.add_function(wrap_pyfunction!(recorded_skills, m)?)?;

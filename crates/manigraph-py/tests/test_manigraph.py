@@ -100,6 +100,8 @@ def test_read_recording_reads_a_lerobot_episode_as_the_trial_it_came_from():
         np.testing.assert_allclose(ours["values"], theirs["values"], rtol=2e-6, atol=2e-6)
     with pytest.raises(OSError, match="2 episodes"):
         manigraph.read_recording(FIXTURES / "lerobot/v3.0")
+    assert manigraph.lerobot_episodes(FIXTURES / "lerobot/v3.0") == [0, 1]
+    assert manigraph.lerobot_episodes(FIXTURES / "lerobot/v2.1", task_index=1) == []
     with pytest.raises(ValueError, match="is not one of"):
         manigraph.read_recording(FIXTURES / "lerobot/v3.0", episode=1,
                                  column_kinds={"observation.state": "joints"})

@@ -374,6 +374,14 @@ fn outcomes_are_not_streams_and_one_task_is_kept() {
         task: Some(1),
         ..LeRobotOptions::default()
     };
+    assert_eq!(
+        lerobot::episode_indices(&path, &LeRobotOptions::default()).expect("indices"),
+        [4, 5]
+    );
+    assert_eq!(
+        lerobot::episode_indices(&path, &task).expect("indices"),
+        [5]
+    );
     let kept = lerobot::read_episodes(&path, &task).expect("reads");
     assert_eq!(kept.len(), 1);
     assert_eq!(
@@ -384,6 +392,14 @@ fn outcomes_are_not_streams_and_one_task_is_kept() {
     let (_d, path) = write_table(&[0.0], "action", &[Some(vec![1.0])]);
     let err = lerobot::read_episodes(&path, &task).expect_err("no task_index");
     assert!(err.message.contains("no task_index column"), "{err}");
+    let err = lerobot::episode_indices(&path, &task).expect_err("no task_index");
+    assert!(err.message.contains("no task_index column"), "{err}");
+    // Without episode indices, the rows are episode 0's.
+    let plain = LeRobotOptions::default();
+    assert_eq!(
+        lerobot::episode_indices(&path, &plain).expect("indices"),
+        [0]
+    );
 }
 
 #[test]

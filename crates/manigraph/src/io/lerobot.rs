@@ -34,6 +34,7 @@ use arrow_array::types::{
 };
 use arrow_array::{Array, RecordBatch};
 use arrow_schema::DataType;
+use parquet::arrow::ProjectionMask;
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use serde::Deserialize;
 
@@ -135,6 +136,30 @@ fn read_info(root: &Path) -> Result<Info, ReadError> {
     Ok(info)
 }
 
+/// The dataset at `root` and its data files, sorted.
+fn dataset_files(root: &Path) -> Result<(&Path, Vec<PathBuf>), ReadError> {
+    if !is_dataset(root) {
+        return Err(ReadError::new(
+            root,
+            format!("not a LeRobot dataset (no {INFO})"),
+        ));
+    }
+    Ok((root, data_files(root)?))
+}
+
+fn open_table(file: &Path) -> Result<ParquetRecordBatchReaderBuilder<File>, ReadError> {
+    let opened = File::open(file).map_err(|e| ReadError::new(file, format!("cannot open: {e}")))?;
+    ParquetRecordBatchReaderBuilder::try_new(opened)
+        .map_err(|e| ReadError::new(file, format!("not a Parquet file: {e}")))
+}
+
+fn no_task_column(file: &Path, task: i64) -> ReadError {
+    ReadError::new(
+        file,
+        format!("no task_index column to keep task {task}'s rows by"),
+    )
+}
+
 fn data_files(root: &Path) -> Result<Vec<PathBuf>, ReadError> {
     let data = root.join("data");
     let files = if data.is_dir() {
@@ -184,6 +209,74 @@ pub fn read_episode(
     }
 }
 
+/// The `episode_index` of every episode at `path` (a dataset's root or one of its Parquet
+/// files), of [`LeRobotOptions::task`] if set, ascending; only those columns are read.
+///
+/// ```
+/// use manigraph::io::lerobot::{LeRobotOptions, episode_indices};
+/// use std::path::Path;
+/// let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/lerobot/v3.0");
+/// assert_eq!(episode_indices(&root, &LeRobotOptions::default())?, [0, 1]);
+/// # Ok::<(), manigraph::io::ReadError>(())
+/// ```
+pub fn episode_indices(path: &Path, options: &LeRobotOptions) -> Result<Vec<i64>, ReadError> {
+    let files = if path.is_dir() {
+        dataset_files(path)?.1
+    } else {
+        vec![path.to_path_buf()]
+    };
+    let mut found = std::collections::BTreeSet::new();
+    for file in &files {
+        let builder = open_table(file)?;
+        let schema = builder.schema().clone();
+        let task_at = match (options.task, schema.index_of("task_index").ok()) {
+            (Some(k), None) => return Err(no_task_column(file, k)),
+            (task, at) => task.and(at),
+        };
+        // Without episode indices, every row is of episode 0.
+        let episode_at = schema.index_of("episode_index").ok();
+        if episode_at.is_none() && task_at.is_none() {
+            if builder.metadata().file_metadata().num_rows() > 0 {
+                found.insert(0);
+            }
+            continue;
+        }
+        let mask = ProjectionMask::roots(
+            builder.parquet_schema(),
+            episode_at.into_iter().chain(task_at),
+        );
+        let reader = builder
+            .with_projection(mask)
+            .build()
+            .map_err(|e| ReadError::new(file, format!("cannot read: {e}")))?;
+        for batch in reader {
+            let batch = batch.map_err(|e| ReadError::new(file, format!("cannot read: {e}")))?;
+            let column = |name: &str| {
+                batch
+                    .column_by_name(name)
+                    .and_then(|c| numbers(c.as_ref()))
+                    .ok_or_else(|| ReadError::new(file, format!("column {name} is not numeric")))
+            };
+            let episodes = match episode_at {
+                Some(_) => column("episode_index")?,
+                None => vec![Some(0.0); batch.num_rows()],
+            };
+            let tasks = task_at.map(|_| column("task_index")).transpose()?;
+            for (r, episode) in episodes.iter().enumerate() {
+                let of_task = tasks
+                    .as_ref()
+                    .is_none_or(|t| t[r].map(|t| t as i64) == options.task);
+                if let Some(e) = episode
+                    && of_task
+                {
+                    found.insert(*e as i64);
+                }
+            }
+        }
+    }
+    Ok(found.into_iter().collect())
+}
+
 /// The single episode at `path` (a dataset's root or one of its Parquet files); an error
 /// names the episodes when it holds several.
 pub fn read_single(path: &Path, options: &LeRobotOptions) -> Result<Recording, ReadError> {
@@ -211,13 +304,8 @@ fn read_selected(
     wanted: Option<i64>,
 ) -> Result<Vec<Episode>, ReadError> {
     let (root, files) = if path.is_dir() {
-        if !is_dataset(path) {
-            return Err(ReadError::new(
-                path,
-                format!("not a LeRobot dataset (no {INFO})"),
-            ));
-        }
-        (Some(path), data_files(path)?)
+        let (root, files) = dataset_files(path)?;
+        (Some(root), files)
     } else {
         (root_of(path), vec![path.to_path_buf()])
     };
@@ -520,9 +608,7 @@ fn read_table(
     wanted: Option<i64>,
     episodes: &mut BTreeMap<i64, Builder>,
 ) -> Result<(), ReadError> {
-    let opened = File::open(file).map_err(|e| ReadError::new(file, format!("cannot open: {e}")))?;
-    let builder = ParquetRecordBatchReaderBuilder::try_new(opened)
-        .map_err(|e| ReadError::new(file, format!("not a Parquet file: {e}")))?;
+    let builder = open_table(file)?;
     // Row groups whose statistics say they hold no row of the wanted episode are not read:
     // an episode picked out of a large dataset costs its own rows.
     let metadata = builder.metadata().clone();
@@ -576,12 +662,7 @@ fn read_table(
     };
     let episode_at = position("episode_index");
     let task_at = match (task, position("task_index")) {
-        (Some(k), None) => {
-            return Err(ReadError::new(
-                file,
-                format!("no task_index column to keep task {k}'s rows by"),
-            ));
-        }
+        (Some(k), None) => return Err(no_task_column(file, k)),
         (_, at) => task.and(at),
     };
     let reader = builder
