@@ -1,14 +1,16 @@
-//! LeRobot datasets: Parquet tables of episodes, format v2.x (`data/chunk-000/episode_000000.parquet`,
-//! one episode a file) and v3.0 (`data/chunk-000/file-000.parquet`, many episodes a file,
-//! told apart by their `episode_index`), with `meta/info.json` beside them.
+//! LeRobot datasets: Parquet tables of episodes, format v2.x
+//! (`data/chunk-000/episode_000000.parquet`, one episode a file) and v3.0
+//! (`data/chunk-000/file-000.parquet`, many episodes a file, told apart by their
+//! `episode_index`), with `meta/info.json` beside them.
 //!
 //! Each episode becomes a [`Recording`]: every numeric column — a number, or a list or
 //! fixed-size list of numbers — is one stream, except the bookkeeping columns
 //! (`timestamp`, `frame_index`, `episode_index`, `index`, `task_index`) and the outcomes of
 //! reinforcement learning (`next.reward`, `next.done`, `next.success`: every column under
 //! [`OUTCOMES`]), which label a demonstration rather than measure it. Columns of other types
-//! (images, strings) are left out. [`LeRobotOptions::task`] keeps the episodes of one task. Times are the `timestamp` column (s), or
-//! `frame_index / fps` where a file has no timestamps.
+//! (images, strings) are left out. [`LeRobotOptions::task`] keeps the episodes of one task.
+//! Times are the `timestamp` column (s), or `frame_index / fps` where a file has no
+//! timestamps; within an episode they must increase.
 //!
 //! A column's stream is named after it with `.` as `/` (`observation.state` →
 //! `observation/state`), and its kind follows from that name as for a folder of CSV
@@ -136,15 +138,15 @@ fn read_info(root: &Path) -> Result<Info, ReadError> {
     Ok(info)
 }
 
-/// The dataset at `root` and its data files, sorted.
-fn dataset_files(root: &Path) -> Result<(&Path, Vec<PathBuf>), ReadError> {
+/// The data files of the dataset at `root`, sorted.
+fn dataset_files(root: &Path) -> Result<Vec<PathBuf>, ReadError> {
     if !is_dataset(root) {
         return Err(ReadError::new(
             root,
             format!("not a LeRobot dataset (no {INFO})"),
         ));
     }
-    Ok((root, data_files(root)?))
+    data_files(root)
 }
 
 fn open_table(file: &Path) -> Result<ParquetRecordBatchReaderBuilder<File>, ReadError> {
@@ -221,7 +223,7 @@ pub fn read_episode(
 /// ```
 pub fn episode_indices(path: &Path, options: &LeRobotOptions) -> Result<Vec<i64>, ReadError> {
     let files = if path.is_dir() {
-        dataset_files(path)?.1
+        dataset_files(path)?
     } else {
         vec![path.to_path_buf()]
     };
@@ -287,7 +289,7 @@ pub fn read_single(path: &Path, options: &LeRobotOptions) -> Result<Recording, R
         return Err(ReadError::new(
             path,
             format!(
-                "holds {} episodes ({first} … {last}); choose one (`--episode` on the command line, `lerobot::read_episode`)",
+                "holds {} episodes ({first} … {last}); choose one by its episode_index",
                 episodes.len()
             ),
         ));
@@ -304,21 +306,20 @@ fn read_selected(
     wanted: Option<i64>,
 ) -> Result<Vec<Episode>, ReadError> {
     let (root, files) = if path.is_dir() {
-        let (root, files) = dataset_files(path)?;
-        (Some(root), files)
+        (Some(path), dataset_files(path)?)
     } else {
         (root_of(path), vec![path.to_path_buf()])
     };
     let info = root.map(read_info).transpose()?;
     let mut episodes: BTreeMap<i64, Builder> = BTreeMap::new();
-    for (k, file) in files.iter().enumerate() {
-        read_table(file, k, info.as_ref(), options.task, wanted, &mut episodes)?;
+    for file in &files {
+        read_table(file, info.as_ref(), options.task, wanted, &mut episodes)?;
     }
     let mut out = Vec::with_capacity(episodes.len());
     for (index, builder) in episodes {
         out.push(Episode {
             index,
-            recording: builder.finish(&files, options)?,
+            recording: builder.finish(options)?,
         });
     }
     Ok(out)
@@ -331,28 +332,14 @@ struct Builder {
     /// Column names and their channel names from `meta/info.json`.
     columns: Vec<(String, Option<Vec<String>>)>,
     times: Vec<f64>,
-    /// Where each time came from: its file's index in `files` and its row there (1-based).
-    rows: Vec<(usize, usize)>,
     values: Vec<Vec<f64>>,
     /// Values per row of each column, from its first row.
     dims: Vec<Option<usize>>,
 }
 
 impl Builder {
-    fn finish(self, files: &[PathBuf], options: &LeRobotOptions) -> Result<Recording, ReadError> {
+    fn finish(self, options: &LeRobotOptions) -> Result<Recording, ReadError> {
         let file = &self.file;
-        for (i, pair) in self.times.windows(2).enumerate() {
-            if pair[1] <= pair[0] {
-                let (f, row) = self.rows[i + 1];
-                return Err(ReadError::new(
-                    &files[f],
-                    format!(
-                        "row {row}: time {} s does not increase (previous row of the episode: {} s)",
-                        pair[1], pair[0]
-                    ),
-                ));
-            }
-        }
         let mut streams = Vec::with_capacity(self.columns.len());
         for (((column, names), values), dim) in self
             .columns
@@ -602,7 +589,6 @@ enum Clock {
 
 fn read_table(
     file: &Path,
-    file_index: usize,
     info: Option<&Info>,
     task: Option<i64>,
     wanted: Option<i64>,
@@ -731,7 +717,6 @@ fn read_table(
                     })
                     .collect(),
                 times: Vec::new(),
-                rows: Vec::new(),
                 values: vec![Vec::new(); columns.len()],
                 dims: vec![None; columns.len()],
             });
@@ -747,8 +732,14 @@ fn read_table(
                     ),
                 ));
             }
+            if let Some(&last) = episode.times.last()
+                && time <= last
+            {
+                return Err(at(format!(
+                    "time {time} s does not increase (previous row of the episode: {last} s)"
+                )));
+            }
             episode.times.push(time);
-            episode.rows.push((file_index, row));
             for (j, array) in arrays.iter().enumerate() {
                 let name = &columns[j];
                 let values = array.row(r).map_err(|m| at(format!("column {name} {m}")))?;
