@@ -44,6 +44,8 @@ outcome instead of its (skill, mode) state's majority. Other variants change one
     own_between  as own_reach, but the known failure's region the ball whose diameter
                joins a training failure and its nearest classmate: the monitor's touch
                as it is now (without its modes)
+    own_between_mode  as own_between, the classmate taken from the failure's own contact
+               mode only (the modes as the evaluation found them; measured and not kept)
     V+unseen   (V own or own_reach) and the monitor's unseen-mode rule: novel also when the
                nearest of all training signatures lies in a contact mode never seen after the
                skill and more than three times nearer (the modes as the evaluation found them)
@@ -53,7 +55,8 @@ outcome instead of its (skill, mode) state's majority. Other variants change one
                stopped within its (skill, outcome) class's stop range, axis by axis the
                training stops' range widened by half of it, at least 0.5 mm, on each side
                (`manipulation::StopRange`); else novel. Needs dumps with stops
-               (`own_between+stop` is the monitor as it is now)
+               (`own_between+stop` is the monitor as it is now). The environment's
+               MONITOR_STOP_FLOOR_MM sets another least margin (measured and not kept)
     V+stopball (V any variant) the gate as a ball about each of the class's training
                stops, its radius the class's largest gap between neighbouring stops, at
                least 0.5 mm (measured and not kept)
@@ -161,7 +164,7 @@ def learn_gauss(training, prior_weight=5.0):
     return monitor
 
 
-STOP_MARGIN_FLOOR_MM = 0.5
+STOP_MARGIN_FLOOR_MM = float(os.environ.get("MONITOR_STOP_FLOOR_MM", "0.5"))
 STOP_MARGIN_SHARE = 0.5
 
 
@@ -255,9 +258,11 @@ def learn(training, variant):
 
     failure_reach = np.zeros(n)
     pairs = []
-    if variant.split("+")[0] == "own_between":
+    if variant.split("+")[0] in ("own_between", "own_between_mode"):
+        same_mode = variant.split("+")[0] == "own_between_mode"
         for i in range(n):
-            mates = [j for j in range(n) if keys[j] == keys[i] and j != i]
+            mates = [j for j in range(n) if keys[j] == keys[i] and j != i
+                     and (not same_mode or training[j].get("mode") == training[i].get("mode"))]
             if not success[i] and mates:
                 j = mates[int(np.argmin(D[i, mates]))]
                 pairs.append((i, (Z[i] + Z[j]) / 2, D[i, j] / 2))
@@ -314,7 +319,7 @@ def learn(training, variant):
                 if modes[k] not in seen_modes[skill] and everywhere[k] < d.min() / 3:
                     return "novel"
             return training[j]["truth"]
-        if variant.split("+")[0] == "own_between":
+        if variant.split("+")[0] in ("own_between", "own_between_mode"):
             inside = [(np.sqrt(((z - m) ** 2).sum()), i) for i, m, r in pairs
                       if skills[i] == skill and np.sqrt(((z - m) ** 2).sum()) <= r]
             if inside:
@@ -369,8 +374,9 @@ def main():
     variant = sys.argv[1]
     base = variant.removesuffix("+stopball").removesuffix("+stop")
     if base not in ("global", "skill", "within", "successes", "class", "quantile", "reach",
-                       "gauss", "own", "own_reach", "own2", "own_between") \
-            and base.split("+")[0] not in ("own", "own_reach", "own_between") \
+                       "gauss", "own", "own_reach", "own2", "own_between",
+                       "own_between_mode") \
+            and base.split("+")[0] not in ("own", "own_reach", "own_between", "own_between_mode") \
             and not base.startswith("own_s"):
         sys.exit(f"unknown variant {variant!r}")
     by_task = collections.defaultdict(list)
