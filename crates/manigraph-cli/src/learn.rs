@@ -142,10 +142,25 @@ fn demos(dir: &Path, args: &LearnArgs) -> Result<Vec<Demo>> {
             })
             .collect());
     }
-    Ok(recordings(dir, args.format)?
-        .into_iter()
-        .map(|(path, format)| Demo::File { path, format })
-        .collect())
+    let found = recordings(dir, args.format)?;
+    if args.columns.is_set() && found.iter().all(|(_, f)| *f != Format::LeRobot) {
+        bail!(
+            "{}: --column-kind and --task-index are for LeRobot datasets and their .parquet files",
+            dir.display()
+        );
+    }
+    let mut demos = Vec::new();
+    for (path, format) in found {
+        // A Parquet episode of another task than the one asked for is no demonstration.
+        if format == Format::LeRobot
+            && args.columns.task().is_some()
+            && lerobot::episode_indices(&path, &args.columns.options())?.is_empty()
+        {
+            continue;
+        }
+        demos.push(Demo::File { path, format });
+    }
+    Ok(demos)
 }
 
 /// Recordings directly inside `dir` in `format` (or any readable one), sorted; ground-truth

@@ -59,8 +59,14 @@ impl LeRobotArgs {
         }
     }
 
-    fn is_set(&self) -> bool {
+    /// Whether any of these options was given.
+    pub(crate) fn is_set(&self) -> bool {
         !self.kinds.is_empty() || self.task_index.is_some()
+    }
+
+    /// The task asked for.
+    pub(crate) fn task(&self) -> Option<i64> {
+        self.task_index
     }
 }
 

@@ -693,6 +693,29 @@ fn lerobot_datasets_segment_by_episode_and_learn_from_every_episode() {
         !ok && stderr.contains("no demonstrations found"),
         "{stderr}"
     );
+    // A folder of the dataset's episode files, and one of HIRO trials.
+    let files = fixtures().join("lerobot/v2.1/data/chunk-000");
+    let files = files.to_str().expect("utf-8");
+    let (ok, stdout, stderr) = manigraph(&["learn", files, "--out", out, "--task-index", "0"]);
+    assert!(ok && stdout.contains("2 demonstrations"), "{stderr}");
+    let (ok, _, stderr) = manigraph(&["learn", files, "--out", out, "--task-index", "3"]);
+    assert!(
+        !ok && stderr.contains("no demonstrations found"),
+        "{stderr}"
+    );
+    let hiro = fixtures().join("hiro_snap/success");
+    let (ok, _, stderr) = manigraph(&[
+        "learn",
+        hiro.to_str().expect("utf-8"),
+        "--out",
+        out,
+        "--task-index",
+        "0",
+    ]);
+    assert!(
+        !ok && stderr.contains("are for LeRobot datasets"),
+        "{stderr}"
+    );
     // The v3.0 dataset's pose is `observation.state`: without its kind, no goal poses.
     let (ok, _, stderr) = manigraph(&["learn", v3, "--out", out]);
     assert!(
