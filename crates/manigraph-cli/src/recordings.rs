@@ -4,8 +4,8 @@ use std::path::Path;
 
 use anyhow::{Result, bail};
 use clap::Args;
-use manigraph::io::lerobot::{self, LeRobotOptions};
-use manigraph::io::recording::{self, RecordingFormat as Format};
+use manigraph::io::lerobot::LeRobotOptions;
+use manigraph::io::recording::{self, LeRobotChoice, RecordingFormat as Format};
 use manigraph::signals::{Recording, StreamKind};
 
 /// Multi-stream recording formats.
@@ -113,13 +113,12 @@ pub(crate) fn read_recording(
     choice: &RecordingChoice,
 ) -> Result<Recording> {
     let format = format.map(Format::from).or_else(|| Format::infer(path));
-    if format == Some(Format::LeRobot) {
-        let options = choice.columns.options();
-        return Ok(match choice.episode {
-            Some(episode) => lerobot::read_episode(path, episode, &options)?,
-            None => lerobot::read_single(path, &options)?,
-        });
+    if format != Some(Format::LeRobot) {
+        choice.only_for_lerobot(path)?;
     }
-    choice.only_for_lerobot(path)?;
-    Ok(recording::read(path, format)?)
+    let chosen = LeRobotChoice {
+        episode: choice.episode,
+        options: choice.columns.options(),
+    };
+    Ok(recording::read_chosen(path, format, &chosen)?)
 }

@@ -206,8 +206,8 @@ fn read_recording<'py>(
     episode: Option<i64>,
     column_kinds: Option<BTreeMap<String, String>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    use manigraph::io::lerobot::{self, LeRobotOptions};
-    use manigraph::io::recording::{RecordingFormat, read};
+    use manigraph::io::lerobot::LeRobotOptions;
+    use manigraph::io::recording::{LeRobotChoice, RecordingFormat, read_chosen};
     let format = match format {
         None => RecordingFormat::infer(&path),
         Some("mcap") => Some(RecordingFormat::Mcap),
@@ -239,12 +239,9 @@ fn read_recording<'py>(
             path.display()
         )));
     }
+    let choice = LeRobotChoice { episode, options };
     let recording = py
-        .detach(|| match (format, episode) {
-            (Some(RecordingFormat::LeRobot), Some(e)) => lerobot::read_episode(&path, e, &options),
-            (Some(RecordingFormat::LeRobot), None) => lerobot::read_single(&path, &options),
-            _ => read(&path, format),
-        })
+        .detach(|| read_chosen(&path, format, &choice))
         .map_err(|e| PyOSError::new_err(e.to_string()))?;
     let out = PyDict::new(py);
     for stream in recording.streams {

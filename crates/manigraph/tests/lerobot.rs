@@ -137,6 +137,18 @@ fn datasets_and_their_files_are_recordings_by_their_path() {
     let wrench = r.stream(StreamKind::Wrench).expect("wrench");
     assert_eq!(wrench.channels[0], "fx");
     assert_eq!(wrench.times.len(), 2001);
+    // An episode chosen of a dataset by its path; a choice made of a recording of another
+    // format is refused.
+    let choice = recording::LeRobotChoice {
+        episode: Some(1),
+        options: kinds(&[("observation.state", StreamKind::Pose)]),
+    };
+    let v3 = fixtures().join("lerobot/v3.0");
+    let r = recording::read_chosen(&v3, None, &choice).expect("episode 1");
+    assert_eq!(r.stream(StreamKind::Pose).expect("pose").times.len(), 2001);
+    let trial = fixtures().join("hiro_snap/failure/E-06");
+    let err = recording::read_chosen(&trial, None, &choice).expect_err("not LeRobot");
+    assert!(err.message.contains("are for LeRobot datasets"), "{err}");
 }
 
 #[test]

@@ -61,8 +61,35 @@ impl RecordingFormat {
     }
 }
 
+/// Which episode of a LeRobot dataset to read, and how its columns become streams.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct LeRobotChoice {
+    /// The episode (its `episode_index`); needed where the dataset or file holds several.
+    pub episode: Option<i64>,
+    /// How its columns become streams.
+    pub options: lerobot::LeRobotOptions,
+}
+
+impl LeRobotChoice {
+    /// Whether nothing was chosen.
+    pub fn is_empty(&self) -> bool {
+        *self == Self::default()
+    }
+}
+
 /// Reads the recording at `path` in `format` (inferred when `None`).
 pub fn read(path: &Path, format: Option<RecordingFormat>) -> Result<Recording, ReadError> {
+    read_chosen(path, format, &LeRobotChoice::default())
+}
+
+/// Reads the recording at `path` in `format` (inferred when `None`), of a LeRobot dataset
+/// the episode `choice` names (the only one where it names none) read as it says; a choice
+/// for a recording of another format is an error.
+pub fn read_chosen(
+    path: &Path,
+    format: Option<RecordingFormat>,
+    choice: &LeRobotChoice,
+) -> Result<Recording, ReadError> {
     let Some(format) = format.or_else(|| RecordingFormat::infer(path)) else {
         return Err(ReadError::new(
             path,
@@ -73,11 +100,20 @@ pub fn read(path: &Path, format: Option<RecordingFormat>) -> Result<Recording, R
             },
         ));
     };
+    if format != RecordingFormat::LeRobot && !choice.is_empty() {
+        return Err(ReadError::new(
+            path,
+            "an episode, column kinds and a task are for LeRobot datasets, and this is none",
+        ));
+    }
     match format {
         RecordingFormat::Mcap => mcap::read(path),
         RecordingFormat::Bag => rosbag::read(path),
         RecordingFormat::CsvFolder => csv_recording::read_dir(path),
         RecordingFormat::Hiro => hiro::read_trial(path),
-        RecordingFormat::LeRobot => lerobot::read_single(path, &lerobot::LeRobotOptions::default()),
+        RecordingFormat::LeRobot => match choice.episode {
+            Some(episode) => lerobot::read_episode(path, episode, &choice.options),
+            None => lerobot::read_single(path, &choice.options),
+        },
     }
 }
