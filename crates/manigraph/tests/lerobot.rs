@@ -330,12 +330,26 @@ fn unnamed_quaternion_poses_and_scalar_columns_read() {
             "gripper",
             Arc::new(Float64Array::from(vec![0.04, 0.02])) as ArrayRef,
         ),
+        // A decimal column, which the reader does not convert: left out, not an error.
+        (
+            "price",
+            Arc::new(
+                arrow_array::Decimal128Array::from(vec![150_i128, 275])
+                    .with_precision_and_scale(10, 2)
+                    .expect("decimal"),
+            ) as ArrayRef,
+        ),
     ])
     .expect("batch");
     let (_d, path) = write_batch(&batch);
     let r = lerobot::read_single(&path, &LeRobotOptions::default()).expect("reads");
     let pose = r.stream(StreamKind::Pose).expect("pose");
     assert_eq!(pose.row(1), [1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]);
+    assert_eq!(
+        r.streams.len(),
+        2,
+        "pose and gripper, not the decimal column"
+    );
     let gripper = &r.streams[1];
     assert_eq!((gripper.name.as_str(), gripper.dim()), ("gripper", 1));
     assert_eq!(gripper.values, [0.04, 0.02]);

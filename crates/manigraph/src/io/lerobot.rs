@@ -489,8 +489,24 @@ fn numbers(array: &dyn Array) -> Option<Vec<Option<f64>>> {
         .map(|a| a.iter().map(|v| v.map(f64::from)).collect())
 }
 
+/// Whether [`numbers`] reads a column of this type (Arrow's `is_numeric` also takes
+/// decimals and half floats, which it does not).
 fn is_number(t: &DataType) -> bool {
-    t.is_numeric() && !matches!(t, DataType::Float16) || matches!(t, DataType::Boolean)
+    use DataType::*;
+    matches!(
+        t,
+        Float64
+            | Float32
+            | Int64
+            | Int32
+            | Int16
+            | Int8
+            | UInt64
+            | UInt32
+            | UInt16
+            | UInt8
+            | Boolean
+    )
 }
 
 /// Whether a column of this type becomes a stream: a number, or a list of numbers.
