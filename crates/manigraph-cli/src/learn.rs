@@ -185,7 +185,7 @@ fn recordings(dir: &Path, format: Option<RecordingFormat>) -> Result<Vec<(PathBu
 /// default settings.
 fn segmentation(format: Format, args: &LearnArgs) -> DemoSegmentation {
     let base = match format {
-        Format::Mcap | Format::Bag | Format::CsvFolder | Format::LeRobot => {
+        Format::Mcap | Format::Bag | Format::Rosbag2 | Format::CsvFolder | Format::LeRobot => {
             SegmentSettings::recording_default()
         }
         Format::Hiro => SegmentSettings::timed_default(),
@@ -242,7 +242,7 @@ pub(crate) fn run_learn(args: &LearnArgs) -> Result<()> {
     let trials = demos(&dir, args)?;
     if trials.is_empty() {
         bail!(
-            "{}: no demonstrations found (.mcap, .bag or .parquet files, folders of CSV streams, HIRO trial folders, or a LeRobot dataset's episodes)",
+            "{}: no demonstrations found (.mcap, .bag, .db3 or .parquet files, ROS 2 bag folders, folders of CSV streams, HIRO trial folders, or a LeRobot dataset's episodes)",
             dir.display()
         );
     }

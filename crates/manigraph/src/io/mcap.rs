@@ -450,9 +450,21 @@ impl RosStreams {
 
 /// Parses MCAP bytes; `path` names the file in errors.
 pub fn parse(path: &Path, bytes: &[u8]) -> Result<Recording, ReadError> {
+    let mut streams = RosStreams::default();
+    add_messages(path, bytes, &mut streams, |channel, _| u32::from(channel))?;
+    streams.finish(path)
+}
+
+/// Adds the messages of MCAP `bytes` to `streams`, each under the key `key(channel id,
+/// topic)` gives its channel.
+pub(crate) fn add_messages(
+    path: &Path,
+    bytes: &[u8],
+    streams: &mut RosStreams,
+    mut key: impl FnMut(u16, &str) -> u32,
+) -> Result<(), ReadError> {
     let messages = mcap::MessageStream::new(bytes)
         .map_err(|e| ReadError::new(path, format!("not MCAP: {e}")))?;
-    let mut streams = RosStreams::default();
     for (index, message) in messages.enumerate() {
         let message = message.map_err(|e| ReadError::new(path, format!("message {index}: {e}")))?;
         let channel = &message.channel;
@@ -465,10 +477,11 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<Recording, ReadError> {
             _ => continue,
         };
         let data: &Cow<[u8]> = &message.data;
+        let topic = channel.topic.trim_start_matches('/');
         streams
             .add(
-                u32::from(channel.id),
-                channel.topic.trim_start_matches('/'),
+                key(channel.id, topic),
+                topic,
                 &message_type,
                 encoding,
                 channel.metadata.get(KIND_KEY).map(String::as_str),
@@ -481,5 +494,5 @@ pub fn parse(path: &Path, bytes: &[u8]) -> Result<Recording, ReadError> {
                 )
             })?;
     }
-    streams.finish(path)
+    Ok(())
 }

@@ -1,5 +1,5 @@
-//! Readers (and writers) of recordings and series: MCAP with ROS 2 or ROS 1 messages, ROS 1
-//! bags, LeRobot datasets (Parquet), CSV, HIRO trial folders, TCPD JSON.
+//! Readers (and writers) of recordings and series: MCAP with ROS 2 or ROS 1 messages, ROS 2
+//! bags (sqlite3 or MCAP storage), ROS 1 bags, LeRobot datasets (Parquet), CSV, HIRO trial folders, TCPD JSON.
 //!
 //! Every reader returns a [`ReadError`] naming the file, and where it applies the line and
 //! column, instead of panicking or returning partial data.
@@ -13,6 +13,7 @@ pub mod recording;
 pub mod ros1;
 pub mod ros2;
 pub mod rosbag;
+pub mod rosbag2;
 pub mod tcpd;
 
 use std::fmt;

@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use super::{ReadError, csv_recording, hiro, lerobot, mcap, rosbag};
+use super::{ReadError, csv_recording, hiro, lerobot, mcap, rosbag, rosbag2};
 use crate::signals::Recording;
 
 /// Formats a multi-stream [`Recording`] is read from.
@@ -12,6 +12,8 @@ pub enum RecordingFormat {
     Mcap,
     /// A ROS 1 `.bag` file ([`rosbag`]).
     Bag,
+    /// A ROS 2 bag: its folder, or one of its `.db3` files ([`rosbag2`]).
+    Rosbag2,
     /// A folder of CSV files, one per stream ([`csv_recording`]).
     CsvFolder,
     /// A HIRO trial folder ([`hiro`]).
@@ -32,9 +34,10 @@ fn has_csv(dir: &Path, depth: usize) -> bool {
 }
 
 impl RecordingFormat {
-    /// The format of `path`: an `.mcap`, `.bag` or `.parquet` file, a HIRO trial folder
-    /// (`R_Torques.dat`), a LeRobot dataset (`meta/info.json`), a folder holding CSV files
-    /// (directly or one level down); `None` otherwise.
+    /// The format of `path`: an `.mcap`, `.bag`, `.db3` or `.parquet` file, a HIRO trial
+    /// folder (`R_Torques.dat`), a LeRobot dataset (`meta/info.json`), a ROS 2 bag folder
+    /// (`metadata.yaml`, or `.db3` files), a folder holding CSV files (directly or one level
+    /// down); `None` otherwise.
     pub fn infer(path: &Path) -> Option<Self> {
         if path.is_file() {
             let is = |ext: &str| {
@@ -45,6 +48,8 @@ impl RecordingFormat {
                 Some(Self::Mcap)
             } else if is("bag") {
                 Some(Self::Bag)
+            } else if is("db3") {
+                Some(Self::Rosbag2)
             } else if is("parquet") {
                 Some(Self::LeRobot)
             } else {
@@ -56,6 +61,9 @@ impl RecordingFormat {
         }
         if lerobot::is_dataset(path) {
             return Some(Self::LeRobot);
+        }
+        if rosbag2::is_bag(path) {
+            return Some(Self::Rosbag2);
         }
         (path.is_dir() && has_csv(path, 1)).then_some(Self::CsvFolder)
     }
@@ -94,7 +102,7 @@ pub fn read_chosen(
         return Err(ReadError::new(
             path,
             if path.exists() {
-                "not a recording (an .mcap, .bag or .parquet file, a HIRO trial folder, a LeRobot dataset, a folder of CSV streams)"
+                "not a recording (an .mcap, .bag, .db3 or .parquet file, a ROS 2 bag folder, a HIRO trial folder, a LeRobot dataset, a folder of CSV streams)"
             } else {
                 "no such file or folder"
             },
@@ -109,6 +117,7 @@ pub fn read_chosen(
     match format {
         RecordingFormat::Mcap => mcap::read(path),
         RecordingFormat::Bag => rosbag::read(path),
+        RecordingFormat::Rosbag2 => rosbag2::read(path),
         RecordingFormat::CsvFolder => csv_recording::read_dir(path),
         RecordingFormat::Hiro => hiro::read_trial(path),
         RecordingFormat::LeRobot => match choice.episode {

@@ -1,0 +1,155 @@
+#!/usr/bin/env python3
+"""Make the ROS 2 bag fixtures, written by the `rosbags` library (an implementation of
+rosbag2 and of CDR independent of this project's), so that the rosbag2 reader is checked
+against bags another writer made.
+
+    pip install rosbags
+    python3 scripts/make_rosbag2_fixtures.py fixtures/hiro_snap fixtures/rosbag2
+
+- `sqlite3/`: the HIRO trial E-06 as `/pose` (geometry_msgs/msg/PoseStamped, the logged
+  roll pitch yaw turned into a quaternion, fixed axes: R = Rz(yaw) Ry(pitch) Rx(roll)) and
+  `/wrench` (geometry_msgs/msg/WrenchStamped), sqlite3 storage, uncompressed, metadata
+  version 8.
+- `sqlite3_file_zstd/`: the trial S-02 the same way, the database zstd-compressed as a
+  whole (compression mode FILE, `*.db3.zstd`), metadata version 9.
+- `sqlite3_message_zstd/` and `mcap_file_zstd/`: 300 frames of a made-up BioTac on
+  `/finger/biotac` (manigraph_msgs/msg/BioTac, registered from its message definition
+  below) and a two-joint `/gripper/joints` (sensor_msgs/msg/JointState); the first in
+  sqlite3 storage with each message zstd-compressed (compression mode MESSAGE), the second
+  in MCAP storage with the file zstd-compressed (FILE). Their values follow `biotac_frame`
+  and `joint_positions`, which the tests repeat.
+
+Header stamps and bag timestamps are the trials' times (to the nanosecond).
+"""
+import math
+import pathlib
+import shutil
+import sys
+
+import numpy as np
+from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+TRIALS = {"sqlite3": "failure/E-06", "sqlite3_file_zstd": "success/S-02"}
+
+BIOTAC = """\
+std_msgs/Header header
+uint16[19] electrodes
+uint16 pdc
+uint16 tac
+uint16 tdc
+uint16[22] pac
+"""
+
+
+def table(path):
+    return [[float(v) for v in line.split()] for line in path.read_text().splitlines()
+            if line.strip()]
+
+
+def quaternion(roll, pitch, yaw):
+    """w x y z of Rz(yaw) Ry(pitch) Rx(roll)."""
+    cr, sr = math.cos(roll / 2), math.sin(roll / 2)
+    cp, sp = math.cos(pitch / 2), math.sin(pitch / 2)
+    cy, sy = math.cos(yaw / 2), math.sin(yaw / 2)
+    return (cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy,
+            cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy)
+
+
+def biotac_frame(i):
+    """Electrodes, pdc, tac, tdc and the 22 pac samples of frame i."""
+    electrodes = [3000 + 17 * j + (i * (j + 1)) % 23 for j in range(19)]
+    pac = [2048 + ((i * 22 + k) * 37) % 101 - 50 for k in range(22)]
+    return electrodes, 1800 + 3 * i, 2100 + i % 11, 2500 - i, pac
+
+
+def joint_positions(i):
+    return [0.01 * i, -0.5 + 0.002 * i]
+
+
+def stamp(types, ns):
+    return types["builtin_interfaces/msg/Time"](sec=ns // 1_000_000_000,
+                                                nanosec=ns % 1_000_000_000)
+
+
+def header(types, ns, frame):
+    return types["std_msgs/msg/Header"](stamp=stamp(types, ns), frame_id=frame)
+
+
+def write_trial(store, trial, out, version, compression):
+    types = store.types
+    pose_rows = table(trial / "R_CartPos.dat")
+    wrench_rows = table(trial / "R_Torques.dat")
+    assert [r[0] for r in pose_rows] == [r[0] for r in wrench_rows], trial
+    writer = Writer(out, version=version, storage_plugin=StoragePlugin.SQLITE3)
+    if compression is not None:
+        writer.set_compression(compression, CompressionFormat.ZSTD)
+    with writer:
+        pose_topic = writer.add_connection("/pose", "geometry_msgs/msg/PoseStamped",
+                                           typestore=store)
+        wrench_topic = writer.add_connection("/wrench", "geometry_msgs/msg/WrenchStamped",
+                                             typestore=store)
+        for p, w in zip(pose_rows, wrench_rows):
+            ns = round(p[0] * 1e9)
+            qw, qx, qy, qz = quaternion(p[4], p[5], p[6])
+            pose = types["geometry_msgs/msg/PoseStamped"](
+                header=header(types, ns, "base"),
+                pose=types["geometry_msgs/msg/Pose"](
+                    position=types["geometry_msgs/msg/Point"](x=p[1], y=p[2], z=p[3]),
+                    orientation=types["geometry_msgs/msg/Quaternion"](x=qx, y=qy, z=qz, w=qw)))
+            vector = types["geometry_msgs/msg/Vector3"]
+            wrench = types["geometry_msgs/msg/WrenchStamped"](
+                header=header(types, ns, "wrist"),
+                wrench=types["geometry_msgs/msg/Wrench"](force=vector(x=w[1], y=w[2], z=w[3]),
+                                                         torque=vector(x=w[4], y=w[5], z=w[6])))
+            writer.write(pose_topic, ns,
+                         store.serialize_cdr(pose, "geometry_msgs/msg/PoseStamped"))
+            writer.write(wrench_topic, ns,
+                         store.serialize_cdr(wrench, "geometry_msgs/msg/WrenchStamped"))
+
+
+def write_biotac(store, out, storage, compression):
+    types = store.types
+    writer = Writer(out, version=9, storage_plugin=storage)
+    writer.set_compression(compression, CompressionFormat.ZSTD)
+    with writer:
+        finger = writer.add_connection("/finger/biotac", "manigraph_msgs/msg/BioTac",
+                                       typestore=store)
+        joints = writer.add_connection("/gripper/joints", "sensor_msgs/msg/JointState",
+                                       typestore=store)
+        for i in range(300):
+            ns = 1_000_000_000 + i * 10_000_000
+            electrodes, pdc, tac, tdc, pac = biotac_frame(i)
+            frame = types["manigraph_msgs/msg/BioTac"](
+                header=header(types, ns, "finger"),
+                electrodes=np.array(electrodes, np.uint16), pdc=pdc, tac=tac, tdc=tdc,
+                pac=np.array(pac, np.uint16))
+            writer.write(finger, ns, store.serialize_cdr(frame, "manigraph_msgs/msg/BioTac"))
+            state = types["sensor_msgs/msg/JointState"](
+                header=header(types, ns, ""), name=["finger_a", "finger_b"],
+                position=np.array(joint_positions(i), np.float64),
+                velocity=np.array([], np.float64), effort=np.array([], np.float64))
+            writer.write(joints, ns, store.serialize_cdr(state, "sensor_msgs/msg/JointState"))
+
+
+def main():
+    if len(sys.argv) != 3:
+        sys.exit(__doc__)
+    hiro, out = pathlib.Path(sys.argv[1]), pathlib.Path(sys.argv[2])
+    out.mkdir(parents=True, exist_ok=True)
+    store = get_typestore(Stores.ROS2_HUMBLE)
+    store.register(get_types_from_msg(BIOTAC, "manigraph_msgs/msg/BioTac"))
+    for name, compression, version in [("sqlite3", None, 8),
+                                       ("sqlite3_file_zstd", CompressionMode.FILE, 9)]:
+        shutil.rmtree(out / name, ignore_errors=True)
+        write_trial(store, hiro / TRIALS[name], out / name, version, compression)
+    for name, storage, compression in [
+            ("sqlite3_message_zstd", StoragePlugin.SQLITE3, CompressionMode.MESSAGE),
+            ("mcap_file_zstd", StoragePlugin.MCAP, CompressionMode.FILE)]:
+        shutil.rmtree(out / name, ignore_errors=True)
+        write_biotac(store, out / name, storage, compression)
+    print(f"four bags into {out}")
+
+
+if __name__ == "__main__":
+    main()
