@@ -106,13 +106,13 @@ def segment(
 
 def read_recording(
     path: _Path,
-    format: Optional[Literal["mcap", "bag", "csv", "hiro", "lerobot"]] = None,
+    format: Optional[Literal["mcap", "bag", "rosbag2", "csv", "hiro", "lerobot"]] = None,
     episode: Optional[int] = None,
     column_kinds: Optional[Mapping[str, _StreamKind]] = None,
 ) -> dict[str, Stream]:
-    """The streams of a robot recording (MCAP of ROS 2 or ROS 1 messages, ROS 1 bag, CSV
-    folder, HIRO trial, LeRobot dataset or Parquet file); of a LeRobot dataset, `episode`
-    picks the episode and `column_kinds` gives a column's kind."""
+    """The streams of a robot recording (MCAP of ROS 2 or ROS 1 messages, ROS 1 bag, ROS 2
+    bag folder or .db3 file, CSV folder, HIRO trial, LeRobot dataset or Parquet file); of a
+    LeRobot dataset, `episode` picks the episode and `column_kinds` gives a column's kind."""
 
 def lerobot_episodes(path: _Path, task_index: Optional[int] = None) -> list[int]:
     """The episode indices of a LeRobot dataset or Parquet file (of one task if given)."""

@@ -15,6 +15,8 @@ pub(crate) enum RecordingFormat {
     Mcap,
     /// A ROS 1 bag.
     Bag,
+    /// A ROS 2 bag (its folder, or one of its .db3 files).
+    Rosbag2,
     /// A folder of CSV files, one per stream.
     Csv,
     /// A HIRO trial folder.
@@ -28,6 +30,7 @@ impl From<RecordingFormat> for Format {
         match f {
             RecordingFormat::Mcap => Format::Mcap,
             RecordingFormat::Bag => Format::Bag,
+            RecordingFormat::Rosbag2 => Format::Rosbag2,
             RecordingFormat::Csv => Format::CsvFolder,
             RecordingFormat::Hiro => Format::Hiro,
             RecordingFormat::Lerobot => Format::LeRobot,

@@ -18,6 +18,7 @@ pub(crate) enum FormatArg {
     Hiro,
     Mcap,
     Bag,
+    Rosbag2,
     Lerobot,
 }
 
@@ -155,6 +156,13 @@ pub(crate) fn read_series(
         }
         Some(FormatArg::Bag) => {
             return recording_series(&read_recording(path, Some(RecordingFormat::Bag), choice)?);
+        }
+        Some(FormatArg::Rosbag2) => {
+            return recording_series(&read_recording(
+                path,
+                Some(RecordingFormat::Rosbag2),
+                choice,
+            )?);
         }
         Some(FormatArg::Lerobot) => {
             return recording_series(&read_recording(

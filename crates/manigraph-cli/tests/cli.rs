@@ -725,3 +725,104 @@ fn lerobot_datasets_segment_by_episode_and_learn_from_every_episode() {
     let (ok, stdout, stderr) = manigraph(&[&["learn", v3, "--out", out], &kinds[..]].concat());
     assert!(ok && stdout.contains("2 demonstrations"), "{stderr}");
 }
+
+/// Copies the files directly in `from` into the new folder `to`.
+fn copy_folder(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).expect("mkdir");
+    for entry in std::fs::read_dir(from).expect("lists") {
+        let path = entry.expect("entry").path();
+        std::fs::copy(&path, to.join(path.file_name().expect("name"))).expect("copies");
+    }
+}
+
+#[test]
+fn ros2_bags_segment_and_learn_as_the_same_trials_in_a_lerobot_dataset() {
+    let bag = fixtures().join("rosbag2/sqlite3");
+    let db3 = bag.join("sqlite3.db3");
+    let (bag, db3) = (bag.to_str().expect("utf-8"), db3.to_str().expect("utf-8"));
+    let (ok, folder, stderr) = manigraph(&["segment", bag]);
+    assert!(ok, "{stderr}");
+    let (ok, file, stderr) = manigraph(&["segment", db3, "--format", "rosbag2"]);
+    assert!(ok && file == folder, "{stderr}");
+    let json: serde_json::Value = serde_json::from_str(&folder).expect("json");
+    assert_eq!(json["n_obs"], 2001);
+    // Not a bag.
+    let trial = fixtures().join("hiro_snap/success/S-02");
+    let (ok, _, stderr) = manigraph(&[
+        "segment",
+        trial.to_str().expect("utf-8"),
+        "--format",
+        "rosbag2",
+    ]);
+    assert!(
+        !ok && stderr.contains("no metadata.yaml and no .db3 files"),
+        "{stderr}"
+    );
+    // The trials S-02 and E-06 as two bag folders, in the order of the LeRobot dataset's
+    // episodes: the same skills, to the goals' last digits (both hold the float64 values).
+    let dir = scratch("rosbag2");
+    let demos = dir.path().join("demos");
+    copy_folder(
+        &fixtures().join("rosbag2/sqlite3_file_zstd"),
+        &demos.join("a_S-02"),
+    );
+    copy_folder(&fixtures().join("rosbag2/sqlite3"), &demos.join("b_E-06"));
+    let learned = |input: &Path, out: &str| -> serde_json::Value {
+        let out = dir.path().join(out);
+        let (ok, stdout, stderr) = manigraph(&[
+            "learn",
+            input.to_str().expect("utf-8"),
+            "--out",
+            out.to_str().expect("utf-8"),
+        ]);
+        assert!(ok && stdout.contains("2 demonstrations"), "{stderr}");
+        serde_json::from_str(
+            &std::fs::read_to_string(out.join("skill_graph.json")).expect("written"),
+        )
+        .expect("valid")
+    };
+    let from_bags = learned(&demos, "bags");
+    let from_lerobot = learned(&fixtures().join("lerobot/v2.1"), "lerobot");
+    let ids: Vec<&str> = from_bags["demos"]
+        .as_array()
+        .expect("demos")
+        .iter()
+        .map(|d| d["id"].as_str().expect("id"))
+        .collect();
+    assert_eq!(ids, ["a_S-02", "b_E-06"]);
+    // The bag's times are whole nanoseconds: durations agree to 1e-9 s.
+    assert_json_close(&from_bags["nodes"], &from_lerobot["nodes"], "nodes");
+    assert_json_close(&from_bags["edges"], &from_lerobot["edges"], "edges");
+    assert_eq!(from_bags["nodes"].as_array().map(Vec::len), Some(12));
+}
+
+/// `a` and `b` alike, their numbers within 1e-9 (relative to 1 + |b|).
+fn assert_json_close(a: &serde_json::Value, b: &serde_json::Value, at: &str) {
+    use serde_json::Value;
+    match (a, b) {
+        (Value::Number(x), Value::Number(y)) => {
+            let (x, y) = (x.as_f64().expect("f64"), y.as_f64().expect("f64"));
+            assert!(
+                (x - y).abs() <= 1e-9 * (1.0 + y.abs()),
+                "{at}: {x} against {y}"
+            );
+        }
+        (Value::Array(x), Value::Array(y)) => {
+            assert_eq!(x.len(), y.len(), "{at}: lengths");
+            for (i, (x, y)) in x.iter().zip(y).enumerate() {
+                assert_json_close(x, y, &format!("{at}[{i}]"));
+            }
+        }
+        (Value::Object(x), Value::Object(y)) => {
+            assert_eq!(
+                x.keys().collect::<Vec<_>>(),
+                y.keys().collect::<Vec<_>>(),
+                "{at}"
+            );
+            for (k, x) in x {
+                assert_json_close(x, &y[k], &format!("{at}.{k}"));
+            }
+        }
+        _ => assert_eq!(a, b, "{at}"),
+    }
+}

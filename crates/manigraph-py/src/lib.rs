@@ -189,9 +189,9 @@ fn segment<'py>(
 }
 
 /// The streams of a robot recording — an `.mcap` file of ROS 2 or ROS 1 messages, a ROS 1
-/// `.bag`, a folder of CSV streams, a HIRO trial folder, or a LeRobot dataset or one of its
-/// `.parquet` files (`format`: `"mcap"`, `"bag"`, `"csv"`, `"hiro"`, `"lerobot"`; inferred
-/// when `None`) — as a dict from stream name to a dict of `kind` (`StreamKind::name`:
+/// `.bag`, a ROS 2 bag (its folder or a `.db3` file), a folder of CSV streams, a HIRO trial
+/// folder, or a LeRobot dataset or one of its `.parquet` files (`format`: `"mcap"`, `"bag"`,
+/// `"rosbag2"`, `"csv"`, `"hiro"`, `"lerobot"`; inferred when `None`) — as a dict from stream name to a dict of `kind` (`StreamKind::name`:
 /// `"pose"`, `"object_pose"`, `"electrodes"`, `"pressure"`, `"vibration"`, `"wrench"`,
 /// `"temperature"` or `"other"`), `channels` (names), `times` (seconds, 1-D) and `values`
 /// (rows × channels). Of a LeRobot dataset, `episode` picks the episode (needed where it
@@ -212,12 +212,13 @@ fn read_recording<'py>(
         None => RecordingFormat::infer(&path),
         Some("mcap") => Some(RecordingFormat::Mcap),
         Some("bag") => Some(RecordingFormat::Bag),
+        Some("rosbag2") => Some(RecordingFormat::Rosbag2),
         Some("csv") => Some(RecordingFormat::CsvFolder),
         Some("hiro") => Some(RecordingFormat::Hiro),
         Some("lerobot") => Some(RecordingFormat::LeRobot),
         Some(other) => {
             return Err(value_error(format!(
-                "format: {other:?} is not \"mcap\", \"bag\", \"csv\", \"hiro\" or \"lerobot\""
+                "format: {other:?} is not \"mcap\", \"bag\", \"rosbag2\", \"csv\", \"hiro\" or \"lerobot\""
             )));
         }
     };

@@ -109,6 +109,26 @@ def test_read_recording_reads_a_lerobot_episode_as_the_trial_it_came_from():
         manigraph.read_recording(FIXTURES / "hiro_snap/failure/E-06", episode=0)
 
 
+def test_read_recording_reads_a_ros2_bag_as_the_trial_it_came_from():
+    trial = manigraph.read_recording(FIXTURES / "hiro_snap/success/S-02")
+    # Compressed as a file (rosbags wrote it): folder and format inferred, or named.
+    for streams in (manigraph.read_recording(FIXTURES / "rosbag2/sqlite3_file_zstd"),
+                    manigraph.read_recording(FIXTURES / "rosbag2/sqlite3_file_zstd",
+                                             format="rosbag2")):
+        assert set(streams) == {"pose", "wrench"}
+        for kind in ("pose", "wrench"):
+            ours, theirs = streams[kind], trial[kind]
+            assert ours["kind"] == kind
+            np.testing.assert_allclose(ours["times"], theirs["times"], atol=1e-9)
+            np.testing.assert_array_equal(ours["values"][:, :3], theirs["values"][:, :3])
+        # The same rotations, whatever the quaternions' signs.
+        dots = np.abs(np.sum(streams["pose"]["values"][:, 3:] * trial["pose"]["values"][:, 3:],
+                             axis=1))
+        np.testing.assert_allclose(dots, 1.0, atol=1e-12)
+    with pytest.raises(OSError, match="no metadata.yaml and no .db3 files"):
+        manigraph.read_recording(FIXTURES / "hiro_snap/success/S-02", format="rosbag2")
+
+
 def test_read_recording_reorders_a_pose_named_in_ros_order(tmp_path):
     pa = pytest.importorskip("pyarrow")
     pq = pytest.importorskip("pyarrow.parquet")
