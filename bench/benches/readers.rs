@@ -2,15 +2,18 @@
 //! 200 Hz — from the text files it was published as, and from the LeRobot datasets made of
 //! it (`fixtures/lerobot`, written by pyarrow): a float64 Parquet file of the one episode
 //! (v2.1), and a float32 file of two episodes, byte-stream-split and zstd-compressed, from
-//! which the episode is picked (v3.0).
+//! which the episode is picked (v3.0); and from the ROS 2 bag made of it
+//! (`fixtures/rosbag2/sqlite3_file_zstd`, written by `rosbags`): sqlite3 storage as it is
+//! shipped, zstd-compressed as a file, and decompressed beforehand into an uncompressed bag.
 //!
 //! The baseline in the same process is the HIRO text reader; the ratios are what the
-//! Parquet reader costs against it. The files are read from disk each time (the page
+//! Parquet and rosbag2 readers cost against it. The files are read from disk each time (the page
 //! cache holds them). `cargo bench -p manigraph-bench --bench readers`
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use manigraph::io::hiro;
 use manigraph::io::lerobot::{self, LeRobotOptions};
+use manigraph::io::rosbag2;
 use manigraph::signals::StreamKind;
 use std::path::Path;
 
@@ -28,7 +31,14 @@ fn bench(c: &mut Criterion) {
         .into(),
         ..LeRobotOptions::default()
     };
-    // The same rows from all three.
+    let bag = fixtures.join("rosbag2/sqlite3_file_zstd");
+    // The same bag uncompressed: its database decompressed, its metadata saying so.
+    let scratch = tempfile::tempdir().expect("tempdir");
+    let compressed = std::fs::File::open(bag.join("sqlite3_file_zstd.db3.zstd")).expect("bag");
+    let database = zstd::stream::decode_all(compressed).expect("zstd");
+    std::fs::write(scratch.path().join("s02.db3"), database).expect("writes");
+    let plain_bag = scratch.path().join("s02.db3");
+    // The same rows from all of them.
     let rows =
         |r: &manigraph::signals::Recording| r.stream(StreamKind::Wrench).map(|s| s.times.len());
     let expected = rows(&hiro::read_trial(&trial).expect("trial"));
@@ -40,6 +50,8 @@ fn bench(c: &mut Criterion) {
         rows(&lerobot::read_episode(&v3, 0, &kinds).expect("v3.0")),
         expected
     );
+    assert_eq!(rows(&rosbag2::read(&bag).expect("bag")), expected);
+    assert_eq!(rows(&rosbag2::read(&plain_bag).expect("bag")), expected);
     let mut group = c.benchmark_group("s02_trial");
     group.sample_size(30);
     group.bench_function("hiro_text", |b| {
@@ -50,6 +62,12 @@ fn bench(c: &mut Criterion) {
     });
     group.bench_function("lerobot_v3_float32_pick_episode", |b| {
         b.iter(|| lerobot::read_episode(&v3, 0, &kinds).expect("v3.0"))
+    });
+    group.bench_function("rosbag2_sqlite3", |b| {
+        b.iter(|| rosbag2::read(&plain_bag).expect("bag"))
+    });
+    group.bench_function("rosbag2_sqlite3_file_zstd", |b| {
+        b.iter(|| rosbag2::read(&bag).expect("bag"))
     });
     group.finish();
 }
