@@ -150,6 +150,14 @@ fn bags_compressed_by_message_and_in_mcap_storage_read_their_tactile_frames() {
         rosbag2::read(&bag("mcap_file_zstd")).expect("reads"),
         sqlite
     );
+    // Files compressed as a whole, given alone: read as the metadata beside them lists them.
+    let file = bag("mcap_file_zstd").join("mcap_file_zstd.mcap.zstd");
+    assert_eq!(rosbag2::read(&file).expect("reads"), sqlite);
+    let file = bag("sqlite3_file_zstd").join("sqlite3_file_zstd.db3.zstd");
+    assert_same_as_trial(
+        &rosbag2::read(&file).expect("reads"),
+        &trial("success/S-02"),
+    );
 }
 
 #[test]
@@ -284,6 +292,12 @@ fn bad_metadata_is_refused_by_field_and_line() {
         (
             good.replace("- sqlite3.db3", "- missing.db3"),
             "relative_file_paths: missing.db3 is not a file in",
+        ),
+        (
+            good.replace("storage_identifier: sqlite3", "storage_identifier: mcap")
+                .replace("compression_mode: ''", "compression_mode: MESSAGE")
+                .replace("compression_format: ''", "compression_format: zstd"),
+            "MESSAGE compression of MCAP storage is not read",
         ),
         (
             good.replace("rosbag2_bagfile_information:", "bagfile:"),

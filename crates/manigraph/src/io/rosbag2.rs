@@ -5,9 +5,11 @@
 //! from an MCAP file, each message at its header's stamp; other topics are skipped, and a bag
 //! with none of these is an error.
 //!
-//! Also read: a lone `.db3` file (compressed by message if the `metadata.yaml` beside it
-//! says so), and a folder of `.db3` files without its `metadata.yaml`, as a recording stopped
-//! before it was written leaves them (read in the order of their names, uncompressed).
+//! Also read: one file of a bag alone (stored and compressed as the `metadata.yaml` beside
+//! it says, where it lists the file; else a `.db3` or `.mcap` by its extension,
+//! uncompressed), and a folder of `.db3` files without its `metadata.yaml`, as a recording
+//! stopped before it was written leaves them (read in the order of their names,
+//! uncompressed).
 //!
 //! A bag split into several files is one recording: a topic is one stream across the files,
 //! its streams in the order the topics first appear.
@@ -213,7 +215,8 @@ fn topic_key(keys: &mut BTreeMap<String, u32>, topic: &str) -> u32 {
 /// use std::path::Path;
 /// // The HIRO trial S-02 as a ROS 2 bag, its database zstd-compressed (the repository's
 /// // fixtures, written by the `rosbags` library).
-/// let bag = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/rosbag2/sqlite3_file_zstd");
+/// let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures");
+/// let bag = fixtures.join("rosbag2/sqlite3_file_zstd");
 /// let recording = rosbag2::read(&bag)?;
 /// let wrench = recording.stream(StreamKind::Wrench).expect("the /wrench topic");
 /// assert_eq!((wrench.name.as_str(), wrench.times.len()), ("wrench", 6659));
@@ -222,22 +225,28 @@ fn topic_key(keys: &mut BTreeMap<String, u32>, topic: &str) -> u32 {
 pub fn read(path: &Path) -> Result<Recording, ReadError> {
     let mut topics = Topics::default();
     if path.is_file() {
-        let compression = match path.parent() {
+        // One file of a bag: stored and compressed as the metadata beside it says where it
+        // lists the file; else told by its extension, uncompressed.
+        let listed = match path.parent() {
             Some(dir) if dir.join(METADATA).is_file() => {
                 let info = read_metadata(dir)?;
-                let listed = info
-                    .files
+                let name = path.file_name();
+                info.files
                     .iter()
-                    .any(|f| Some(f.as_os_str()) == path.file_name());
-                if listed {
-                    info.compression
-                } else {
-                    Compression::None
-                }
+                    .any(|f| Some(f.as_os_str()) == name)
+                    .then_some((info.storage, info.compression))
             }
-            _ => Compression::None,
+            _ => None,
         };
-        read_sqlite_file(path, compression, &mut topics)?;
+        let is_mcap = path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("mcap"));
+        let (storage, compression) = listed.unwrap_or(if is_mcap {
+            (Storage::Mcap, Compression::None)
+        } else {
+            (Storage::Sqlite3, Compression::None)
+        });
+        read_storage_file(path, storage, compression, &mut topics)?;
         return topics.streams.finish(path);
     }
     if !path.join(METADATA).is_file() {
@@ -249,35 +258,49 @@ pub fn read(path: &Path) -> Result<Recording, ReadError> {
             ));
         }
         for file in files {
-            read_sqlite_file(&file, Compression::None, &mut topics)?;
+            read_storage_file(&file, Storage::Sqlite3, Compression::None, &mut topics)?;
         }
         return topics.streams.finish(path);
     }
     let info = read_metadata(path)?;
+    if info.storage == Storage::Mcap && info.compression == Compression::Message {
+        return Err(ReadError::new(
+            &path.join(METADATA),
+            "rosbag2_bagfile_information.compression_mode: MESSAGE compression of MCAP storage is not read (MCAP compresses its own chunks; record with --compression-mode file, or none)",
+        ));
+    }
     for file in &info.files {
-        let file = path.join(file);
-        match info.storage {
-            Storage::Sqlite3 => read_sqlite_file(&file, info.compression, &mut topics)?,
-            Storage::Mcap => {
-                let bytes = match info.compression {
-                    Compression::None => std::fs::read(&file)
-                        .map_err(|e| ReadError::new(&file, format!("cannot read: {e}")))?,
-                    Compression::File => decompress_file(&file)?,
-                    Compression::Message => {
-                        return Err(ReadError::new(
-                            &path.join(METADATA),
-                            "rosbag2_bagfile_information.compression_mode: MESSAGE compression of MCAP storage is not read (MCAP compresses its own chunks; record with --compression-mode file, or none)",
-                        ));
-                    }
-                };
-                let keys = &mut topics.keys;
-                mcap::add_messages(&file, &bytes, &mut topics.streams, |_, topic| {
-                    topic_key(keys, topic)
-                })?;
-            }
-        }
+        read_storage_file(
+            &path.join(file),
+            info.storage,
+            info.compression,
+            &mut topics,
+        )?;
     }
     topics.streams.finish(path)
+}
+
+/// Adds the messages of one storage file of a bag to `topics`.
+fn read_storage_file(
+    file: &Path,
+    storage: Storage,
+    compression: Compression,
+    topics: &mut Topics,
+) -> Result<(), ReadError> {
+    match storage {
+        Storage::Sqlite3 => read_sqlite_file(file, compression, topics),
+        Storage::Mcap => {
+            let bytes = match compression {
+                Compression::File => decompress_file(file)?,
+                _ => std::fs::read(file)
+                    .map_err(|e| ReadError::new(file, format!("cannot read: {e}")))?,
+            };
+            let keys = &mut topics.keys;
+            mcap::add_messages(file, &bytes, &mut topics.streams, |_, topic| {
+                topic_key(keys, topic)
+            })
+        }
+    }
 }
 
 fn decompress_file(path: &Path) -> Result<Vec<u8>, ReadError> {
