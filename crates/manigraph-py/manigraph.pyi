@@ -109,10 +109,15 @@ def read_recording(
     format: Optional[Literal["mcap", "bag", "rosbag2", "csv", "hiro", "lerobot"]] = None,
     episode: Optional[int] = None,
     column_kinds: Optional[Mapping[str, _StreamKind]] = None,
+    tf_tool: Optional[str] = None,
+    tf_object: Optional[str] = None,
+    tf_base: Optional[str] = None,
 ) -> dict[str, Stream]:
     """The streams of a robot recording (MCAP of ROS 2 or ROS 1 messages, ROS 1 bag, ROS 2
     bag folder or .db3 file, CSV folder, HIRO trial, LeRobot dataset or Parquet file); of a
-    LeRobot dataset, `episode` picks the episode and `column_kinds` gives a column's kind."""
+    LeRobot dataset, `episode` picks the episode and `column_kinds` gives a column's kind;
+    of a ROS recording, `tf_tool` and `tf_object` name /tf frames whose poses become the
+    streams `tf/FRAME`, in the frame `tf_base` (the root of the tool's tree by default)."""
 
 def lerobot_episodes(path: _Path, task_index: Optional[int] = None) -> list[int]:
     """The episode indices of a LeRobot dataset or Parquet file (of one task if given)."""

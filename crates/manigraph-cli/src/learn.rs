@@ -1,6 +1,6 @@
 //! `manigraph learn`: segment the successful demonstrations and build the skill graph.
 
-use crate::recordings::{LeRobotArgs, RecordingFormat};
+use crate::recordings::{LeRobotArgs, RecordingFormat, TfArgs};
 use crate::segment::ModelOptions;
 use anyhow::{Context, Result, bail};
 use clap::Args;
@@ -75,6 +75,8 @@ pub(crate) struct LearnArgs {
     model: ModelOptions,
     #[command(flatten)]
     columns: LeRobotArgs,
+    #[command(flatten)]
+    tf: TfArgs,
 }
 
 /// One demonstration: a recording file or folder, read when needed, or an episode of a
@@ -121,7 +123,13 @@ impl Demo {
                 path,
                 format: Format::LeRobot,
             } => Cow::Owned(lerobot::read_single(path, &args.columns.options())?),
-            Demo::File { path, format } => Cow::Owned(recording::read(path, Some(*format))?),
+            Demo::File { path, format } => {
+                let choice = recording::Choice {
+                    tf: args.tf.choice(),
+                    ..recording::Choice::default()
+                };
+                Cow::Owned(recording::read_chosen(path, Some(*format), &choice)?)
+            }
             Demo::Episode { recording, .. } => Cow::Borrowed(recording),
         })
     }
@@ -212,6 +220,12 @@ fn segment_demo(demo: &Demo, args: &LearnArgs) -> Result<DemoSegments> {
                 "{} (a LeRobot column is a pose by its name, e.g. observation.pose, or by --column-kind COLUMN=pose)",
                 demo.place()
             ),
+            Format::Mcap | Format::Bag | Format::Rosbag2 if args.tf.choice().tool.is_none() => {
+                format!(
+                    "{} (a ROS recording's tool pose is a PoseStamped topic, or a /tf frame given by --tf-tool FRAME)",
+                    demo.place()
+                )
+            }
             _ => demo.place(),
         })
 }

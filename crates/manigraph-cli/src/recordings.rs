@@ -5,7 +5,8 @@ use std::path::Path;
 use anyhow::{Result, bail};
 use clap::Args;
 use manigraph::io::lerobot::LeRobotOptions;
-use manigraph::io::recording::{self, LeRobotChoice, RecordingFormat as Format};
+use manigraph::io::recording::{self, Choice, LeRobotChoice, RecordingFormat as Format};
+use manigraph::io::tf::TfChoice;
 use manigraph::signals::{Recording, StreamKind};
 
 /// Multi-stream recording formats.
@@ -73,6 +74,33 @@ impl LeRobotArgs {
     }
 }
 
+/// Which `/tf` frames of a ROS recording (MCAP, ROS 1 or ROS 2 bag) become pose streams.
+#[derive(Args, Debug, Clone, Default)]
+pub(crate) struct TfArgs {
+    /// ROS recordings: the tool's frame in /tf and /tf_static; its pose becomes the stream
+    /// tf/FRAME, the recording's tool pose.
+    #[arg(long = "tf-tool", value_name = "FRAME")]
+    tool: Option<String>,
+    /// ROS recordings: the object's frame in /tf; its pose becomes the object pose tf/FRAME.
+    #[arg(long = "tf-object", value_name = "FRAME")]
+    object: Option<String>,
+    /// ROS recordings: the frame the /tf poses are expressed in (default: the root of the
+    /// tool's transform tree).
+    #[arg(long = "tf-base", value_name = "FRAME")]
+    base: Option<String>,
+}
+
+impl TfArgs {
+    /// The frames chosen.
+    pub(crate) fn choice(&self) -> TfChoice {
+        TfChoice {
+            tool: self.tool.clone(),
+            object: self.object.clone(),
+            base: self.base.clone(),
+        }
+    }
+}
+
 fn column_kind(text: &str) -> Result<(String, StreamKind), String> {
     let (column, kind) = text
         .split_once('=')
@@ -93,14 +121,24 @@ pub(crate) struct RecordingChoice {
     episode: Option<i64>,
     #[command(flatten)]
     columns: LeRobotArgs,
+    #[command(flatten)]
+    tf: TfArgs,
 }
 
 impl RecordingChoice {
-    /// An error unless nothing was chosen: for a `path` that is not a LeRobot dataset.
-    pub(crate) fn only_for_lerobot(&self, path: &Path) -> Result<()> {
-        if self.episode.is_some() || self.columns.is_set() {
+    /// An error unless nothing was chosen of what a recording in `format` does not hold:
+    /// for a `path` that is not a LeRobot dataset, or not a ROS recording (`None`: neither).
+    pub(crate) fn only_for(&self, path: &Path, format: Option<Format>) -> Result<()> {
+        if format != Some(Format::LeRobot) && (self.episode.is_some() || self.columns.is_set()) {
             bail!(
                 "{}: --episode, --column-kind and --task-index are for LeRobot datasets (give --format lerobot if it is one)",
+                path.display()
+            );
+        }
+        let ros = matches!(format, Some(Format::Mcap | Format::Bag | Format::Rosbag2));
+        if !ros && !self.tf.choice().is_empty() {
+            bail!(
+                "{}: --tf-tool, --tf-object and --tf-base are for ROS recordings (MCAP, ROS 1 and ROS 2 bags)",
                 path.display()
             );
         }
@@ -109,19 +147,20 @@ impl RecordingChoice {
 }
 
 /// Reads the recording at `path` in `format` (inferred when `None`), the episode `choice`
-/// names of a LeRobot dataset.
+/// names of a LeRobot dataset, with the `/tf` frames it names of a ROS recording.
 pub(crate) fn read_recording(
     path: &Path,
     format: Option<RecordingFormat>,
     choice: &RecordingChoice,
 ) -> Result<Recording> {
     let format = format.map(Format::from).or_else(|| Format::infer(path));
-    if format != Some(Format::LeRobot) {
-        choice.only_for_lerobot(path)?;
-    }
-    let chosen = LeRobotChoice {
-        episode: choice.episode,
-        options: choice.columns.options(),
+    choice.only_for(path, format)?;
+    let chosen = Choice {
+        lerobot: LeRobotChoice {
+            episode: choice.episode,
+            options: choice.columns.options(),
+        },
+        tf: choice.tf.choice(),
     };
     Ok(recording::read_chosen(path, format, &chosen)?)
 }

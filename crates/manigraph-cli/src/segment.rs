@@ -185,7 +185,7 @@ pub(crate) fn read_series(
             ),
         },
     };
-    choice.only_for_lerobot(path)?;
+    choice.only_for(path, None)?;
     let series = match format {
         Format::Tcpd => tcpd::read(path)?,
         Format::Csv => csv::read(path)?,

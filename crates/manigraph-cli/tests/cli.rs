@@ -826,3 +826,54 @@ fn assert_json_close(a: &serde_json::Value, b: &serde_json::Value, at: &str) {
         _ => assert_eq!(a, b, "{at}"),
     }
 }
+
+#[test]
+fn a_tf_frame_is_the_tool_pose_of_a_ros_recording() {
+    let bag = fixtures().join("rosbag2/tf");
+    let bag = bag.to_str().expect("utf-8");
+    // The wrench alone, and with the tool's pose from /tf.
+    let (ok, alone, stderr) = manigraph(&["segment", bag]);
+    assert!(ok, "{stderr}");
+    let (ok, with_tool, stderr) = manigraph(&["segment", bag, "--tf-tool", "tool"]);
+    assert!(ok && with_tool != alone, "{stderr}");
+    let (ok, _, stderr) = manigraph(&["segment", bag, "--tf-tool", "gripper"]);
+    assert!(
+        !ok && stderr.contains("frame gripper is not in the recording's transforms"),
+        "{stderr}"
+    );
+    let trial = fixtures().join("hiro_snap/success/S-02");
+    let (ok, _, stderr) = manigraph(&[
+        "segment",
+        trial.to_str().expect("utf-8"),
+        "--tf-tool",
+        "tool",
+    ]);
+    assert!(
+        !ok && stderr.contains("--tf-tool, --tf-object and --tf-base are for ROS recordings"),
+        "{stderr}"
+    );
+    let dir = scratch("tf");
+    let svg = dir.path().join("tf.svg");
+    let (ok, _, stderr) = manigraph(&[
+        "plot",
+        bag,
+        "--tf-tool",
+        "tool",
+        "--tf-base",
+        "camera",
+        "--out",
+        svg.to_str().expect("utf-8"),
+    ]);
+    assert!(ok && svg.is_file(), "{stderr}");
+    // learn needs the tool's pose: from /tf when the frame is named.
+    let demos = dir.path().join("demos");
+    for name in ["a", "b"] {
+        copy_folder(&fixtures().join("rosbag2/tf"), &demos.join(name));
+    }
+    let out = dir.path().join("model");
+    let (demos, out) = (demos.to_str().expect("utf-8"), out.to_str().expect("utf-8"));
+    let (ok, _, stderr) = manigraph(&["learn", demos, "--out", out]);
+    assert!(!ok && stderr.contains("--tf-tool FRAME"), "{stderr}");
+    let (ok, stdout, stderr) = manigraph(&["learn", demos, "--out", out, "--tf-tool", "tool"]);
+    assert!(ok && stdout.contains("2 demonstrations"), "{stderr}");
+}

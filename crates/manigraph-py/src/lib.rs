@@ -196,18 +196,27 @@ fn segment<'py>(
 /// `"temperature"` or `"other"`), `channels` (names), `times` (seconds, 1-D) and `values`
 /// (rows × channels). Of a LeRobot dataset, `episode` picks the episode (needed where it
 /// holds several) and `column_kinds` gives the kind of a column's stream where its name does
-/// not tell it (`{"observation.state": "pose"}`).
+/// not tell it (`{"observation.state": "pose"}`). Of a ROS recording (MCAP, ROS 1 or ROS 2
+/// bag), `tf_tool` and `tf_object` name `/tf` frames whose poses become the streams
+/// `tf/FRAME` (the tool's pose, the object's), in the frame `tf_base` (the root of the
+/// tool's transform tree when `None`).
 #[pyfunction]
-#[pyo3(signature = (path, format=None, episode=None, column_kinds=None))]
+#[pyo3(signature = (path, format=None, episode=None, column_kinds=None, tf_tool=None, tf_object=None, tf_base=None))]
+// One argument per Python keyword.
+#[allow(clippy::too_many_arguments)]
 fn read_recording<'py>(
     py: Python<'py>,
     path: PathBuf,
     format: Option<&str>,
     episode: Option<i64>,
     column_kinds: Option<BTreeMap<String, String>>,
+    tf_tool: Option<String>,
+    tf_object: Option<String>,
+    tf_base: Option<String>,
 ) -> PyResult<Bound<'py, PyDict>> {
     use manigraph::io::lerobot::LeRobotOptions;
-    use manigraph::io::recording::{LeRobotChoice, RecordingFormat, read_chosen};
+    use manigraph::io::recording::{Choice, LeRobotChoice, RecordingFormat, read_chosen};
+    use manigraph::io::tf::TfChoice;
     let format = match format {
         None => RecordingFormat::infer(&path),
         Some("mcap") => Some(RecordingFormat::Mcap),
@@ -240,7 +249,25 @@ fn read_recording<'py>(
             path.display()
         )));
     }
-    let choice = LeRobotChoice { episode, options };
+    let tf = TfChoice {
+        tool: tf_tool,
+        object: tf_object,
+        base: tf_base,
+    };
+    let ros = matches!(
+        format,
+        Some(RecordingFormat::Mcap | RecordingFormat::Bag | RecordingFormat::Rosbag2)
+    );
+    if !ros && !tf.is_empty() {
+        return Err(value_error(format!(
+            "{}: tf_tool, tf_object and tf_base are for ROS recordings (MCAP, ROS 1 and ROS 2 bags)",
+            path.display()
+        )));
+    }
+    let choice = Choice {
+        lerobot: LeRobotChoice { episode, options },
+        tf,
+    };
     let recording = py
         .detach(|| read_chosen(&path, format, &choice))
         .map_err(|e| PyOSError::new_err(e.to_string()))?;

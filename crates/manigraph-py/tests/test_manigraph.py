@@ -129,6 +129,29 @@ def test_read_recording_reads_a_ros2_bag_as_the_trial_it_came_from():
         manigraph.read_recording(FIXTURES / "hiro_snap/success/S-02", format="rosbag2")
 
 
+def test_read_recording_reads_the_tool_pose_from_tf():
+    bag = FIXTURES / "rosbag2/tf"
+    assert set(manigraph.read_recording(bag)) == {"wrench"}
+    streams = manigraph.read_recording(bag, tf_tool="tool", tf_base="camera")
+    tool = streams["tf/tool"]
+    assert tool["kind"] == "pose" and tool["values"].shape == (299, 7)
+    # The same stream from the ROS 1 bag of the same transforms.
+    ros1 = manigraph.read_recording(FIXTURES / "rosbag1/tf.bag", tf_tool="tool",
+                                    tf_base="camera")
+    np.testing.assert_array_equal(ros1["tf/tool"]["values"], tool["values"])
+    # At 2 s: the link turned 0.5 rad, the tool 0.4 m out and 0.35 m up, seen from the
+    # camera at (1, 0, 0.5) turned half a turn about z.
+    i = int(np.argmin(np.abs(tool["times"] - 2.0)))
+    assert abs(tool["times"][i] - 2.0) < 1e-9
+    x, y, z = tool["values"][i, :3]
+    np.testing.assert_allclose([x, y, z], [1 - 0.4 * np.cos(0.5), -0.4 * np.sin(0.5), -0.15],
+                               atol=1e-12)
+    with pytest.raises(OSError, match="frame gripper is not in"):
+        manigraph.read_recording(bag, tf_tool="gripper")
+    with pytest.raises(ValueError, match="are for ROS recordings"):
+        manigraph.read_recording(FIXTURES / "hiro_snap/success/S-02", tf_tool="tool")
+
+
 def test_read_recording_reorders_a_pose_named_in_ros_order(tmp_path):
     pa = pytest.importorskip("pyarrow")
     pq = pytest.importorskip("pyarrow.parquet")

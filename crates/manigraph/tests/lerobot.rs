@@ -139,9 +139,12 @@ fn datasets_and_their_files_are_recordings_by_their_path() {
     assert_eq!(wrench.times.len(), 2001);
     // An episode chosen of a dataset by its path; a choice made of a recording of another
     // format is refused.
-    let choice = recording::LeRobotChoice {
-        episode: Some(1),
-        options: kinds(&[("observation.state", StreamKind::Pose)]),
+    let choice = recording::Choice {
+        lerobot: recording::LeRobotChoice {
+            episode: Some(1),
+            options: kinds(&[("observation.state", StreamKind::Pose)]),
+        },
+        ..recording::Choice::default()
     };
     let v3 = fixtures().join("lerobot/v3.0");
     let r = recording::read_chosen(&v3, None, &choice).expect("episode 1");

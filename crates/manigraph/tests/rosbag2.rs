@@ -1,5 +1,5 @@
 //! ROS 2 bags: the fixtures (`fixtures/rosbag2`, written by the `rosbags` library,
-//! `scripts/make_rosbag2_fixtures.py`) read back as the HIRO trials they were made of and as
+//! `scripts/make_ros_fixtures.py`) read back as the HIRO trials they were made of and as
 //! the BioTac frames the script made; split bags, lone files and bad bags.
 
 use std::path::{Path, PathBuf};

@@ -11,6 +11,9 @@
 //! Each channel's metadata carries `manigraph.kind`, so that a pose is read back as the
 //! tool's or the object's; files from elsewhere fall back on the topic name.
 //!
+//! `tf2_msgs/msg/TFMessage` on `/tf` and `/tf_static` is read too: the frames a
+//! [`TfChoice`] names become pose streams ([`super::tf`]).
+//!
 //! The reader also takes the same messages ROS 1 serialised (message encoding `ros1`,
 //! schema names without `/msg/`, e.g. `geometry_msgs/PoseStamped`), as `mcap convert`
 //! writes a ROS 1 bag ([`super::ros1`]).
@@ -23,6 +26,7 @@ use std::path::Path;
 use super::ReadError;
 use super::ros1;
 use super::ros2::{self, BioTac, Header, JointState, PoseStamped, Time, WrenchStamped};
+use super::tf::{TfChoice, TfTree};
 use crate::robot::{PAC_PER_FRAME, PAC_RATE};
 use crate::signals::{Recording, Stream, StreamKind};
 
@@ -272,8 +276,15 @@ pub fn write(path: &Path, recording: &Recording) -> Result<(), WriteError> {
 /// Reads the streams of an MCAP file. Channels with a schema it does not know are skipped;
 /// a file with none it knows is an error.
 pub fn read(path: &Path) -> Result<Recording, ReadError> {
+    read_with(path, &TfChoice::default())
+}
+
+/// Reads the streams of an MCAP file, and the pose streams of the `/tf` frames `tf` names.
+pub fn read_with(path: &Path, tf: &TfChoice) -> Result<Recording, ReadError> {
     let bytes = std::fs::read(path).map_err(|e| ReadError::new(path, e.to_string()))?;
-    parse(path, &bytes)
+    let mut streams = RosStreams::default();
+    add_messages(path, &bytes, &mut streams, |channel, _| u32::from(channel))?;
+    streams.finish_with(path, tf)
 }
 
 fn strings(names: &[&str]) -> Vec<String> {
@@ -307,6 +318,7 @@ where
 #[derive(Default)]
 pub(crate) struct RosStreams {
     streams: BTreeMap<u32, Vec<Stream>>,
+    tf: TfTree,
 }
 
 impl RosStreams {
@@ -421,6 +433,23 @@ impl RosStreams {
                     s[3].values.push(f64::from(v));
                 }
             }
+            ros2::TF_MESSAGE | "tf/msg/tfMessage" => {
+                let m = match encoding {
+                    Encoding::Cdr => ros2::decode::<ros2::TfMessage>(data)?,
+                    Encoding::Ros1 => ros1::tf_to_ros2(ros1::decode::<ros1::TfMessage>(data)?)?,
+                };
+                let fixed = topic.ends_with("tf_static");
+                for t in m.transforms {
+                    self.tf.add(
+                        &t.header.frame_id,
+                        &t.child_frame_id,
+                        t.header.stamp.seconds(),
+                        t.translation,
+                        t.rotation,
+                        fixed,
+                    )?;
+                }
+            }
             _ => {}
         }
         Ok(())
@@ -429,11 +458,50 @@ impl RosStreams {
     /// The recording of `path`: its streams in the order of their channels, each with
     /// strictly increasing times.
     pub(crate) fn finish(self, path: &Path) -> Result<Recording, ReadError> {
-        let streams: Vec<Stream> = self.streams.into_values().flatten().collect();
-        if streams.is_empty() {
+        self.finish_with(path, &TfChoice::default())
+    }
+
+    /// As [`Self::finish`], with the pose streams of the `/tf` frames `tf` names: each just
+    /// before the first topic's stream of its kind (so that it is the recording's pose of that
+    /// kind), or after them all.
+    pub(crate) fn finish_with(self, path: &Path, tf: &TfChoice) -> Result<Recording, ReadError> {
+        let mut streams: Vec<Stream> = self.streams.into_values().flatten().collect();
+        if tf.base.is_some() && tf.tool.is_none() && tf.object.is_none() {
             return Err(ReadError::new(
                 path,
-                "no topic with a known ROS 2 or ROS 1 message (PoseStamped, WrenchStamped, JointState, manigraph_msgs/BioTac)",
+                "a /tf base frame was given without a tool or object frame to place in it",
+            ));
+        }
+        for (frame, kind) in [
+            (&tf.tool, StreamKind::Pose),
+            (&tf.object, StreamKind::ObjectPose),
+        ] {
+            if let Some(frame) = frame {
+                let stream = self
+                    .tf
+                    .pose_stream(frame, tf.base.as_deref(), kind)
+                    .map_err(|e| ReadError::new(path, e))?;
+                let at = streams
+                    .iter()
+                    .position(|s| s.kind == kind)
+                    .unwrap_or(streams.len());
+                streams.insert(at, stream);
+            }
+        }
+        if streams.is_empty() {
+            let tf_hint = if self.tf.is_empty() {
+                String::new()
+            } else {
+                format!(
+                    "; its /tf transforms give a pose when a frame is chosen (frames: {})",
+                    self.tf.frames().join(", ")
+                )
+            };
+            return Err(ReadError::new(
+                path,
+                format!(
+                    "no topic with a known ROS 2 or ROS 1 message (PoseStamped, WrenchStamped, JointState, manigraph_msgs/BioTac){tf_hint}"
+                ),
             ));
         }
         for s in &streams {

@@ -2,6 +2,7 @@
 
 use std::path::Path;
 
+use super::tf::TfChoice;
 use super::{ReadError, csv_recording, hiro, lerobot, mcap, rosbag, rosbag2};
 use crate::signals::Recording;
 
@@ -85,18 +86,29 @@ impl LeRobotChoice {
     }
 }
 
-/// Reads the recording at `path` in `format` (inferred when `None`).
-pub fn read(path: &Path, format: Option<RecordingFormat>) -> Result<Recording, ReadError> {
-    read_chosen(path, format, &LeRobotChoice::default())
+/// What to read of a recording beyond its own streams: a LeRobot dataset's episode and
+/// column kinds, a ROS recording's `/tf` frames.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Choice {
+    /// Of a LeRobot dataset.
+    pub lerobot: LeRobotChoice,
+    /// Of an MCAP file or a ROS 1 or ROS 2 bag.
+    pub tf: TfChoice,
 }
 
-/// Reads the recording at `path` in `format` (inferred when `None`), of a LeRobot dataset
-/// the episode `choice` names (the only one where it names none) read as it says; a choice
-/// for a recording of another format is an error.
+/// Reads the recording at `path` in `format` (inferred when `None`).
+pub fn read(path: &Path, format: Option<RecordingFormat>) -> Result<Recording, ReadError> {
+    read_chosen(path, format, &Choice::default())
+}
+
+/// Reads the recording at `path` in `format` (inferred when `None`): of a LeRobot dataset
+/// the episode `choice` names (the only one where it names none) read as it says, of a ROS
+/// recording also the pose streams of the `/tf` frames it names; a choice for a recording
+/// of another format is an error.
 pub fn read_chosen(
     path: &Path,
     format: Option<RecordingFormat>,
-    choice: &LeRobotChoice,
+    choice: &Choice,
 ) -> Result<Recording, ReadError> {
     let Some(format) = format.or_else(|| RecordingFormat::infer(path)) else {
         return Err(ReadError::new(
@@ -108,21 +120,32 @@ pub fn read_chosen(
             },
         ));
     };
-    if format != RecordingFormat::LeRobot && !choice.is_empty() {
+    if format != RecordingFormat::LeRobot && !choice.lerobot.is_empty() {
         return Err(ReadError::new(
             path,
             "an episode, column kinds and a task are for LeRobot datasets, and this is none",
         ));
     }
+    let ros = matches!(
+        format,
+        RecordingFormat::Mcap | RecordingFormat::Bag | RecordingFormat::Rosbag2
+    );
+    if !ros && !choice.tf.is_empty() {
+        return Err(ReadError::new(
+            path,
+            "/tf frames are for ROS recordings (MCAP, ROS 1 and ROS 2 bags), and this is none",
+        ));
+    }
+    let lerobot = &choice.lerobot;
     match format {
-        RecordingFormat::Mcap => mcap::read(path),
-        RecordingFormat::Bag => rosbag::read(path),
-        RecordingFormat::Rosbag2 => rosbag2::read(path),
+        RecordingFormat::Mcap => mcap::read_with(path, &choice.tf),
+        RecordingFormat::Bag => rosbag::read_with(path, &choice.tf),
+        RecordingFormat::Rosbag2 => rosbag2::read_with(path, &choice.tf),
         RecordingFormat::CsvFolder => csv_recording::read_dir(path),
         RecordingFormat::Hiro => hiro::read_trial(path),
-        RecordingFormat::LeRobot => match choice.episode {
-            Some(episode) => lerobot::read_episode(path, episode, &choice.options),
-            None => lerobot::read_single(path, &choice.options),
+        RecordingFormat::LeRobot => match lerobot.episode {
+            Some(episode) => lerobot::read_episode(path, episode, &lerobot.options),
+            None => lerobot::read_single(path, &lerobot.options),
         },
     }
 }

@@ -42,6 +42,20 @@ pub type JointState = ros2::JointState<Header>;
 /// `manigraph_msgs/BioTac`: one 10 ms frame of a BioTac, as [`ros2::BioTac`].
 pub type BioTac = ros2::BioTac<Header>;
 
+/// `tf2_msgs/TFMessage` (and `tf/tfMessage`, laid out alike).
+pub type TfMessage = ros2::TfMessage<Header>;
+
+/// The ROS 2 transforms of a ROS 1 `TFMessage`, each under a ROS 2 header.
+pub fn tf_to_ros2(message: TfMessage) -> Result<ros2::TfMessage, String> {
+    Ok(ros2::TfMessage {
+        transforms: message
+            .transforms
+            .into_iter()
+            .map(to_ros2)
+            .collect::<Result<_, _>>()?,
+    })
+}
+
 impl TryFrom<Header> for ros2::Header {
     type Error = String;
     /// A ROS 1 time is unsigned seconds since the epoch; ROS 2's are signed, which reach
@@ -127,6 +141,35 @@ mod tests {
             encode(&decode::<PoseStamped>(&pose_bytes()).expect("decodes")),
             Ok(pose_bytes())
         );
+    }
+
+    #[test]
+    fn a_tf_message_reads_transform_by_transform_from_its_ros1_bytes() {
+        // A tf2_msgs/TFMessage of two transforms, laid out by hand.
+        let mut b = Vec::new();
+        b.extend_from_slice(&2u32.to_le_bytes()); // transforms: length
+        for (child, x) in [("link", 0.5f64), ("tool", -0.25)] {
+            b.extend_from_slice(&3u32.to_le_bytes()); // seq
+            b.extend_from_slice(&4u32.to_le_bytes()); // stamp.secs
+            b.extend_from_slice(&250_000_000u32.to_le_bytes()); // stamp.nsecs
+            b.extend_from_slice(&5u32.to_le_bytes());
+            b.extend_from_slice(b"/base");
+            b.extend_from_slice(&(child.len() as u32).to_le_bytes());
+            b.extend_from_slice(child.as_bytes());
+            for v in [x, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0] {
+                b.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+        let m = tf_to_ros2(decode::<TfMessage>(&b).expect("decodes")).expect("converts");
+        assert_eq!(m.transforms.len(), 2);
+        let t = &m.transforms[1];
+        assert_eq!(
+            (t.header.frame_id.as_str(), t.child_frame_id.as_str()),
+            ("/base", "tool")
+        );
+        assert!((t.header.stamp.seconds() - 4.25).abs() < 1e-12);
+        assert_eq!(t.translation, [-0.25, 0.0, 1.0]);
+        assert_eq!(t.rotation, [0.0, 0.0, 0.0, 1.0]);
     }
 
     #[test]

@@ -96,6 +96,26 @@ pub struct BioTac<H = Header> {
     pub pac: [u16; 22],
 }
 
+/// `geometry_msgs/msg/TransformStamped`: where `child_frame_id` is in `header.frame_id`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TransformStamped<H = Header> {
+    /// Header; `frame_id` is the parent frame.
+    pub header: H,
+    /// The frame the transform places.
+    pub child_frame_id: String,
+    /// `transform.translation`: x y z (m).
+    pub translation: [f64; 3],
+    /// `transform.rotation`: x y z w.
+    pub rotation: [f64; 4],
+}
+
+/// `tf2_msgs/msg/TFMessage`: the transforms of `/tf` and `/tf_static`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TfMessage<H = Header> {
+    /// The transforms, each with its own stamp.
+    pub transforms: Vec<TransformStamped<H>>,
+}
+
 /// A message with a header, which it can trade for another: the one place that lists each
 /// message's other fields, so that a ROS 1 message ([`super::ros1`]) becomes its ROS 2
 /// counterpart by its header alone.
@@ -149,6 +169,11 @@ stamped!(BioTac {
     tdc,
     pac
 });
+stamped!(TransformStamped {
+    child_frame_id,
+    translation,
+    rotation
+});
 
 /// Schema names.
 pub const POSE_STAMPED: &str = "geometry_msgs/msg/PoseStamped";
@@ -158,6 +183,8 @@ pub const WRENCH_STAMPED: &str = "geometry_msgs/msg/WrenchStamped";
 pub const JOINT_STATE: &str = "sensor_msgs/msg/JointState";
 /// Schema name of [`BioTac`].
 pub const BIOTAC: &str = "manigraph_msgs/msg/BioTac";
+/// `tf2_msgs/msg/TFMessage`.
+pub const TF_MESSAGE: &str = "tf2_msgs/msg/TFMessage";
 
 const SEPARATOR: &str =
     "================================================================================\n";

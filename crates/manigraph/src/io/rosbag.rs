@@ -1,8 +1,9 @@
 //! ROS 1 bag files (format 2.0; chunks uncompressed, bz2 or lz4), read with the `rosbag`
 //! crate: the messages of [`super::mcap`]'s table on their ROS 1 types
 //! (`geometry_msgs/PoseStamped`, `geometry_msgs/WrenchStamped`, `sensor_msgs/JointState`,
-//! `manigraph_msgs/BioTac`), one stream per topic as from an MCAP file, each message at
-//! its header's stamp. Other topics are skipped; a bag with none of these is an error.
+//! `manigraph_msgs/BioTac`, and `/tf` for the frames a [`TfChoice`] names), one stream per
+//! topic as from an MCAP file, each message at its header's stamp. Other topics are
+//! skipped; a bag with none of these is an error.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -12,10 +13,17 @@ use rosbag::{ChunkRecord, MessageRecord, RosBag};
 use super::ReadError;
 use super::mcap::{Encoding, RosStreams};
 use super::ros1;
+use super::tf::TfChoice;
 use crate::signals::Recording;
 
 /// Reads the streams of the bag at `path`.
 pub fn read(path: &Path) -> Result<Recording, ReadError> {
+    read_with(path, &TfChoice::default())
+}
+
+/// Reads the streams of the bag at `path`, and the pose streams of the `/tf` frames `tf`
+/// names.
+pub fn read_with(path: &Path, tf: &TfChoice) -> Result<Recording, ReadError> {
     let bag =
         RosBag::new(path).map_err(|e| ReadError::new(path, format!("not a ROS 1 bag: {e}")))?;
     // Connection id → topic and ROS 2 message type.
@@ -59,5 +67,5 @@ pub fn read(path: &Path) -> Result<Recording, ReadError> {
             }
         }
     }
-    streams.finish(path)
+    streams.finish_with(path, tf)
 }

@@ -12,7 +12,8 @@
 //! uncompressed).
 //!
 //! A bag split into several files is one recording: a topic is one stream across the files,
-//! its streams in the order the topics first appear.
+//! its streams in the order the topics first appear. Its `/tf` and `/tf_static` give the
+//! pose streams of the frames a [`TfChoice`] names ([`read_with`]).
 
 use std::borrow::Cow;
 use std::collections::BTreeMap;
@@ -23,6 +24,7 @@ use yaml_rust2::{Yaml, YamlLoader};
 
 use super::ReadError;
 use super::mcap::{self, Encoding, RosStreams};
+use super::tf::TfChoice;
 use crate::signals::Recording;
 
 /// A bag's metadata file, in its folder.
@@ -223,6 +225,11 @@ fn topic_key(keys: &mut BTreeMap<String, u32>, topic: &str) -> u32 {
 /// # Ok::<(), manigraph::io::ReadError>(())
 /// ```
 pub fn read(path: &Path) -> Result<Recording, ReadError> {
+    read_with(path, &TfChoice::default())
+}
+
+/// Reads the bag at `path`, and the pose streams of the `/tf` frames `tf` names.
+pub fn read_with(path: &Path, tf: &TfChoice) -> Result<Recording, ReadError> {
     let mut topics = Topics::default();
     if path.is_file() {
         // One file of a bag: stored and compressed as the metadata beside it says where it
@@ -247,7 +254,7 @@ pub fn read(path: &Path) -> Result<Recording, ReadError> {
             (Storage::Sqlite3, Compression::None)
         });
         read_storage_file(path, storage, compression, &mut topics)?;
-        return topics.streams.finish(path);
+        return topics.streams.finish_with(path, tf);
     }
     if !path.join(METADATA).is_file() {
         let files = db3_files(path)?;
@@ -260,7 +267,7 @@ pub fn read(path: &Path) -> Result<Recording, ReadError> {
         for file in files {
             read_storage_file(&file, Storage::Sqlite3, Compression::None, &mut topics)?;
         }
-        return topics.streams.finish(path);
+        return topics.streams.finish_with(path, tf);
     }
     let info = read_metadata(path)?;
     if info.storage == Storage::Mcap && info.compression == Compression::Message {
@@ -277,7 +284,7 @@ pub fn read(path: &Path) -> Result<Recording, ReadError> {
             &mut topics,
         )?;
     }
-    topics.streams.finish(path)
+    topics.streams.finish_with(path, tf)
 }
 
 /// Adds the messages of one storage file of a bag to `topics`.

@@ -1,10 +1,12 @@
 #!/usr/bin/env python3
-"""Make the ROS 2 bag fixtures, written by the `rosbags` library (an implementation of
-rosbag2 and of CDR independent of this project's), so that the rosbag2 reader is checked
-against bags another writer made.
+"""Make the ROS bag fixtures, written by the `rosbags` library (an implementation of
+rosbag2, ROS 1 bags, CDR and the ROS 1 serialisation independent of this project's), so
+that the bag readers are checked against bags another writer made.
 
     pip install rosbags
-    python3 scripts/make_rosbag2_fixtures.py fixtures/hiro_snap fixtures/rosbag2
+    python3 scripts/make_ros_fixtures.py fixtures/hiro_snap fixtures
+
+Into `fixtures/rosbag2/`:
 
 - `sqlite3/`: the HIRO trial E-06 as `/pose` (geometry_msgs/msg/PoseStamped, the logged
   roll pitch yaw turned into a quaternion, fixed axes: R = Rz(yaw) Ry(pitch) Rx(roll)) and
@@ -18,6 +20,17 @@ against bags another writer made.
   sqlite3 storage with each message zstd-compressed (compression mode MESSAGE), the second
   in MCAP storage with the file zstd-compressed (FILE). Their values follow `biotac_frame`
   and `joint_positions`, which the tests repeat.
+- `tf/`: a transform tree as a robot publishes it, sqlite3 storage: on `/tf`, `base` →
+  `link1` every 20 ms from 1 s to 3 s (turning about z at 0.5 rad/s and rising 5 cm/s from
+  0.2 m) and `link1` → `link2` every 10 ms from 1.005 s to 2.995 s (sliding along x at
+  0.1 m/s from 0.3 m), bundled into one TFMessage per 10 ms; on `/tf_static` once, `link2`
+  → `tool` (0.1 m along z, turned 90° about x) and `base` → `camera` (at 1 0 0.5, turned
+  180° about z); and a `/wrench` at the `link2` stamps (`wrench_at`). The tests repeat
+  these motions.
+
+Into `fixtures/rosbag1/`:
+- `tf.bag`: the same messages as `tf/` in a ROS 1 bag (ROS 1 serialisation, frame names with
+  ROS 1's leading `/`, uncompressed chunks).
 
 Header stamps and bag timestamps are the trials' times (to the nanosecond).
 """
@@ -27,6 +40,7 @@ import shutil
 import sys
 
 import numpy as np
+from rosbags.rosbag1 import Writer as Ros1Writer
 from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
@@ -67,13 +81,19 @@ def joint_positions(i):
     return [0.01 * i, -0.5 + 0.002 * i]
 
 
+TF_MESSAGE = "geometry_msgs/TransformStamped[] transforms\n"
+
+
 def stamp(types, ns):
     return types["builtin_interfaces/msg/Time"](sec=ns // 1_000_000_000,
                                                 nanosec=ns % 1_000_000_000)
 
 
 def header(types, ns, frame):
-    return types["std_msgs/msg/Header"](stamp=stamp(types, ns), frame_id=frame)
+    """A header; ROS 1's has a sequence number too."""
+    fields = types["std_msgs/msg/Header"].__dataclass_fields__
+    extra = {"seq": 0} if "seq" in fields else {}
+    return types["std_msgs/msg/Header"](stamp=stamp(types, ns), frame_id=frame, **extra)
 
 
 def write_trial(store, trial, out, version, compression):
@@ -108,6 +128,70 @@ def write_trial(store, trial, out, version, compression):
                          store.serialize_cdr(wrench, "geometry_msgs/msg/WrenchStamped"))
 
 
+def transform(types, ns, parent, child, translation, rotation):
+    vector, quat = types["geometry_msgs/msg/Vector3"], types["geometry_msgs/msg/Quaternion"]
+    return types["geometry_msgs/msg/TransformStamped"](
+        header=header(types, ns, parent), child_frame_id=child,
+        transform=types["geometry_msgs/msg/Transform"](
+            translation=vector(x=translation[0], y=translation[1], z=translation[2]),
+            rotation=quat(x=rotation[0], y=rotation[1], z=rotation[2], w=rotation[3])))
+
+
+def wrench_at(t):
+    return [math.sin(t), 0.5 * t, -2.0, 0.0, 0.01 * t, 0.0]
+
+
+def tf_messages(store, ros1):
+    """The `tf/` bag's messages in order: (topic, type, bag time in ns, message)."""
+    types = store.types
+    tf_type, wrench_type = "tf2_msgs/msg/TFMessage", "geometry_msgs/msg/WrenchStamped"
+    frame = (lambda name: "/" + name) if ros1 else (lambda name: name)
+    h = math.sqrt(0.5)
+    messages = [("/tf_static", tf_type, 1_000_000_000, types[tf_type](transforms=[
+        transform(types, 1_000_000_000, frame("link2"), "tool", (0, 0, 0.1), (h, 0, 0, h)),
+        transform(types, 1_000_000_000, frame("base"), "camera", (1, 0, 0.5), (0, 0, 1, 0))]))]
+    vector = types["geometry_msgs/msg/Vector3"]
+    for k in range(200):
+        ns = 1_005_000_000 + k * 10_000_000
+        t = ns * 1e-9
+        bundle = [transform(types, ns, frame("link1"), "link2", (0.3 + 0.1 * (t - 1), 0, 0),
+                            (0, 0, 0, 1))]
+        if k % 2 == 0:
+            for base_ns in ([ns - 5_000_000] + ([ns + 15_000_000] if k == 198 else [])):
+                tau = base_ns * 1e-9 - 1
+                angle = 0.5 * tau
+                bundle.insert(0, transform(types, base_ns, frame("base"), "link1",
+                                           (0, 0, 0.2 + 0.05 * tau),
+                                           (0, 0, math.sin(angle / 2), math.cos(angle / 2))))
+        messages.append(("/tf", tf_type, ns, types[tf_type](transforms=bundle)))
+        w = wrench_at(t)
+        messages.append(("/wrench", wrench_type, ns, types[wrench_type](
+            header=header(types, ns, "tool"),
+            wrench=types["geometry_msgs/msg/Wrench"](force=vector(x=w[0], y=w[1], z=w[2]),
+                                                     torque=vector(x=w[3], y=w[4], z=w[5])))))
+    return messages
+
+
+def write_tf(store, out):
+    writer = Writer(out, version=9, storage_plugin=StoragePlugin.SQLITE3)
+    with writer:
+        topics = {}
+        for topic, msgtype, ns, message in tf_messages(store, ros1=False):
+            if topic not in topics:
+                topics[topic] = writer.add_connection(topic, msgtype, typestore=store)
+            writer.write(topics[topic], ns, store.serialize_cdr(message, msgtype))
+
+
+def write_tf_ros1(store, out):
+    writer = Ros1Writer(out)
+    with writer:
+        topics = {}
+        for topic, msgtype, ns, message in tf_messages(store, ros1=True):
+            if topic not in topics:
+                topics[topic] = writer.add_connection(topic, msgtype, typestore=store)
+            writer.write(topics[topic], ns, store.serialize_ros1(message, msgtype))
+
+
 def write_biotac(store, out, storage, compression):
     types = store.types
     writer = Writer(out, version=9, storage_plugin=storage)
@@ -135,7 +219,8 @@ def write_biotac(store, out, storage, compression):
 def main():
     if len(sys.argv) != 3:
         sys.exit(__doc__)
-    hiro, out = pathlib.Path(sys.argv[1]), pathlib.Path(sys.argv[2])
+    hiro, fixtures = pathlib.Path(sys.argv[1]), pathlib.Path(sys.argv[2])
+    out = fixtures / "rosbag2"
     out.mkdir(parents=True, exist_ok=True)
     store = get_typestore(Stores.ROS2_HUMBLE)
     store.register(get_types_from_msg(BIOTAC, "manigraph_msgs/msg/BioTac"))
@@ -148,7 +233,14 @@ def main():
             ("mcap_file_zstd", StoragePlugin.MCAP, CompressionMode.FILE)]:
         shutil.rmtree(out / name, ignore_errors=True)
         write_biotac(store, out / name, storage, compression)
-    print(f"four bags into {out}")
+    shutil.rmtree(out / "tf", ignore_errors=True)
+    write_tf(store, out / "tf")
+    ros1 = get_typestore(Stores.ROS1_NOETIC)
+    ros1.register(get_types_from_msg(TF_MESSAGE, "tf2_msgs/msg/TFMessage"))
+    (fixtures / "rosbag1").mkdir(exist_ok=True)
+    (fixtures / "rosbag1/tf.bag").unlink(missing_ok=True)
+    write_tf_ros1(ros1, fixtures / "rosbag1/tf.bag")
+    print(f"five ROS 2 bags into {out}, one ROS 1 bag into {fixtures / 'rosbag1'}")
 
 
 if __name__ == "__main__":
