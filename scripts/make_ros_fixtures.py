@@ -96,14 +96,20 @@ def header(types, ns, frame):
     return types["std_msgs/msg/Header"](stamp=stamp(types, ns), frame_id=frame, **extra)
 
 
+def open_writer(out, version, storage, compression):
+    """A rosbag2 writer of `version` in `storage`, zstd-compressed by `compression` if any."""
+    writer = Writer(out, version=version, storage_plugin=storage)
+    if compression is not None:
+        writer.set_compression(compression, CompressionFormat.ZSTD)
+    return writer
+
+
 def write_trial(store, trial, out, version, compression):
     types = store.types
     pose_rows = table(trial / "R_CartPos.dat")
     wrench_rows = table(trial / "R_Torques.dat")
     assert [r[0] for r in pose_rows] == [r[0] for r in wrench_rows], trial
-    writer = Writer(out, version=version, storage_plugin=StoragePlugin.SQLITE3)
-    if compression is not None:
-        writer.set_compression(compression, CompressionFormat.ZSTD)
+    writer = open_writer(out, version, StoragePlugin.SQLITE3, compression)
     with writer:
         pose_topic = writer.add_connection("/pose", "geometry_msgs/msg/PoseStamped",
                                            typestore=store)
@@ -173,7 +179,7 @@ def tf_messages(store, ros1):
 
 
 def write_tf(store, out):
-    writer = Writer(out, version=9, storage_plugin=StoragePlugin.SQLITE3)
+    writer = open_writer(out, 9, StoragePlugin.SQLITE3, None)
     with writer:
         topics = {}
         for topic, msgtype, ns, message in tf_messages(store, ros1=False):
@@ -194,8 +200,7 @@ def write_tf_ros1(store, out):
 
 def write_biotac(store, out, storage, compression):
     types = store.types
-    writer = Writer(out, version=9, storage_plugin=storage)
-    writer.set_compression(compression, CompressionFormat.ZSTD)
+    writer = open_writer(out, 9, storage, compression)
     with writer:
         finger = writer.add_connection("/finger/biotac", "manigraph_msgs/msg/BioTac",
                                        typestore=store)

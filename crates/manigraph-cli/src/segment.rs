@@ -141,9 +141,11 @@ pub(crate) fn read_series(
     format: Option<FormatArg>,
     choice: &RecordingChoice,
 ) -> Result<(Series, SegmentSettings)> {
-    let recording_series = |recording: &Recording| -> Result<(Series, SegmentSettings)> {
+    // A multi-stream recording, read with the choice, on its first stream's time base.
+    let read_multi = |format: Option<RecordingFormat>| -> Result<(Series, SegmentSettings)> {
+        let recording = read_recording(path, format, choice)?;
         Ok((
-            native_series(path, recording)?,
+            native_series(path, &recording)?,
             SegmentSettings::recording_default(),
         ))
     };
@@ -151,31 +153,15 @@ pub(crate) fn read_series(
         Some(FormatArg::Tcpd) => Format::Tcpd,
         Some(FormatArg::Csv) => Format::Csv,
         Some(FormatArg::Hiro) => Format::Hiro,
-        Some(FormatArg::Mcap) => {
-            return recording_series(&read_recording(path, Some(RecordingFormat::Mcap), choice)?);
-        }
-        Some(FormatArg::Bag) => {
-            return recording_series(&read_recording(path, Some(RecordingFormat::Bag), choice)?);
-        }
-        Some(FormatArg::Rosbag2) => {
-            return recording_series(&read_recording(
-                path,
-                Some(RecordingFormat::Rosbag2),
-                choice,
-            )?);
-        }
-        Some(FormatArg::Lerobot) => {
-            return recording_series(&read_recording(
-                path,
-                Some(RecordingFormat::Lerobot),
-                choice,
-            )?);
-        }
+        Some(FormatArg::Mcap) => return read_multi(Some(RecordingFormat::Mcap)),
+        Some(FormatArg::Bag) => return read_multi(Some(RecordingFormat::Bag)),
+        Some(FormatArg::Rosbag2) => return read_multi(Some(RecordingFormat::Rosbag2)),
+        Some(FormatArg::Lerobot) => return read_multi(Some(RecordingFormat::Lerobot)),
         None => match Format::infer(path) {
             Some(f) => f,
             // Multi-stream recordings: an MCAP or bag file, a folder of CSV streams.
             None if manigraph::io::recording::RecordingFormat::infer(path).is_some() => {
-                return recording_series(&read_recording(path, None, choice)?);
+                return read_multi(None);
             }
             None if !path.exists() => bail!("{}: no such file or folder", path.display()),
             None => bail!(
