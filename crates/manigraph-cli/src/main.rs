@@ -6,6 +6,7 @@
 mod demo;
 mod evaluate;
 mod explore;
+mod inspect;
 mod learn;
 mod monitor;
 mod plot;
@@ -42,9 +43,12 @@ enum Command {
     /// Execute a saved skill graph once on the simulated robot, judging each skill by
     /// touch with the saved manipulation graph.
     Monitor(monitor::MonitorArgs),
-    /// Draw a recording (MCAP, ROS 1 bag, CSV folder or HIRO trial) over time as SVG, with its
-    /// truth if given.
+    /// Draw a recording (MCAP, ROS 2 or ROS 1 bag, LeRobot episode, CSV folder or HIRO
+    /// trial) over time as SVG, with its truth if given.
     Plot(plot::PlotArgs),
+    /// List what a recording holds: its streams, and of a ROS recording its /tf transforms
+    /// and the topics that give no stream.
+    Inspect(inspect::InspectArgs),
     /// Run the whole pipeline on fresh simulated data and score the execution monitor.
     Evaluate(evaluate::EvaluateArgs),
     /// All three tasks end to end, with a report (index.html) of figures and scores.
@@ -61,6 +65,7 @@ fn main() -> std::process::ExitCode {
         Command::Explore(args) => explore::run_explore(&args),
         Command::Monitor(args) => monitor::run_monitor(&args),
         Command::Plot(args) => plot::run_plot(&args),
+        Command::Inspect(args) => inspect::run_inspect(&args),
         Command::Evaluate(args) => evaluate::run_evaluate(&args),
         Command::Demo(args) => demo::run_demo(&args),
     };

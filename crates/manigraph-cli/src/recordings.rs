@@ -126,6 +126,17 @@ pub(crate) struct RecordingChoice {
 }
 
 impl RecordingChoice {
+    /// What the library reads by.
+    fn choice(&self) -> Choice {
+        Choice {
+            lerobot: LeRobotChoice {
+                episode: self.episode,
+                options: self.columns.options(),
+            },
+            tf: self.tf.choice(),
+        }
+    }
+
     /// An error unless nothing was chosen of what a recording in `format` does not hold:
     /// for a `path` that is not a LeRobot dataset, or not a ROS recording (`None`: neither).
     pub(crate) fn only_for(&self, path: &Path, format: Option<Format>) -> Result<()> {
@@ -155,12 +166,17 @@ pub(crate) fn read_recording(
 ) -> Result<Recording> {
     let format = format.map(Format::from).or_else(|| Format::infer(path));
     choice.only_for(path, format)?;
-    let chosen = Choice {
-        lerobot: LeRobotChoice {
-            episode: choice.episode,
-            options: choice.columns.options(),
-        },
-        tf: choice.tf.choice(),
-    };
-    Ok(recording::read_chosen(path, format, &chosen)?)
+    Ok(recording::read_chosen(path, format, &choice.choice())?)
+}
+
+/// Everything the recording at `path` holds ([`recording::inspect`]), read as
+/// [`read_recording`] reads it.
+pub(crate) fn inspect_recording(
+    path: &Path,
+    format: Option<RecordingFormat>,
+    choice: &RecordingChoice,
+) -> Result<recording::Contents> {
+    let format = format.map(Format::from).or_else(|| Format::infer(path));
+    choice.only_for(path, format)?;
+    Ok(recording::inspect(path, format, &choice.choice())?)
 }

@@ -877,3 +877,42 @@ fn a_tf_frame_is_the_tool_pose_of_a_ros_recording() {
     let (ok, stdout, stderr) = manigraph(&["learn", demos, "--out", out, "--tf-tool", "tool"]);
     assert!(ok && stdout.contains("2 demonstrations"), "{stderr}");
 }
+
+#[test]
+fn inspect_lists_streams_and_transforms_as_a_table_or_json() {
+    let bag = fixtures().join("rosbag2/tf");
+    let bag = bag.to_str().expect("utf-8");
+    let (ok, table, stderr) = manigraph(&["inspect", bag]);
+    assert!(ok, "{stderr}");
+    assert!(table.contains("streams (1):"), "{table}");
+    assert!(
+        table.contains("base → link1  moving, 101 stamps, 1.000 s to 3.000 s"),
+        "{table}"
+    );
+    assert!(table.contains("link2 → tool  static"), "{table}");
+    let (ok, out, stderr) = manigraph(&["inspect", bag, "--tf-tool", "tool", "--json"]);
+    assert!(ok, "{stderr}");
+    let json: serde_json::Value = serde_json::from_str(&out).expect("json");
+    let streams = json["streams"].as_array().expect("streams");
+    let names: Vec<&str> = streams
+        .iter()
+        .map(|s| s["name"].as_str().expect("name"))
+        .collect();
+    assert_eq!(names, ["wrench", "tf/tool"]);
+    assert_eq!(streams[1]["kind"], "pose");
+    assert_eq!(streams[1]["samples"], 299);
+    assert_eq!(
+        streams[0]["rate_hz"]
+            .as_f64()
+            .map(|r| (r - 100.0).abs() < 1e-6),
+        Some(true)
+    );
+    assert_eq!(json["transforms"].as_array().map(Vec::len), Some(4));
+    // Any recording: a HIRO trial has streams and nothing else.
+    let trial = fixtures().join("hiro_snap/success/S-02");
+    let (ok, out, stderr) = manigraph(&["inspect", trial.to_str().expect("utf-8"), "--json"]);
+    assert!(ok, "{stderr}");
+    let json: serde_json::Value = serde_json::from_str(&out).expect("json");
+    assert_eq!(json["streams"].as_array().map(Vec::len), Some(2));
+    assert_eq!(json["transforms"].as_array().map(Vec::len), Some(0));
+}

@@ -142,6 +142,56 @@ fn a_chosen_frame_is_the_recordings_pose_before_a_pose_topic() {
 }
 
 #[test]
+fn inspecting_a_bag_lists_its_transforms_and_the_topics_it_skips() {
+    // The tf bag without its wrench, and with a topic of a type that is not read.
+    let dir = tempfile::tempdir().expect("tempdir");
+    let file = dir.path().join("skips.db3");
+    std::fs::copy(bag().join("tf.db3"), &file).expect("copies");
+    let db = Connection::open(&file).expect("opens");
+    db.execute_batch(
+        "DELETE FROM messages WHERE topic_id = (SELECT id FROM topics WHERE name = '/wrench');
+         INSERT INTO topics (id, name, type, serialization_format, offered_qos_profiles,
+                             type_description_hash)
+             VALUES (50, '/imu', 'sensor_msgs/msg/Imu', 'cdr', '', '');
+         INSERT INTO messages (topic_id, timestamp, data) VALUES (50, 1, x'00010000'),
+             (50, 2, x'00010000'), (50, 3, x'00010000');",
+    )
+    .expect("edits");
+    let contents = recording::inspect(&file, None, &Choice::default()).expect("inspects");
+    assert!(contents.recording.streams.is_empty());
+    assert_eq!(contents.skipped.len(), 1);
+    let imu = &contents.skipped[0];
+    assert_eq!(
+        (imu.topic.as_str(), imu.message_type.as_str(), imu.messages),
+        ("imu", "sensor_msgs/msg/Imu", 3)
+    );
+    let summary: Vec<(&str, &str, bool, usize)> = contents
+        .transforms
+        .iter()
+        .map(|t| (t.parent.as_str(), t.child.as_str(), t.moving, t.samples))
+        .collect();
+    assert_eq!(
+        summary,
+        [
+            ("base", "camera", false, 1),
+            ("base", "link1", true, 101),
+            ("link1", "link2", true, 200),
+            ("link2", "tool", false, 1)
+        ]
+    );
+    // Read, it has no stream: the error names the frames to choose from.
+    let err = rosbag2::read(&file).expect_err("no stream");
+    assert!(
+        err.message.contains(
+            "give a pose when a frame is chosen (frames: base, camera, link1, link2, tool)"
+        ),
+        "{err}"
+    );
+    let r = rosbag2::read_with(&file, &chosen(Some("tool"), None, None)).expect("reads");
+    assert_eq!(r.streams.len(), 1);
+}
+
+#[test]
 fn a_ros1_bag_of_the_same_transforms_gives_the_same_poses() {
     // Written by rosbags too, ROS 1 serialised, its parent frames named with ROS 1's `/`.
     let ros1 = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/rosbag1/tf.bag");

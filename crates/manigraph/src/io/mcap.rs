@@ -26,7 +26,7 @@ use std::path::Path;
 use super::ReadError;
 use super::ros1;
 use super::ros2::{self, BioTac, Header, JointState, PoseStamped, Time, WrenchStamped};
-use super::tf::{TfChoice, TfTree};
+use super::tf::{TfChoice, TfTree, TransformSummary};
 use crate::robot::{PAC_PER_FRAME, PAC_RATE};
 use crate::signals::{Recording, Stream, StreamKind};
 
@@ -281,10 +281,20 @@ pub fn read(path: &Path) -> Result<Recording, ReadError> {
 
 /// Reads the streams of an MCAP file, and the pose streams of the `/tf` frames `tf` names.
 pub fn read_with(path: &Path, tf: &TfChoice) -> Result<Recording, ReadError> {
+    read_streams(path)?.finish_with(path, tf)
+}
+
+/// Everything an MCAP file holds: its streams (with those of the `/tf` frames `tf` names),
+/// its transforms, the topics it skips — also where none is of a type read.
+pub fn read_contents(path: &Path, tf: &TfChoice) -> Result<Contents, ReadError> {
+    read_streams(path)?.contents(path, tf)
+}
+
+fn read_streams(path: &Path) -> Result<RosStreams, ReadError> {
     let bytes = std::fs::read(path).map_err(|e| ReadError::new(path, e.to_string()))?;
     let mut streams = RosStreams::default();
     add_messages(path, &bytes, &mut streams, |channel, _| u32::from(channel))?;
-    streams.finish_with(path, tf)
+    Ok(streams)
 }
 
 fn strings(names: &[&str]) -> Vec<String> {
@@ -319,6 +329,31 @@ where
 pub(crate) struct RosStreams {
     streams: BTreeMap<u32, Vec<Stream>>,
     tf: TfTree,
+    skipped: BTreeMap<String, SkippedTopic>,
+}
+
+/// A topic that gave no stream, as [`Contents`] lists it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SkippedTopic {
+    /// The topic (without its leading `/`).
+    pub topic: String,
+    /// Its message type, as the recording names it (with its encoding where that is
+    /// neither CDR nor ROS 1's).
+    pub message_type: String,
+    /// Its messages.
+    pub messages: usize,
+}
+
+/// Everything a ROS recording holds: the streams it gives, its transforms, the topics it
+/// skips ([`read_contents`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Contents {
+    /// The streams (none where no topic is of a type read).
+    pub recording: Recording,
+    /// Its `/tf` and `/tf_static` transforms.
+    pub transforms: Vec<TransformSummary>,
+    /// The topics that gave no stream.
+    pub skipped: Vec<SkippedTopic>,
 }
 
 impl RosStreams {
@@ -450,9 +485,21 @@ impl RosStreams {
                     )?;
                 }
             }
-            _ => {}
+            _ => self.skip(topic, message_type),
         }
         Ok(())
+    }
+
+    /// Notes a message of `topic` that gives no stream: its type is not one read.
+    pub(crate) fn skip(&mut self, topic: &str, message_type: &str) {
+        self.skipped
+            .entry(topic.to_owned())
+            .or_insert_with(|| SkippedTopic {
+                topic: topic.to_owned(),
+                message_type: message_type.to_owned(),
+                messages: 0,
+            })
+            .messages += 1;
     }
 
     /// The recording of `path`: its streams in the order of their channels, each with
@@ -461,10 +508,41 @@ impl RosStreams {
         self.finish_with(path, &TfChoice::default())
     }
 
-    /// As [`Self::finish`], with the pose streams of the `/tf` frames `tf` names: each just
-    /// before the first topic's stream of its kind (so that it is the recording's pose of that
-    /// kind), or after them all.
+    /// As [`Self::finish`], with the pose streams of the `/tf` frames `tf` names (see
+    /// [`Self::contents`]); a recording without any stream is an error.
     pub(crate) fn finish_with(self, path: &Path, tf: &TfChoice) -> Result<Recording, ReadError> {
+        let contents = self.contents(path, tf)?;
+        if contents.recording.streams.is_empty() {
+            let tf_hint = if contents.transforms.is_empty() {
+                String::new()
+            } else {
+                let mut frames: Vec<&str> = contents
+                    .transforms
+                    .iter()
+                    .flat_map(|t| [t.parent.as_str(), t.child.as_str()])
+                    .collect();
+                frames.sort_unstable();
+                frames.dedup();
+                format!(
+                    "; its /tf transforms give a pose when a frame is chosen (frames: {})",
+                    frames.join(", ")
+                )
+            };
+            return Err(ReadError::new(
+                path,
+                format!(
+                    "no topic with a known ROS 2 or ROS 1 message (PoseStamped, WrenchStamped, JointState, manigraph_msgs/BioTac){tf_hint}"
+                ),
+            ));
+        }
+        Ok(contents.recording)
+    }
+
+    /// Everything read of `path`: the streams in the order of their channels, each with
+    /// strictly increasing times, with the pose streams of the `/tf` frames `tf` names each
+    /// just before the first topic's stream of its kind (so that it is the recording's pose
+    /// of that kind), or after them all; the transforms; the topics skipped.
+    pub(crate) fn contents(self, path: &Path, tf: &TfChoice) -> Result<Contents, ReadError> {
         let mut streams: Vec<Stream> = self.streams.into_values().flatten().collect();
         if tf.base.is_some() && tf.tool.is_none() && tf.object.is_none() {
             return Err(ReadError::new(
@@ -488,22 +566,6 @@ impl RosStreams {
                 streams.insert(at, stream);
             }
         }
-        if streams.is_empty() {
-            let tf_hint = if self.tf.is_empty() {
-                String::new()
-            } else {
-                format!(
-                    "; its /tf transforms give a pose when a frame is chosen (frames: {})",
-                    self.tf.frames().join(", ")
-                )
-            };
-            return Err(ReadError::new(
-                path,
-                format!(
-                    "no topic with a known ROS 2 or ROS 1 message (PoseStamped, WrenchStamped, JointState, manigraph_msgs/BioTac){tf_hint}"
-                ),
-            ));
-        }
         for s in &streams {
             if s.times.windows(2).any(|w| w[1] <= w[0]) {
                 return Err(ReadError::new(
@@ -512,7 +574,11 @@ impl RosStreams {
                 ));
             }
         }
-        Ok(Recording { streams })
+        Ok(Contents {
+            recording: Recording { streams },
+            transforms: self.tf.transforms(),
+            skipped: self.skipped.into_values().collect(),
+        })
     }
 }
 
@@ -536,16 +602,20 @@ pub(crate) fn add_messages(
     for (index, message) in messages.enumerate() {
         let message = message.map_err(|e| ReadError::new(path, format!("message {index}: {e}")))?;
         let channel = &message.channel;
+        let topic = channel.topic.trim_start_matches('/');
         let Some(schema) = &channel.schema else {
+            streams.skip(topic, &format!("(no schema, {})", channel.message_encoding));
             continue;
         };
         let (encoding, message_type) = match channel.message_encoding.as_str() {
             "cdr" => (Encoding::Cdr, schema.name.clone()),
             "ros1" => (Encoding::Ros1, ros1::ros2_name(&schema.name)),
-            _ => continue,
+            other => {
+                streams.skip(topic, &format!("{} ({other})", schema.name));
+                continue;
+            }
         };
         let data: &Cow<[u8]> = &message.data;
-        let topic = channel.topic.trim_start_matches('/');
         streams
             .add(
                 key(channel.id, topic),

@@ -2,6 +2,7 @@
 
 use std::path::Path;
 
+pub use super::mcap::{Contents, SkippedTopic};
 use super::tf::TfChoice;
 use super::{ReadError, csv_recording, hiro, lerobot, mcap, rosbag, rosbag2};
 use crate::signals::Recording;
@@ -110,6 +111,58 @@ pub fn read_chosen(
     format: Option<RecordingFormat>,
     choice: &Choice,
 ) -> Result<Recording, ReadError> {
+    let lerobot = &choice.lerobot;
+    match checked_format(path, format, choice)? {
+        RecordingFormat::Mcap => mcap::read_with(path, &choice.tf),
+        RecordingFormat::Bag => rosbag::read_with(path, &choice.tf),
+        RecordingFormat::Rosbag2 => rosbag2::read_with(path, &choice.tf),
+        RecordingFormat::CsvFolder => csv_recording::read_dir(path),
+        RecordingFormat::Hiro => hiro::read_trial(path),
+        RecordingFormat::LeRobot => match lerobot.episode {
+            Some(episode) => lerobot::read_episode(path, episode, &lerobot.options),
+            None => lerobot::read_single(path, &lerobot.options),
+        },
+    }
+}
+
+/// Everything the recording at `path` holds, read as [`read_chosen`] reads it: its
+/// streams, and of a ROS recording its transforms and the topics that gave no stream —
+/// also where none did, to see which frame or topic to choose.
+///
+/// ```
+/// use manigraph::io::recording::{Choice, inspect};
+/// use std::path::Path;
+/// let bag = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/rosbag2/tf");
+/// let contents = inspect(&bag, None, &Choice::default())?;
+/// assert_eq!(contents.recording.streams[0].name, "wrench");
+/// let moving: Vec<_> = contents.transforms.iter().filter(|t| t.moving).map(|t| &t.child).collect();
+/// assert_eq!(moving, ["link1", "link2"]);
+/// # Ok::<(), manigraph::io::ReadError>(())
+/// ```
+pub fn inspect(
+    path: &Path,
+    format: Option<RecordingFormat>,
+    choice: &Choice,
+) -> Result<Contents, ReadError> {
+    let contents = match checked_format(path, format, choice)? {
+        RecordingFormat::Mcap => mcap::read_contents(path, &choice.tf)?,
+        RecordingFormat::Bag => rosbag::read_contents(path, &choice.tf)?,
+        RecordingFormat::Rosbag2 => rosbag2::read_contents(path, &choice.tf)?,
+        other => Contents {
+            recording: read_chosen(path, Some(other), choice)?,
+            transforms: Vec::new(),
+            skipped: Vec::new(),
+        },
+    };
+    Ok(contents)
+}
+
+/// The format of `path` (`format`, or inferred), checked against what `choice` asks of it.
+fn checked_format(
+    path: &Path,
+    format: Option<RecordingFormat>,
+    choice: &Choice,
+) -> Result<RecordingFormat, ReadError> {
     let Some(format) = format.or_else(|| RecordingFormat::infer(path)) else {
         return Err(ReadError::new(
             path,
@@ -136,16 +189,5 @@ pub fn read_chosen(
             "/tf frames are for ROS recordings (MCAP, ROS 1 and ROS 2 bags), and this is none",
         ));
     }
-    let lerobot = &choice.lerobot;
-    match format {
-        RecordingFormat::Mcap => mcap::read_with(path, &choice.tf),
-        RecordingFormat::Bag => rosbag::read_with(path, &choice.tf),
-        RecordingFormat::Rosbag2 => rosbag2::read_with(path, &choice.tf),
-        RecordingFormat::CsvFolder => csv_recording::read_dir(path),
-        RecordingFormat::Hiro => hiro::read_trial(path),
-        RecordingFormat::LeRobot => match lerobot.episode {
-            Some(episode) => lerobot::read_episode(path, episode, &lerobot.options),
-            None => lerobot::read_single(path, &lerobot.options),
-        },
-    }
+    Ok(format)
 }

@@ -23,7 +23,7 @@ use rusqlite::{Connection, OpenFlags};
 use yaml_rust2::{Yaml, YamlLoader};
 
 use super::ReadError;
-use super::mcap::{self, Encoding, RosStreams};
+use super::mcap::{self, Contents, Encoding, RosStreams};
 use super::tf::TfChoice;
 use crate::signals::Recording;
 
@@ -230,6 +230,16 @@ pub fn read(path: &Path) -> Result<Recording, ReadError> {
 
 /// Reads the bag at `path`, and the pose streams of the `/tf` frames `tf` names.
 pub fn read_with(path: &Path, tf: &TfChoice) -> Result<Recording, ReadError> {
+    read_streams(path)?.finish_with(path, tf)
+}
+
+/// Everything the bag at `path` holds: its streams (with those of the `/tf` frames `tf`
+/// names), its transforms, the topics it skips — also where none is of a type read.
+pub fn read_contents(path: &Path, tf: &TfChoice) -> Result<Contents, ReadError> {
+    read_streams(path)?.contents(path, tf)
+}
+
+fn read_streams(path: &Path) -> Result<RosStreams, ReadError> {
     let mut topics = Topics::default();
     if path.is_file() {
         // One file of a bag: stored and compressed as the metadata beside it says where it
@@ -254,7 +264,7 @@ pub fn read_with(path: &Path, tf: &TfChoice) -> Result<Recording, ReadError> {
             (Storage::Sqlite3, Compression::None)
         });
         read_storage_file(path, storage, compression, &mut topics)?;
-        return topics.streams.finish_with(path, tf);
+        return Ok(topics.streams);
     }
     if !path.join(METADATA).is_file() {
         let files = db3_files(path)?;
@@ -267,7 +277,7 @@ pub fn read_with(path: &Path, tf: &TfChoice) -> Result<Recording, ReadError> {
         for file in files {
             read_storage_file(&file, Storage::Sqlite3, Compression::None, &mut topics)?;
         }
-        return topics.streams.finish_with(path, tf);
+        return Ok(topics.streams);
     }
     let info = read_metadata(path)?;
     if info.storage == Storage::Mcap && info.compression == Compression::Message {
@@ -284,7 +294,7 @@ pub fn read_with(path: &Path, tf: &TfChoice) -> Result<Recording, ReadError> {
             &mut topics,
         )?;
     }
-    topics.streams.finish_with(path, tf)
+    Ok(topics.streams)
 }
 
 /// Adds the messages of one storage file of a bag to `topics`.
@@ -393,6 +403,8 @@ fn read_sqlite_file(
             )));
         };
         let Some(encoding) = topic.encoding else {
+            let name = topic.name.trim_start_matches('/');
+            topics.streams.skip(name, &topic.message_type);
             continue;
         };
         let blob = row

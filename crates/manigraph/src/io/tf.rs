@@ -41,6 +41,23 @@ struct Edge {
     samples: Vec<(f64, Isometry3<f64>)>,
 }
 
+/// One transform of a tree, as [`TfTree::transforms`] sums it up.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TransformSummary {
+    /// The frame it places the child in.
+    pub parent: String,
+    /// The frame it places.
+    pub child: String,
+    /// On `/tf` (moving) rather than `/tf_static`.
+    pub moving: bool,
+    /// How many times it was sent.
+    pub samples: usize,
+    /// Its first stamp (s).
+    pub start: f64,
+    /// Its last stamp (s).
+    pub end: f64,
+}
+
 /// The transforms of a recording, by the frame each places (its child frame).
 #[derive(Debug, Clone, Default)]
 pub struct TfTree {
@@ -56,6 +73,24 @@ impl TfTree {
     /// Whether it holds no transform.
     pub fn is_empty(&self) -> bool {
         self.edges.is_empty()
+    }
+
+    /// Each transform, by child frame.
+    pub fn transforms(&self) -> Vec<TransformSummary> {
+        self.edges
+            .iter()
+            .map(|(child, e)| {
+                let times = e.samples.iter().map(|(t, _)| *t);
+                TransformSummary {
+                    parent: e.parent.clone(),
+                    child: child.clone(),
+                    moving: !e.fixed,
+                    samples: e.samples.len(),
+                    start: times.clone().fold(f64::INFINITY, f64::min),
+                    end: times.fold(f64::NEG_INFINITY, f64::max),
+                }
+            })
+            .collect()
     }
 
     /// Every frame named, sorted.
