@@ -220,7 +220,7 @@ fn segment_demo(demo: &Demo, args: &LearnArgs) -> Result<DemoSegments> {
                 "{} (a LeRobot column is a pose by its name, e.g. observation.pose, or by --column-kind COLUMN=pose)",
                 demo.place()
             ),
-            Format::Mcap | Format::Bag | Format::Rosbag2 if args.tf.choice().tool.is_none() => {
+            f if f.is_ros() && args.tf.choice().tool.is_none() => {
                 format!(
                     "{} (a ROS recording's tool pose is a PoseStamped topic, or a /tf frame given by --tf-tool FRAME)",
                     demo.place()

@@ -146,8 +146,7 @@ impl RecordingChoice {
                 path.display()
             );
         }
-        let ros = matches!(format, Some(Format::Mcap | Format::Bag | Format::Rosbag2));
-        if !ros && !self.tf.choice().is_empty() {
+        if !format.is_some_and(Format::is_ros) && !self.tf.choice().is_empty() {
             bail!(
                 "{}: --tf-tool, --tf-object and --tf-base are for ROS recordings (MCAP, ROS 1 and ROS 2 bags)",
                 path.display()

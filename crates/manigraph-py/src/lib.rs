@@ -254,11 +254,7 @@ fn read_recording<'py>(
         object: tf_object,
         base: tf_base,
     };
-    let ros = matches!(
-        format,
-        Some(RecordingFormat::Mcap | RecordingFormat::Bag | RecordingFormat::Rosbag2)
-    );
-    if !ros && !tf.is_empty() {
+    if !format.is_some_and(RecordingFormat::is_ros) && !tf.is_empty() {
         return Err(value_error(format!(
             "{}: tf_tool, tf_object and tf_base are for ROS recordings (MCAP, ROS 1 and ROS 2 bags)",
             path.display()

@@ -292,8 +292,13 @@ pub fn read_contents(path: &Path, tf: &TfChoice) -> Result<Contents, ReadError> 
 
 fn read_streams(path: &Path) -> Result<RosStreams, ReadError> {
     let bytes = std::fs::read(path).map_err(|e| ReadError::new(path, e.to_string()))?;
+    streams_of(path, &bytes)
+}
+
+/// The messages of MCAP `bytes`, each stream under its channel's id.
+fn streams_of(path: &Path, bytes: &[u8]) -> Result<RosStreams, ReadError> {
     let mut streams = RosStreams::default();
-    add_messages(path, &bytes, &mut streams, |channel, _| u32::from(channel))?;
+    add_messages(path, bytes, &mut streams, |channel, _| u32::from(channel))?;
     Ok(streams)
 }
 
@@ -511,23 +516,16 @@ impl RosStreams {
     /// As [`Self::finish`], with the pose streams of the `/tf` frames `tf` names (see
     /// [`Self::contents`]); a recording without any stream is an error.
     pub(crate) fn finish_with(self, path: &Path, tf: &TfChoice) -> Result<Recording, ReadError> {
+        let tf_hint = if self.tf.is_empty() {
+            String::new()
+        } else {
+            format!(
+                "; its /tf transforms give a pose when a frame is chosen (frames: {})",
+                self.tf.frames().join(", ")
+            )
+        };
         let contents = self.contents(path, tf)?;
         if contents.recording.streams.is_empty() {
-            let tf_hint = if contents.transforms.is_empty() {
-                String::new()
-            } else {
-                let mut frames: Vec<&str> = contents
-                    .transforms
-                    .iter()
-                    .flat_map(|t| [t.parent.as_str(), t.child.as_str()])
-                    .collect();
-                frames.sort_unstable();
-                frames.dedup();
-                format!(
-                    "; its /tf transforms give a pose when a frame is chosen (frames: {})",
-                    frames.join(", ")
-                )
-            };
             return Err(ReadError::new(
                 path,
                 format!(
@@ -584,9 +582,7 @@ impl RosStreams {
 
 /// Parses MCAP bytes; `path` names the file in errors.
 pub fn parse(path: &Path, bytes: &[u8]) -> Result<Recording, ReadError> {
-    let mut streams = RosStreams::default();
-    add_messages(path, bytes, &mut streams, |channel, _| u32::from(channel))?;
-    streams.finish(path)
+    streams_of(path, bytes)?.finish(path)
 }
 
 /// Adds the messages of MCAP `bytes` to `streams`, each under the key `key(channel id,

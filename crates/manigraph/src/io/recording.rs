@@ -36,6 +36,11 @@ fn has_csv(dir: &Path, depth: usize) -> bool {
 }
 
 impl RecordingFormat {
+    /// Whether it holds ROS messages (MCAP, ROS 1 or ROS 2 bag), and so can hold `/tf`.
+    pub fn is_ros(self) -> bool {
+        matches!(self, Self::Mcap | Self::Bag | Self::Rosbag2)
+    }
+
     /// The format of `path`: an `.mcap`, `.bag`, `.db3` or `.parquet` file, a HIRO trial
     /// folder (`R_Torques.dat`), a LeRobot dataset (`meta/info.json`), a ROS 2 bag folder
     /// (`metadata.yaml`, or `.db3` files), a folder holding CSV files (directly or one level
@@ -179,11 +184,7 @@ fn checked_format(
             "an episode, column kinds and a task are for LeRobot datasets, and this is none",
         ));
     }
-    let ros = matches!(
-        format,
-        RecordingFormat::Mcap | RecordingFormat::Bag | RecordingFormat::Rosbag2
-    );
-    if !ros && !choice.tf.is_empty() {
+    if !format.is_ros() && !choice.tf.is_empty() {
         return Err(ReadError::new(
             path,
             "/tf frames are for ROS recordings (MCAP, ROS 1 and ROS 2 bags), and this is none",

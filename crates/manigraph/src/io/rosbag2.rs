@@ -205,8 +205,12 @@ struct Topics {
 /// The key of `topic` in `keys`, a new one for a topic not seen before: a topic keeps one
 /// across the files of a bag.
 fn topic_key(keys: &mut BTreeMap<String, u32>, topic: &str) -> u32 {
-    let next = keys.len() as u32;
-    *keys.entry(topic.to_owned()).or_insert(next)
+    if let Some(&key) = keys.get(topic) {
+        return key;
+    }
+    let key = keys.len() as u32;
+    keys.insert(topic.to_owned(), key);
+    key
 }
 
 /// Reads the bag at `path`: a bag folder, or one `.db3` file of one.
@@ -354,6 +358,8 @@ struct Topic {
     message_type: String,
     /// `None` for a serialisation other than CDR: skipped.
     encoding: Option<Encoding>,
+    /// Its key among the bag's topics ([`topic_key`]).
+    key: u32,
 }
 
 fn read_sqlite_file(
@@ -376,13 +382,14 @@ fn read_sqlite_file(
             let id: i64 = row.get(0).map_err(|e| sql("a topic id", e))?;
             let name = read(1)?;
             let encoding = (read(3)? == "cdr").then_some(Encoding::Cdr);
-            topic_key(&mut topics.keys, name.trim_start_matches('/'));
+            let key = topic_key(&mut topics.keys, name.trim_start_matches('/'));
             by_id.insert(
                 id,
                 Topic {
                     name,
                     message_type: read(2)?,
                     encoding,
+                    key,
                 },
             );
         }
@@ -420,10 +427,9 @@ fn read_sqlite_file(
             _ => Cow::Borrowed(blob),
         };
         let name = topic.name.trim_start_matches('/');
-        let key = topic_key(&mut topics.keys, name);
         topics
             .streams
-            .add(key, name, &topic.message_type, encoding, None, &data)
+            .add(topic.key, name, &topic.message_type, encoding, None, &data)
             .map_err(|e| at(format!("topic {}: {e}", topic.name)))?;
     }
     Ok(())
