@@ -17,9 +17,9 @@ use std::path::{Path, PathBuf};
 
 #[derive(Args)]
 pub(crate) struct LearnArgs {
-    /// Folder of demonstrations: simulator output (its `demos/` is used), one recording or
-    /// trial folder per demonstration directly inside, or a LeRobot dataset (each episode a
-    /// demonstration).
+    /// Folder of demonstrations: simulator output (its `demos/` is used), one recording,
+    /// ROS 2 bag folder or trial folder per demonstration directly inside, or a LeRobot
+    /// dataset (each episode a demonstration).
     dir: PathBuf,
     /// Recording format; inferred when not given.
     #[arg(long, value_enum)]

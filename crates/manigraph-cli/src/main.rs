@@ -29,7 +29,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Find changepoints in a recording (TCPD JSON, CSV or a HIRO trial folder).
+    /// Find changepoints in a series or recording (TCPD JSON, CSV, HIRO trial, MCAP, ROS 2 or
+    /// ROS 1 bag, LeRobot dataset, folder of CSV streams).
     Segment(segment::SegmentArgs),
     /// Segment every TCPD series below DIR with the default setting and score it.
     ScoreTcpd(segment::ScoreArgs),

@@ -11,8 +11,8 @@ use crate::recordings::{RecordingChoice, RecordingFormat, read_recording};
 
 #[derive(Debug, Args)]
 pub(crate) struct PlotArgs {
-    /// The recording: an .mcap or ROS 1 .bag file, a folder of CSV streams, a HIRO trial
-    /// folder, or a LeRobot dataset or one of its .parquet files.
+    /// The recording: an .mcap, ROS 1 .bag or .db3 file, a ROS 2 bag folder, a folder of CSV
+    /// streams, a HIRO trial folder, or a LeRobot dataset or one of its .parquet files.
     recording: PathBuf,
     /// Recording format; inferred when not given.
     #[arg(long, value_enum)]

@@ -115,8 +115,9 @@ impl ModelOptions {
 
 #[derive(Args)]
 pub(crate) struct SegmentArgs {
-    /// A TCPD .json file, a .csv file, a HIRO trial folder, an .mcap or ROS 1 .bag
-    /// recording, a folder of CSV streams, or a LeRobot dataset or one of its .parquet files.
+    /// A TCPD .json file, a .csv file, a HIRO trial folder, an .mcap, ROS 1 .bag or .db3
+    /// recording, a ROS 2 bag folder, a folder of CSV streams, or a LeRobot dataset or one of
+    /// its .parquet files.
     path: PathBuf,
     /// Input format; inferred from the extension or folder contents when not given.
     #[arg(long, value_enum)]
