@@ -178,24 +178,23 @@ def tf_messages(store, ros1):
     return messages
 
 
-def write_tf(store, out):
-    writer = open_writer(out, 9, StoragePlugin.SQLITE3, None)
+def write_messages(writer, store, messages, serialize):
+    """Writes (topic, type, bag time in ns, message) in order, a connection per topic."""
     with writer:
         topics = {}
-        for topic, msgtype, ns, message in tf_messages(store, ros1=False):
+        for topic, msgtype, ns, message in messages:
             if topic not in topics:
                 topics[topic] = writer.add_connection(topic, msgtype, typestore=store)
-            writer.write(topics[topic], ns, store.serialize_cdr(message, msgtype))
+            writer.write(topics[topic], ns, serialize(message, msgtype))
+
+
+def write_tf(store, out):
+    write_messages(open_writer(out, 9, StoragePlugin.SQLITE3, None), store,
+                   tf_messages(store, ros1=False), store.serialize_cdr)
 
 
 def write_tf_ros1(store, out):
-    writer = Ros1Writer(out)
-    with writer:
-        topics = {}
-        for topic, msgtype, ns, message in tf_messages(store, ros1=True):
-            if topic not in topics:
-                topics[topic] = writer.add_connection(topic, msgtype, typestore=store)
-            writer.write(topics[topic], ns, store.serialize_ros1(message, msgtype))
+    write_messages(Ros1Writer(out), store, tf_messages(store, ros1=True), store.serialize_ros1)
 
 
 def write_biotac(store, out, storage, compression):

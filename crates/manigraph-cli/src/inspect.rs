@@ -1,25 +1,17 @@
 //! `manigraph inspect`: what a recording holds — its streams, and of a ROS recording its
 //! transforms and the topics that give no stream — to see which frame or option to choose.
 
-use std::path::PathBuf;
-
 use anyhow::Result;
 use clap::Args;
 use manigraph::io::recording::Contents;
 use serde_json::json;
 
-use crate::recordings::{RecordingChoice, RecordingFormat, inspect_recording};
+use crate::recordings::RecordingArgs;
 
 #[derive(Debug, Args)]
 pub(crate) struct InspectArgs {
-    /// The recording: an .mcap, ROS 1 .bag or .db3 file, a ROS 2 bag folder, a folder of CSV
-    /// streams, a HIRO trial folder, or a LeRobot dataset or one of its .parquet files.
-    recording: PathBuf,
-    /// Recording format; inferred when not given.
-    #[arg(long, value_enum)]
-    format: Option<RecordingFormat>,
     #[command(flatten)]
-    choice: RecordingChoice,
+    recording: RecordingArgs,
     /// Print one JSON object instead of the table.
     #[arg(long)]
     json: bool,
@@ -138,7 +130,7 @@ fn table(contents: &Contents) -> String {
 }
 
 pub(crate) fn run_inspect(args: &InspectArgs) -> Result<()> {
-    let contents = inspect_recording(&args.recording, args.format, &args.choice)?;
+    let contents = args.recording.inspect()?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&to_json(&contents))?);
     } else {

@@ -7,18 +7,12 @@ use clap::Args;
 use manigraph::io::write_atomic;
 use manigraph_report::recording::{Annotations, plot};
 
-use crate::recordings::{RecordingChoice, RecordingFormat, read_recording};
+use crate::recordings::RecordingArgs;
 
 #[derive(Debug, Args)]
 pub(crate) struct PlotArgs {
-    /// The recording: an .mcap, ROS 1 .bag or .db3 file, a ROS 2 bag folder, a folder of CSV
-    /// streams, a HIRO trial folder, or a LeRobot dataset or one of its .parquet files.
-    recording: PathBuf,
-    /// Recording format; inferred when not given.
-    #[arg(long, value_enum)]
-    format: Option<RecordingFormat>,
     #[command(flatten)]
-    choice: RecordingChoice,
+    recording: RecordingArgs,
     /// Ground truth to draw over it (a simulator's NAME.truth.json).
     #[arg(long)]
     truth: Option<PathBuf>,
@@ -53,13 +47,14 @@ fn annotations(path: &PathBuf) -> Result<Annotations> {
 }
 
 pub(crate) fn run_plot(args: &PlotArgs) -> Result<()> {
-    let recording = read_recording(&args.recording, args.format, &args.choice)?;
+    let recording = args.recording.read()?;
     let annotations = match &args.truth {
         Some(path) => annotations(path)?,
         None => Annotations::default(),
     };
     let title = args
         .recording
+        .path()
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();

@@ -1,6 +1,6 @@
 //! The `--format` of multi-stream recordings, and the options of LeRobot datasets, for clap.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Result, bail};
 use clap::Args;
@@ -156,6 +156,36 @@ impl RecordingChoice {
     }
 }
 
+/// A recording named on the command line, its format and what to choose of it.
+#[derive(Args, Debug, Clone)]
+pub(crate) struct RecordingArgs {
+    /// The recording: an .mcap, ROS 1 .bag or .db3 file, a ROS 2 bag folder, a folder of CSV
+    /// streams, a HIRO trial folder, or a LeRobot dataset or one of its .parquet files.
+    recording: PathBuf,
+    /// Recording format; inferred when not given.
+    #[arg(long, value_enum)]
+    format: Option<RecordingFormat>,
+    #[command(flatten)]
+    choice: RecordingChoice,
+}
+
+impl RecordingArgs {
+    /// Its path.
+    pub(crate) fn path(&self) -> &Path {
+        &self.recording
+    }
+
+    /// Its streams ([`read_recording`]).
+    pub(crate) fn read(&self) -> Result<Recording> {
+        read_recording(&self.recording, self.format, &self.choice)
+    }
+
+    /// Everything it holds ([`inspect_recording`]).
+    pub(crate) fn inspect(&self) -> Result<recording::Contents> {
+        inspect_recording(&self.recording, self.format, &self.choice)
+    }
+}
+
 /// Reads the recording at `path` in `format` (inferred when `None`), the episode `choice`
 /// names of a LeRobot dataset, with the `/tf` frames it names of a ROS recording.
 pub(crate) fn read_recording(
@@ -170,7 +200,7 @@ pub(crate) fn read_recording(
 
 /// Everything the recording at `path` holds ([`recording::inspect`]), read as
 /// [`read_recording`] reads it.
-pub(crate) fn inspect_recording(
+fn inspect_recording(
     path: &Path,
     format: Option<RecordingFormat>,
     choice: &RecordingChoice,

@@ -284,13 +284,8 @@ pub fn read_with(path: &Path, tf: &TfChoice) -> Result<Recording, ReadError> {
     read_streams(path)?.finish_with(path, tf)
 }
 
-/// Everything an MCAP file holds: its streams (with those of the `/tf` frames `tf` names),
-/// its transforms, the topics it skips — also where none is of a type read.
-pub fn read_contents(path: &Path, tf: &TfChoice) -> Result<Contents, ReadError> {
-    read_streams(path)?.contents(path, tf)
-}
-
-fn read_streams(path: &Path) -> Result<RosStreams, ReadError> {
+/// The messages of `path`, before the streams are put together ([`RosStreams`]).
+pub(crate) fn read_streams(path: &Path) -> Result<RosStreams, ReadError> {
     let bytes = std::fs::read(path).map_err(|e| ReadError::new(path, e.to_string()))?;
     streams_of(path, &bytes)
 }
@@ -350,7 +345,7 @@ pub struct SkippedTopic {
 }
 
 /// Everything a ROS recording holds: the streams it gives, its transforms, the topics it
-/// skips ([`read_contents`]).
+/// skips ([`super::recording::inspect`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Contents {
     /// The streams (none where no topic is of a type read).

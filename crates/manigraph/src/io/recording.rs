@@ -150,9 +150,9 @@ pub fn inspect(
     choice: &Choice,
 ) -> Result<Contents, ReadError> {
     let contents = match checked_format(path, format, choice)? {
-        RecordingFormat::Mcap => mcap::read_contents(path, &choice.tf)?,
-        RecordingFormat::Bag => rosbag::read_contents(path, &choice.tf)?,
-        RecordingFormat::Rosbag2 => rosbag2::read_contents(path, &choice.tf)?,
+        RecordingFormat::Mcap => mcap::read_streams(path)?.contents(path, &choice.tf)?,
+        RecordingFormat::Bag => rosbag::read_streams(path)?.contents(path, &choice.tf)?,
+        RecordingFormat::Rosbag2 => rosbag2::read_streams(path)?.contents(path, &choice.tf)?,
         other => Contents {
             recording: read_chosen(path, Some(other), choice)?,
             transforms: Vec::new(),

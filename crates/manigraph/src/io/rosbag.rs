@@ -11,7 +11,7 @@ use std::path::Path;
 use rosbag::{ChunkRecord, MessageRecord, RosBag};
 
 use super::ReadError;
-use super::mcap::{Contents, Encoding, RosStreams};
+use super::mcap::{Encoding, RosStreams};
 use super::ros1;
 use super::tf::TfChoice;
 use crate::signals::Recording;
@@ -27,13 +27,8 @@ pub fn read_with(path: &Path, tf: &TfChoice) -> Result<Recording, ReadError> {
     read_streams(path)?.finish_with(path, tf)
 }
 
-/// Everything the bag at `path` holds: its streams (with those of the `/tf` frames `tf`
-/// names), its transforms, the topics it skips — also where none is of a type read.
-pub fn read_contents(path: &Path, tf: &TfChoice) -> Result<Contents, ReadError> {
-    read_streams(path)?.contents(path, tf)
-}
-
-fn read_streams(path: &Path) -> Result<RosStreams, ReadError> {
+/// The messages of `path`, before the streams are put together ([`RosStreams`]).
+pub(crate) fn read_streams(path: &Path) -> Result<RosStreams, ReadError> {
     let bag =
         RosBag::new(path).map_err(|e| ReadError::new(path, format!("not a ROS 1 bag: {e}")))?;
     // Connection id → topic and ROS 2 message type.

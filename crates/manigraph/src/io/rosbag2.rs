@@ -23,7 +23,7 @@ use rusqlite::{Connection, OpenFlags};
 use yaml_rust2::{Yaml, YamlLoader};
 
 use super::ReadError;
-use super::mcap::{self, Contents, Encoding, RosStreams};
+use super::mcap::{self, Encoding, RosStreams};
 use super::tf::TfChoice;
 use crate::signals::Recording;
 
@@ -237,13 +237,8 @@ pub fn read_with(path: &Path, tf: &TfChoice) -> Result<Recording, ReadError> {
     read_streams(path)?.finish_with(path, tf)
 }
 
-/// Everything the bag at `path` holds: its streams (with those of the `/tf` frames `tf`
-/// names), its transforms, the topics it skips — also where none is of a type read.
-pub fn read_contents(path: &Path, tf: &TfChoice) -> Result<Contents, ReadError> {
-    read_streams(path)?.contents(path, tf)
-}
-
-fn read_streams(path: &Path) -> Result<RosStreams, ReadError> {
+/// The messages of `path`, before the streams are put together ([`RosStreams`]).
+pub(crate) fn read_streams(path: &Path) -> Result<RosStreams, ReadError> {
     let mut topics = Topics::default();
     if path.is_file() {
         // One file of a bag: stored and compressed as the metadata beside it says where it
