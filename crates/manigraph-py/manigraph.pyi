@@ -12,6 +12,7 @@ __all__ = [
     "__version__",
     "segment",
     "read_recording",
+    "inspect_recording",
     "lerobot_episodes",
     "tactile_signature",
     "arm_stop",
@@ -44,6 +45,43 @@ class Stream(TypedDict):
     channels: list[str]
     times: npt.NDArray[np.float64]
     values: npt.NDArray[np.float64]
+
+@type_check_only
+class StreamSummary(TypedDict):
+    """One stream of a recording, as `inspect_recording` sums it up."""
+
+    kind: _StreamKind
+    channels: list[str]
+    samples: int
+    start: Optional[float]
+    end: Optional[float]
+
+@type_check_only
+class TransformSummary(TypedDict):
+    """One `/tf` or `/tf_static` transform of a ROS recording."""
+
+    parent: str
+    child: str
+    moving: bool
+    samples: int
+    start: float
+    end: float
+
+@type_check_only
+class SkippedTopic(TypedDict):
+    """A topic of a ROS recording whose type gives no stream."""
+
+    topic: str
+    type: str
+    messages: int
+
+@type_check_only
+class Contents(TypedDict):
+    """What a recording holds, as `inspect_recording` gives it."""
+
+    streams: dict[str, StreamSummary]
+    transforms: list[TransformSummary]
+    skipped_topics: list[SkippedTopic]
 
 @type_check_only
 class RecordedSkill(TypedDict):
@@ -118,6 +156,18 @@ def read_recording(
     LeRobot dataset, `episode` picks the episode and `column_kinds` gives a column's kind;
     of a ROS recording, `tf_tool` and `tf_object` name /tf frames whose poses become the
     streams `tf/FRAME`, in the frame `tf_base` (the root of the tool's tree by default)."""
+
+def inspect_recording(
+    path: _Path,
+    format: Optional[Literal["mcap", "bag", "rosbag2", "csv", "hiro", "lerobot"]] = None,
+    episode: Optional[int] = None,
+    column_kinds: Optional[Mapping[str, _StreamKind]] = None,
+    tf_tool: Optional[str] = None,
+    tf_object: Optional[str] = None,
+    tf_base: Optional[str] = None,
+) -> Contents:
+    """What a recording holds, read as `read_recording` reads it: its streams (without their
+    values), and of a ROS recording its /tf transforms and the topics that give no stream."""
 
 def lerobot_episodes(path: _Path, task_index: Optional[int] = None) -> list[int]:
     """The episode indices of a LeRobot dataset or Parquet file (of one task if given)."""

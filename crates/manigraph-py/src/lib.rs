@@ -14,6 +14,7 @@
 //! or a model file that does not check, `OSError` for files that cannot be read or written.
 
 use manigraph::explore::{ArmStop, TactileSignature};
+use manigraph::io::tf::TfChoice;
 use manigraph::io::write_atomic;
 use manigraph::manipulation::{
     Assessment, ManipulationGraph, ManipulationGraphParams, Observation,
@@ -214,11 +215,122 @@ fn read_recording<'py>(
     tf_object: Option<String>,
     tf_base: Option<String>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let (format, choice) = recording_choice(
+        &path,
+        format,
+        episode,
+        column_kinds,
+        TfChoice {
+            tool: tf_tool,
+            object: tf_object,
+            base: tf_base,
+        },
+    )?;
+    let recording = py
+        .detach(|| manigraph::io::recording::read_chosen(&path, format, &choice))
+        .map_err(|e| PyOSError::new_err(e.to_string()))?;
+    let out = PyDict::new(py);
+    for stream in recording.streams {
+        let d = stream.dim();
+        let n = stream.times.len();
+        let values = Array2::from_shape_vec((n, d), stream.values)
+            .map_err(|e| value_error(format!("{}: stream {}: {e}", path.display(), stream.name)))?;
+        let entry = PyDict::new(py);
+        entry.set_item("kind", stream.kind.name())?;
+        entry.set_item("channels", PyList::new(py, &stream.channels)?)?;
+        entry.set_item("times", stream.times.into_pyarray(py))?;
+        entry.set_item::<_, Bound<'_, PyArray2<f64>>>("values", values.into_pyarray(py))?;
+        out.set_item(stream.name, entry)?;
+    }
+    Ok(out)
+}
+
+/// What a recording holds, read as `read_recording` reads it (the same arguments): a dict
+/// of `streams` (a dict per stream of `kind`, `channels`, `samples`, `start` and `end`
+/// (s), without the values), `transforms` (of a ROS recording's `/tf` and `/tf_static`: a
+/// dict each of `parent`, `child`, `moving`, `samples`, `start` and `end`) and
+/// `skipped_topics` (a dict each of `topic`, `type` and `messages`, for the topics whose
+/// types give no stream) — also where no topic gives a stream, to see which frame to name.
+#[pyfunction]
+#[pyo3(signature = (path, format=None, episode=None, column_kinds=None, tf_tool=None, tf_object=None, tf_base=None))]
+// One argument per Python keyword.
+#[allow(clippy::too_many_arguments)]
+fn inspect_recording<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    format: Option<&str>,
+    episode: Option<i64>,
+    column_kinds: Option<BTreeMap<String, String>>,
+    tf_tool: Option<String>,
+    tf_object: Option<String>,
+    tf_base: Option<String>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (format, choice) = recording_choice(
+        &path,
+        format,
+        episode,
+        column_kinds,
+        TfChoice {
+            tool: tf_tool,
+            object: tf_object,
+            base: tf_base,
+        },
+    )?;
+    let contents = py
+        .detach(|| manigraph::io::recording::inspect(&path, format, &choice))
+        .map_err(|e| PyOSError::new_err(e.to_string()))?;
+    let streams = PyDict::new(py);
+    for s in &contents.recording.streams {
+        let entry = PyDict::new(py);
+        entry.set_item("kind", s.kind.name())?;
+        entry.set_item("channels", PyList::new(py, &s.channels)?)?;
+        entry.set_item("samples", s.times.len())?;
+        entry.set_item("start", s.times.first())?;
+        entry.set_item("end", s.times.last())?;
+        streams.set_item(&s.name, entry)?;
+    }
+    let transforms = PyList::empty(py);
+    for t in &contents.transforms {
+        let entry = PyDict::new(py);
+        entry.set_item("parent", &t.parent)?;
+        entry.set_item("child", &t.child)?;
+        entry.set_item("moving", t.moving)?;
+        entry.set_item("samples", t.samples)?;
+        entry.set_item("start", t.start)?;
+        entry.set_item("end", t.end)?;
+        transforms.append(entry)?;
+    }
+    let skipped = PyList::empty(py);
+    for t in &contents.skipped {
+        let entry = PyDict::new(py);
+        entry.set_item("topic", &t.topic)?;
+        entry.set_item("type", &t.message_type)?;
+        entry.set_item("messages", t.messages)?;
+        skipped.append(entry)?;
+    }
+    let out = PyDict::new(py);
+    out.set_item("streams", streams)?;
+    out.set_item("transforms", transforms)?;
+    out.set_item("skipped_topics", skipped)?;
+    Ok(out)
+}
+
+/// The format and the choice the arguments of `read_recording` name, checked against each
+/// other (a `ValueError` for a choice the format cannot hold).
+fn recording_choice(
+    path: &Path,
+    format: Option<&str>,
+    episode: Option<i64>,
+    column_kinds: Option<BTreeMap<String, String>>,
+    tf: TfChoice,
+) -> PyResult<(
+    Option<manigraph::io::recording::RecordingFormat>,
+    manigraph::io::recording::Choice,
+)> {
     use manigraph::io::lerobot::LeRobotOptions;
-    use manigraph::io::recording::{Choice, LeRobotChoice, RecordingFormat, read_chosen};
-    use manigraph::io::tf::TfChoice;
+    use manigraph::io::recording::{Choice, LeRobotChoice, RecordingFormat};
     let format = match format {
-        None => RecordingFormat::infer(&path),
+        None => RecordingFormat::infer(path),
         Some("mcap") => Some(RecordingFormat::Mcap),
         Some("bag") => Some(RecordingFormat::Bag),
         Some("rosbag2") => Some(RecordingFormat::Rosbag2),
@@ -249,11 +361,6 @@ fn read_recording<'py>(
             path.display()
         )));
     }
-    let tf = TfChoice {
-        tool: tf_tool,
-        object: tf_object,
-        base: tf_base,
-    };
     if !format.is_some_and(RecordingFormat::is_ros) && !tf.is_empty() {
         return Err(value_error(format!(
             "{}: tf_tool, tf_object and tf_base are for ROS recordings (MCAP, ROS 1 and ROS 2 bags)",
@@ -264,23 +371,7 @@ fn read_recording<'py>(
         lerobot: LeRobotChoice { episode, options },
         tf,
     };
-    let recording = py
-        .detach(|| read_chosen(&path, format, &choice))
-        .map_err(|e| PyOSError::new_err(e.to_string()))?;
-    let out = PyDict::new(py);
-    for stream in recording.streams {
-        let d = stream.dim();
-        let n = stream.times.len();
-        let values = Array2::from_shape_vec((n, d), stream.values)
-            .map_err(|e| value_error(format!("{}: stream {}: {e}", path.display(), stream.name)))?;
-        let entry = PyDict::new(py);
-        entry.set_item("kind", stream.kind.name())?;
-        entry.set_item("channels", PyList::new(py, &stream.channels)?)?;
-        entry.set_item("times", stream.times.into_pyarray(py))?;
-        entry.set_item::<_, Bound<'_, PyArray2<f64>>>("values", values.into_pyarray(py))?;
-        out.set_item(stream.name, entry)?;
-    }
-    Ok(out)
+    Ok((format, choice))
 }
 
 /// The `episode_index` of every episode of a LeRobot dataset (its root folder) or of one of
@@ -774,6 +865,7 @@ fn manigraph_py(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(segment, m)?)?;
     m.add_function(wrap_pyfunction!(read_recording, m)?)?;
+    m.add_function(wrap_pyfunction!(inspect_recording, m)?)?;
     m.add_function(wrap_pyfunction!(lerobot_episodes, m)?)?;
     m.add_function(wrap_pyfunction!(tactile_signature, m)?)?;
     m.add_function(wrap_pyfunction!(arm_stop, m)?)?;

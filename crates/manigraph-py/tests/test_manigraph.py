@@ -152,6 +152,23 @@ def test_read_recording_reads_the_tool_pose_from_tf():
         manigraph.read_recording(FIXTURES / "hiro_snap/success/S-02", tf_tool="tool")
 
 
+def test_inspect_recording_lists_streams_and_transforms():
+    contents = manigraph.inspect_recording(FIXTURES / "rosbag2/tf", tf_tool="tool")
+    assert list(contents["streams"]) == ["wrench", "tf/tool"]
+    tool = contents["streams"]["tf/tool"]
+    assert (tool["kind"], tool["samples"]) == ("pose", 299)
+    assert abs(tool["start"] - 1.005) < 1e-9 and abs(tool["end"] - 2.995) < 1e-9
+    moving = [(t["parent"], t["child"], t["samples"]) for t in contents["transforms"]
+              if t["moving"]]
+    assert moving == [("base", "link1", 101), ("link1", "link2", 200)]
+    assert contents["skipped_topics"] == []
+    # Of any recording: a HIRO trial has streams alone.
+    trial = manigraph.inspect_recording(FIXTURES / "hiro_snap/success/S-02")
+    assert trial["streams"]["wrench"]["samples"] == 6659 and trial["transforms"] == []
+    with pytest.raises(ValueError, match="are for ROS recordings"):
+        manigraph.inspect_recording(FIXTURES / "hiro_snap/success/S-02", tf_tool="tool")
+
+
 def test_read_recording_reorders_a_pose_named_in_ros_order(tmp_path):
     pa = pytest.importorskip("pyarrow")
     pq = pytest.importorskip("pyarrow.parquet")
