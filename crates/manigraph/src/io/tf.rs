@@ -129,11 +129,17 @@ impl TfTree {
             Translation3::new(translation[0], translation[1], translation[2]),
             UnitQuaternion::from_quaternion(q),
         );
-        let edge = self.edges.entry(child.to_owned()).or_insert_with(|| Edge {
-            parent: parent.to_owned(),
-            fixed,
-            samples: Vec::new(),
-        });
+        // Looked up before inserting: a recording sends each transform many times, and the
+        // key is allocated only for a frame not seen before.
+        let Some(edge) = self.edges.get_mut(child) else {
+            let edge = Edge {
+                parent: parent.to_owned(),
+                fixed,
+                samples: vec![(t, pose)],
+            };
+            self.edges.insert(child.to_owned(), edge);
+            return Ok(());
+        };
         if edge.parent != parent {
             return Err(format!(
                 "frame {child} has two parents in the transforms, {} and {parent}",
