@@ -27,10 +27,18 @@ Into `fixtures/rosbag2/`:
   → `tool` (0.1 m along z, turned 90° about x) and `base` → `camera` (at 1 0 0.5, turned
   180° about z); and a `/wrench` at the `link2` stamps (`wrench_at`). The tests repeat
   these motions.
+- `biotac_hand/`: 200 frames of a hand with two BioTacs, at board positions 1 and 3, on
+  `/biotac_pub` (biotac_sensors/msg/BioTacHand, the message of the SynTouch BioTac ROS
+  driver's `biotac_sensors` package, ported to ROS 2: its `time` fields
+  builtin_interfaces/Time), MCAP storage, uncompressed. Values `biotac_frame(i + 500 ·
+  (position − 1))`; each frame stamped at its end, 10 ms after the one before from 2.01 s,
+  with the driver's frame times and channel offsets (`hand_frame`).
 
 Into `fixtures/rosbag1/`:
 - `tf.bag`: the same messages as `tf/` in a ROS 1 bag (ROS 1 serialisation, frame names with
   ROS 1's leading `/`, uncompressed chunks).
+- `biotac_hand.bag`: the messages of `biotac_hand/` in a ROS 1 bag, as the driver defines
+  them (`time` fields; the definition's MD5 is the driver's, d96f900cbfb096d61de125081e11dcab).
 
 Header stamps and bag timestamps are the trials' times (to the nanosecond).
 """
@@ -82,6 +90,73 @@ def joint_positions(i):
 
 
 TF_MESSAGE = "geometry_msgs/TransformStamped[] transforms\n"
+
+# The biotac_sensors messages, field for field as the SynTouch driver's package defines them.
+BIOTAC_DATA = """\
+string bt_serial
+uint16 bt_position
+uint16 tdc_data
+uint16 tac_data
+uint16 pdc_data
+uint16[22] pac_data
+uint16[19] electrode_data
+"""
+BIOTAC_TIME = """\
+time frame_start_time
+time frame_end_time
+uint32 tdc_ns_offset
+uint32 tac_ns_offset
+uint32 pdc_ns_offset
+uint32[22] pac_ns_offset
+uint32[19] electrode_ns_offset
+"""
+BIOTAC_HAND = """\
+Header header
+string hand_id
+BioTacData[] bt_data
+BioTacTime bt_time
+"""
+HAND_POSITIONS = {1: "BT-11-24.1.0-A-15-E-0001", 3: "BT-11-24.1.0-A-15-E-0007"}
+
+
+def register_biotac_sensors(store, ros1):
+    """Registers the three biotac_sensors messages; in ROS 2 a `time` is a
+    builtin_interfaces/Time."""
+    time = BIOTAC_TIME if ros1 else BIOTAC_TIME.replace("time ", "builtin_interfaces/Time ")
+    types = {}
+    for name, text in [("BioTacData", BIOTAC_DATA), ("BioTacTime", time),
+                       ("BioTacHand", BIOTAC_HAND)]:
+        types.update(get_types_from_msg(text, f"biotac_sensors/msg/{name}"))
+    store.register(types)
+
+
+def hand_frame(store, i):
+    """Frame i of the hand (bag time in ns, message): the driver's 44 slots a frame, E1, PAC,
+    E2, PAC, ..., E19, PAC, PDC, PAC, TAC, PAC, TDC, PAC, each slot's offset from the frame's
+    start; the frame stamped at its end."""
+    types = store.types
+    end = 2_010_000_000 + i * 10_000_000
+    slot = 10_000_000 // 44
+    data = []
+    for position, serial in HAND_POSITIONS.items():
+        electrodes, pdc, tac, tdc, pac = biotac_frame(i + 500 * (position - 1))
+        data.append(types["biotac_sensors/msg/BioTacData"](
+            bt_serial=serial, bt_position=position, tdc_data=tdc, tac_data=tac,
+            pdc_data=pdc, pac_data=np.array(pac, np.uint16),
+            electrode_data=np.array(electrodes, np.uint16)))
+    bt_time = types["biotac_sensors/msg/BioTacTime"](
+        frame_start_time=stamp(types, end - 10_000_000), frame_end_time=stamp(types, end),
+        tdc_ns_offset=42 * slot, tac_ns_offset=40 * slot, pdc_ns_offset=38 * slot,
+        pac_ns_offset=np.array([(2 * k + 1) * slot for k in range(22)], np.uint32),
+        electrode_ns_offset=np.array([2 * j * slot for j in range(19)], np.uint32))
+    return end, types["biotac_sensors/msg/BioTacHand"](
+        header=header(types, end, ""), hand_id="left_hand", bt_data=data, bt_time=bt_time)
+
+
+def hand_messages(store):
+    """The `biotac_hand` bags' messages in order: (topic, type, bag time in ns, message)."""
+    return [("/biotac_pub", "biotac_sensors/msg/BioTacHand", *hand_frame(store, i))
+            for i in range(200)]
 
 
 def stamp(types, ns):
@@ -244,7 +319,15 @@ def main():
     (fixtures / "rosbag1").mkdir(exist_ok=True)
     (fixtures / "rosbag1/tf.bag").unlink(missing_ok=True)
     write_tf_ros1(ros1, fixtures / "rosbag1/tf.bag")
-    print(f"five ROS 2 bags into {out}, one ROS 1 bag into {fixtures / 'rosbag1'}")
+    register_biotac_sensors(store, ros1=False)
+    shutil.rmtree(out / "biotac_hand", ignore_errors=True)
+    write_messages(open_writer(out / "biotac_hand", 9, StoragePlugin.MCAP, None), store,
+                   hand_messages(store), store.serialize_cdr)
+    register_biotac_sensors(ros1, ros1=True)
+    (fixtures / "rosbag1/biotac_hand.bag").unlink(missing_ok=True)
+    write_messages(Ros1Writer(fixtures / "rosbag1/biotac_hand.bag"), ros1,
+                   hand_messages(ros1), ros1.serialize_ros1)
+    print(f"six ROS 2 bags into {out}, two ROS 1 bags into {fixtures / 'rosbag1'}")
 
 
 if __name__ == "__main__":

@@ -916,3 +916,28 @@ fn inspect_lists_streams_and_transforms_as_a_table_or_json() {
     assert_eq!(json["streams"].as_array().map(Vec::len), Some(2));
     assert_eq!(json["transforms"].as_array().map(Vec::len), Some(0));
 }
+
+#[test]
+fn the_biotac_drivers_hand_message_gives_each_biotacs_streams() {
+    let bag = fixtures().join("rosbag1/biotac_hand.bag");
+    let bag = bag.to_str().expect("utf-8");
+    let (ok, out, stderr) = manigraph(&["inspect", bag, "--json"]);
+    assert!(ok, "{stderr}");
+    let json: serde_json::Value = serde_json::from_str(&out).expect("json");
+    let streams = json["streams"].as_array().expect("streams");
+    assert_eq!(streams.len(), 8, "{out}");
+    let rate = |name: &str| {
+        streams
+            .iter()
+            .find(|s| s["name"] == name)
+            .and_then(|s| s["rate_hz"].as_f64())
+            .unwrap_or_else(|| panic!("no stream {name}: {out}"))
+    };
+    assert!((rate("biotac_pub/bt3/electrodes") - 100.0).abs() < 1e-6);
+    assert!((rate("biotac_pub/bt1/vibration") - 2200.0).abs() < 1.0);
+    // The segmenter takes them as any recording's streams.
+    let (ok, out, stderr) = manigraph(&["segment", bag]);
+    assert!(ok, "{stderr}");
+    let json: serde_json::Value = serde_json::from_str(&out).expect("json");
+    assert!(json["n_obs"].as_u64().is_some_and(|n| n > 0), "{out}");
+}

@@ -129,6 +129,22 @@ def test_read_recording_reads_a_ros2_bag_as_the_trial_it_came_from():
         manigraph.read_recording(FIXTURES / "hiro_snap/success/S-02", format="rosbag2")
 
 
+def test_read_recording_reads_the_biotac_drivers_hand_message():
+    ros1 = manigraph.read_recording(FIXTURES / "rosbag1/biotac_hand.bag")
+    assert sorted(ros1) == sorted(f"biotac_pub/bt{p}/{part}" for p in (1, 3) for part in
+                                  ("electrodes", "pressure", "temperature", "vibration"))
+    electrodes = ros1["biotac_pub/bt3/electrodes"]
+    assert electrodes["kind"] == "electrodes" and electrodes["values"].shape == (200, 19)
+    # Frame 0 of the BioTac at board position 3 is the fixture script's frame 1000.
+    np.testing.assert_array_equal(electrodes["values"][0],
+                                  [3000 + 17 * j + (1000 * (j + 1)) % 23 for j in range(19)])
+    assert ros1["biotac_pub/bt1/vibration"]["values"].shape == (200 * 22, 1)
+    ros2 = manigraph.read_recording(FIXTURES / "rosbag2/biotac_hand")
+    for name, stream in ros1.items():
+        np.testing.assert_array_equal(ros2[name]["values"], stream["values"])
+        np.testing.assert_array_equal(ros2[name]["times"], stream["times"])
+
+
 def test_read_recording_reads_the_tool_pose_from_tf():
     bag = FIXTURES / "rosbag2/tf"
     assert set(manigraph.read_recording(bag)) == {"wrench"}

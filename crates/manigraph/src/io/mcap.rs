@@ -7,6 +7,7 @@
 //! | [`StreamKind::Wrench`] | `/NAME` | `geometry_msgs/msg/WrenchStamped` |
 //! | [`StreamKind::Other`] | `/NAME` | `sensor_msgs/msg/JointState` (positions) |
 //! | `P/electrodes`, `P/pressure`, `P/temperature`, `P/vibration` | `/P/biotac` | `manigraph_msgs/msg/BioTac`, one per 10 ms frame |
+//! | the same four per BioTac of a hand, `T/btN/…` for board position N | `/T` | `biotac_sensors/msg/BioTacHand` (read only: the SynTouch driver's message, [`super::biotac_hand`]) |
 //!
 //! Each channel's metadata carries `manigraph.kind`, so that a pose is read back as the
 //! tool's or the object's; files from elsewhere fall back on the topic name.
@@ -19,15 +20,16 @@
 //! writes a ROS 1 bag ([`super::ros1`]).
 
 use std::borrow::Cow;
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::io::Cursor;
 use std::path::Path;
 
 use super::ReadError;
+use super::biotac_hand;
 use super::ros1;
 use super::ros2::{self, BioTac, Header, JointState, PoseStamped, Time, WrenchStamped};
 use super::tf::{TfChoice, TfTree, TransformSummary};
-use crate::robot::{PAC_PER_FRAME, PAC_RATE};
+use crate::robot::{BioTacFrame, PAC_PER_FRAME, PAC_RATE};
 use crate::signals::{Recording, Stream, StreamKind};
 
 const KIND_KEY: &str = "manigraph.kind";
@@ -330,6 +332,53 @@ pub(crate) struct RosStreams {
     streams: BTreeMap<u32, Vec<Stream>>,
     tf: TfTree,
     skipped: BTreeMap<String, SkippedTopic>,
+    /// The channels whose definition was checked.
+    checked: BTreeSet<u32>,
+}
+
+/// The four streams of one BioTac, named `PREFIX/electrodes`, `…/pressure`,
+/// `…/temperature`, `…/vibration`, empty.
+pub(crate) fn biotac_streams(prefix: &str) -> Vec<Stream> {
+    vec![
+        Stream::empty(
+            &format!("{prefix}/electrodes"),
+            StreamKind::Electrodes,
+            (1..=19).map(|i| format!("e{i}")).collect(),
+        ),
+        Stream::empty(
+            &format!("{prefix}/pressure"),
+            StreamKind::Pressure,
+            strings(&["pdc"]),
+        ),
+        Stream::empty(
+            &format!("{prefix}/temperature"),
+            StreamKind::Temperature,
+            strings(&["tac", "tdc"]),
+        ),
+        Stream::empty(
+            &format!("{prefix}/vibration"),
+            StreamKind::Vibration,
+            strings(&["pac"]),
+        ),
+    ]
+}
+
+/// Appends `frame` at `t` to the four streams of [`biotac_streams`]: its AC pressure's 22
+/// samples end at `t`, 1/2200 s apart.
+pub(crate) fn push_biotac(s: &mut [Stream], t: f64, frame: &BioTacFrame) {
+    s[0].times.push(t);
+    s[0].values
+        .extend(frame.electrodes.iter().map(|&e| f64::from(e)));
+    s[1].times.push(t);
+    s[1].values.push(f64::from(frame.pdc));
+    s[2].times.push(t);
+    s[2].values
+        .extend_from_slice(&[f64::from(frame.tac), f64::from(frame.tdc)]);
+    for (k, &v) in frame.pac.iter().enumerate() {
+        s[3].times
+            .push(t - (PAC_PER_FRAME - 1 - k) as f64 / PAC_RATE);
+        s[3].values.push(f64::from(v));
+    }
 }
 
 /// A topic that gave no stream, as [`Contents`] lists it.
@@ -429,44 +478,26 @@ impl RosStreams {
             ros2::BIOTAC => {
                 let m = decode::<BioTac, ros1::BioTac>(encoding, data)?;
                 let prefix = topic.strip_suffix("/biotac").unwrap_or(topic);
-                let s = streams.entry(channel).or_insert_with(|| {
-                    vec![
-                        Stream::empty(
-                            &format!("{prefix}/electrodes"),
-                            StreamKind::Electrodes,
-                            (1..=19).map(|i| format!("e{i}")).collect(),
-                        ),
-                        Stream::empty(
-                            &format!("{prefix}/pressure"),
-                            StreamKind::Pressure,
-                            strings(&["pdc"]),
-                        ),
-                        Stream::empty(
-                            &format!("{prefix}/temperature"),
-                            StreamKind::Temperature,
-                            strings(&["tac", "tdc"]),
-                        ),
-                        Stream::empty(
-                            &format!("{prefix}/vibration"),
-                            StreamKind::Vibration,
-                            strings(&["pac"]),
-                        ),
-                    ]
-                });
-                let t = m.header.stamp.seconds();
-                s[0].times.push(t);
-                s[0].values
-                    .extend(m.electrodes.iter().map(|&e| f64::from(e)));
-                s[1].times.push(t);
-                s[1].values.push(f64::from(m.pdc));
-                s[2].times.push(t);
-                s[2].values
-                    .extend_from_slice(&[f64::from(m.tac), f64::from(m.tdc)]);
-                for (k, &v) in m.pac.iter().enumerate() {
-                    s[3].times
-                        .push(t - (PAC_PER_FRAME - 1 - k) as f64 / PAC_RATE);
-                    s[3].values.push(f64::from(v));
-                }
+                let s = streams
+                    .entry(channel)
+                    .or_insert_with(|| biotac_streams(prefix));
+                let frame = BioTacFrame {
+                    electrodes: m.electrodes,
+                    pdc: m.pdc,
+                    tac: m.tac,
+                    tdc: m.tdc,
+                    pac: m.pac,
+                };
+                push_biotac(s, m.header.stamp.seconds(), &frame);
+            }
+            biotac_hand::BIOTAC_HAND => {
+                let (stamp, biotacs) = biotac_hand::decode(encoding, data)?;
+                biotac_hand::add_frame(
+                    streams.entry(channel).or_default(),
+                    topic,
+                    stamp,
+                    &biotacs,
+                )?;
             }
             ros2::TF_MESSAGE | "tf/msg/tfMessage" => {
                 let m = match encoding {
@@ -486,6 +517,22 @@ impl RosStreams {
                 }
             }
             _ => self.skip(topic, message_type),
+        }
+        Ok(())
+    }
+
+    /// Checks the definition a recording carries of the messages of `channel` (once per
+    /// channel), for the types whose layout has variants ([`biotac_hand::check_definition`]).
+    pub(crate) fn check_definition(
+        &mut self,
+        channel: u32,
+        message_type: &str,
+        definition: &[u8],
+    ) -> Result<(), String> {
+        if message_type == biotac_hand::BIOTAC_HAND && self.checked.insert(channel) {
+            let text = std::str::from_utf8(definition)
+                .map_err(|_| format!("the definition of {message_type} is not UTF-8 text"))?;
+            biotac_hand::check_definition(text)?;
         }
         Ok(())
     }
@@ -524,7 +571,7 @@ impl RosStreams {
             return Err(ReadError::new(
                 path,
                 format!(
-                    "no topic with a known ROS 2 or ROS 1 message (PoseStamped, WrenchStamped, JointState, manigraph_msgs/BioTac){tf_hint}"
+                    "no topic with a known ROS 2 or ROS 1 message (PoseStamped, WrenchStamped, JointState, manigraph_msgs/BioTac, biotac_sensors/BioTacHand){tf_hint}"
                 ),
             ));
         }
@@ -607,21 +654,26 @@ pub(crate) fn add_messages(
             }
         };
         let data: &Cow<[u8]> = &message.data;
+        let key = key(channel.id, topic);
+        let in_place = |e: String| {
+            ReadError::new(
+                path,
+                format!("topic {}, message {index}: {e}", channel.topic),
+            )
+        };
+        streams
+            .check_definition(key, &message_type, &schema.data)
+            .map_err(in_place)?;
         streams
             .add(
-                key(channel.id, topic),
+                key,
                 topic,
                 &message_type,
                 encoding,
                 channel.metadata.get(KIND_KEY).map(String::as_str),
                 data,
             )
-            .map_err(|e| {
-                ReadError::new(
-                    path,
-                    format!("topic {}, message {index}: {e}", channel.topic),
-                )
-            })?;
+            .map_err(in_place)?;
     }
     Ok(())
 }

@@ -4,6 +4,7 @@
 //! Every reader returns a [`ReadError`] naming the file, and where it applies the line and
 //! column, instead of panicking or returning partial data.
 
+pub mod biotac_hand;
 pub mod csv;
 pub mod csv_recording;
 pub mod hiro;

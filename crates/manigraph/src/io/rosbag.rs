@@ -1,9 +1,11 @@
 //! ROS 1 bag files (format 2.0; chunks uncompressed, bz2 or lz4), read with the `rosbag`
 //! crate: the messages of [`super::mcap`]'s table on their ROS 1 types
 //! (`geometry_msgs/PoseStamped`, `geometry_msgs/WrenchStamped`, `sensor_msgs/JointState`,
-//! `manigraph_msgs/BioTac`, and `/tf` for the frames a [`TfChoice`] names), one stream per
-//! topic as from an MCAP file, each message at its header's stamp. Other topics are
-//! skipped; a bag with none of these is an error.
+//! `manigraph_msgs/BioTac`, the BioTac driver's `biotac_sensors/BioTacHand`, and `/tf` for
+//! the frames a [`TfChoice`] names), one stream per topic as from an MCAP file, each message
+//! at its header's stamp. Other topics are skipped; a bag with none of these is an error. A
+//! connection's message definition is checked where a type's layout has variants
+//! ([`super::biotac_hand::check_definition`]).
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -43,7 +45,13 @@ pub(crate) fn read_streams(path: &Path) -> Result<RosStreams, ReadError> {
         for message in chunk.messages() {
             match message.map_err(|e| ReadError::new(path, format!("message {index}: {e}")))? {
                 MessageRecord::Connection(c) => {
-                    connections.insert(c.id, (c.topic.to_owned(), ros1::ros2_name(c.tp)));
+                    let message_type = ros1::ros2_name(c.tp);
+                    streams
+                        .check_definition(c.id, &message_type, c.message_definition.as_bytes())
+                        .map_err(|e| {
+                            ReadError::new(path, format!("connection of topic {}: {e}", c.topic))
+                        })?;
+                    connections.insert(c.id, (c.topic.to_owned(), message_type));
                 }
                 MessageRecord::MessageData(m) => {
                     let Some((topic, message_type)) = connections.get(&m.conn_id) else {

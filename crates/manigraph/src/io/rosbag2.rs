@@ -3,7 +3,9 @@
 //! zstd-compressed by file or by message as `ros2 bag record --compression-mode` writes
 //! them. The messages of [`super::mcap`]'s table, CDR-serialised, one stream per topic as
 //! from an MCAP file, each message at its header's stamp; other topics are skipped, and a bag
-//! with none of these is an error.
+//! with none of these is an error. The message definitions a bag holds (MCAP schemas; the
+//! `message_definitions` table of sqlite3 storage since ROS 2 Iron) are checked where a
+//! type's layout has variants ([`super::biotac_hand::check_definition`]).
 //!
 //! Also read: one file of a bag alone (stored and compressed as the `metadata.yaml` beside
 //! it says, where it lists the file; else a `.db3` or `.mcap` by its extension,
@@ -387,6 +389,40 @@ fn read_sqlite_file(
                     key,
                 },
             );
+        }
+    }
+    // Bags of ROS 2 Iron and later hold their topics' message definitions.
+    let has_definitions = connection
+        .query_row(
+            "SELECT COUNT(*) FROM sqlite_master WHERE type = 'table' \
+             AND name = 'message_definitions'",
+            [],
+            |row| row.get::<_, i64>(0),
+        )
+        .map_err(|e| sql("its tables", e))?
+        > 0;
+    let mut definitions: BTreeMap<String, String> = BTreeMap::new();
+    if has_definitions {
+        let mut statement = connection
+            .prepare(
+                "SELECT topic_type, encoded_message_definition FROM message_definitions \
+                 WHERE encoding = 'ros2msg'",
+            )
+            .map_err(|e| sql("its message_definitions table", e))?;
+        let rows = statement
+            .query_map([], |row| Ok((row.get(0)?, row.get(1)?)))
+            .map_err(|e| sql("its message definitions", e))?;
+        for row in rows {
+            let (topic_type, definition) = row.map_err(|e| sql("a message definition", e))?;
+            definitions.insert(topic_type, definition);
+        }
+    }
+    for topic in by_id.values() {
+        if let Some(definition) = definitions.get(&topic.message_type) {
+            topics
+                .streams
+                .check_definition(topic.key, &topic.message_type, definition.as_bytes())
+                .map_err(|e| ReadError::new(path, format!("topic {}: {e}", topic.name)))?;
         }
     }
     let mut statement = connection
