@@ -33,10 +33,19 @@ Into `fixtures/rosbag2/`:
   builtin_interfaces/Time), MCAP storage, uncompressed. Values `biotac_frame(i + 500 ·
   (position − 1))`; each frame stamped at its end, 10 ms after the one before from 2.01 s,
   with the driver's frame times and channel offsets (`hand_frame`).
+- `topics_sqlite3/` and `topics_mcap/`: messages of types the readers know only by the
+  definitions the bags carry, 100 of each at 50 Hz from 5 s (`topic_messages`): `/imu`
+  (sensor_msgs/msg/Imu, its header stamped 2 ms before the bag's time), `/ft`
+  (robotiq_ft_sensor/msg/FtSensor, six float32 and no header: at the bag's time), `/odom`
+  (nav_msgs/msg/Odometry) and `/mixed` (manigraph_test/msg/Mixed, a string of varying
+  length before its numbers so that CDR pads them differently message by message, a
+  nested array, an int64, a time and a negative duration); sqlite3 storage (its
+  `message_definitions` table holding the definitions) and MCAP storage.
 
 Into `fixtures/rosbag1/`:
 - `tf.bag`: the same messages as `tf/` in a ROS 1 bag (ROS 1 serialisation, frame names with
   ROS 1's leading `/`, uncompressed chunks).
+- `topics.bag`: the messages of `topics_sqlite3/` in a ROS 1 bag.
 - `biotac_hand.bag`: the messages of `biotac_hand/` in a ROS 1 bag, as the driver defines
   them (`time` fields; the definition's MD5 is the driver's, d96f900cbfb096d61de125081e11dcab).
 
@@ -116,6 +125,85 @@ string hand_id
 BioTacData[] bt_data
 BioTacTime bt_time
 """
+FT_SENSOR = """\
+float32 Fx
+float32 Fy
+float32 Fz
+float32 Mx
+float32 My
+float32 Mz
+"""
+MIXED = """\
+Header header
+string label
+uint8 flag
+float64[2] xy
+Item[2] items
+bool ok
+int64 count
+time t
+duration d
+"""
+ITEM = """\
+int16 id
+float32 v
+"""
+
+
+def register_topic_types(store, ros1):
+    """Registers the two message types of the `topics` bags that no distribution has."""
+    time = (lambda text: text) if ros1 else (
+        lambda text: text.replace("time t", "builtin_interfaces/Time t")
+                         .replace("duration d", "builtin_interfaces/Duration d"))
+    types = {}
+    for name, text in [("robotiq_ft_sensor/msg/FtSensor", FT_SENSOR),
+                       ("manigraph_test/msg/Item", ITEM),
+                       ("manigraph_test/msg/Mixed", time(MIXED))]:
+        types.update(get_types_from_msg(text, name))
+    store.register(types)
+
+
+def topic_messages(store):
+    """The `topics` bags' messages in order: (topic, type, bag time in ns, message)."""
+    types = store.types
+    vector, quat = types["geometry_msgs/msg/Vector3"], types["geometry_msgs/msg/Quaternion"]
+    duration = types["builtin_interfaces/msg/Duration"]
+    out = []
+    for k in range(100):
+        ns = 5_000_000_000 + k * 20_000_000
+        a = 0.01 * k
+        out.append(("/imu", "sensor_msgs/msg/Imu", ns, types["sensor_msgs/msg/Imu"](
+            header=header(types, ns - 2_000_000, "imu"),
+            orientation=quat(x=0.0, y=0.0, z=math.sin(a / 2), w=math.cos(a / 2)),
+            orientation_covariance=np.array([0.01 * i for i in range(9)], np.float64),
+            angular_velocity=vector(x=0.1 * k, y=-0.2, z=0.3),
+            angular_velocity_covariance=np.zeros(9, np.float64),
+            linear_acceleration=vector(x=0.0, y=0.0, z=9.81 + 0.001 * k),
+            linear_acceleration_covariance=np.full(9, -1.0, np.float64))))
+        out.append(("/ft", "robotiq_ft_sensor/msg/FtSensor", ns,
+                    types["robotiq_ft_sensor/msg/FtSensor"](
+                        Fx=0.5 * k, Fy=-1.0, Fz=2.0 + 0.1 * k, Mx=0.01 * k, My=0.0, Mz=-0.02)))
+        pose = types["geometry_msgs/msg/Pose"](
+            position=types["geometry_msgs/msg/Point"](x=0.1 * k, y=0.0, z=0.5),
+            orientation=quat(x=0.0, y=0.0, z=math.sin(a), w=math.cos(a)))
+        twist = types["geometry_msgs/msg/Twist"](linear=vector(x=5.0, y=0.0, z=0.0),
+                                                  angular=vector(x=0.0, y=0.0, z=1.0))
+        out.append(("/odom", "nav_msgs/msg/Odometry", ns, types["nav_msgs/msg/Odometry"](
+            header=header(types, ns, "odom"), child_frame_id="base",
+            pose=types["geometry_msgs/msg/PoseWithCovariance"](
+                pose=pose, covariance=np.zeros(36, np.float64)),
+            twist=types["geometry_msgs/msg/TwistWithCovariance"](
+                twist=twist, covariance=np.zeros(36, np.float64)))))
+        item = types["manigraph_test/msg/Item"]
+        out.append(("/mixed", "manigraph_test/msg/Mixed", ns, types["manigraph_test/msg/Mixed"](
+            header=header(types, ns, "m"), label="a" * (k % 5), flag=k % 256,
+            xy=np.array([float(k), -k / 2], np.float64),
+            items=[item(id=-k, v=k + 0.5), item(id=k, v=-0.25)], ok=k % 2 == 1,
+            count=10**12 + k, t=stamp(types, 1_000_000_000 * k + 500_000_000),
+            d=duration(sec=-1, nanosec=250_000_000))))
+    return out
+
+
 HAND_POSITIONS = {1: "BT-11-24.1.0-A-15-E-0001", 3: "BT-11-24.1.0-A-15-E-0007"}
 
 
@@ -323,11 +411,21 @@ def main():
     shutil.rmtree(out / "biotac_hand", ignore_errors=True)
     write_messages(open_writer(out / "biotac_hand", 9, StoragePlugin.MCAP, None), store,
                    hand_messages(store), store.serialize_cdr)
+    register_topic_types(store, ros1=False)
+    for name, storage in [("topics_sqlite3", StoragePlugin.SQLITE3),
+                          ("topics_mcap", StoragePlugin.MCAP)]:
+        shutil.rmtree(out / name, ignore_errors=True)
+        write_messages(open_writer(out / name, 9, storage, None), store, topic_messages(store),
+                       store.serialize_cdr)
+    register_topic_types(ros1, ros1=True)
+    (fixtures / "rosbag1/topics.bag").unlink(missing_ok=True)
+    write_messages(Ros1Writer(fixtures / "rosbag1/topics.bag"), ros1, topic_messages(ros1),
+                   ros1.serialize_ros1)
     register_biotac_sensors(ros1, ros1=True)
     (fixtures / "rosbag1/biotac_hand.bag").unlink(missing_ok=True)
     write_messages(Ros1Writer(fixtures / "rosbag1/biotac_hand.bag"), ros1,
                    hand_messages(ros1), ros1.serialize_ros1)
-    print(f"six ROS 2 bags into {out}, two ROS 1 bags into {fixtures / 'rosbag1'}")
+    print(f"eight ROS 2 bags into {out}, three ROS 1 bags into {fixtures / 'rosbag1'}")
 
 
 if __name__ == "__main__":

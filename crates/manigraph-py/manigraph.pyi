@@ -150,12 +150,15 @@ def read_recording(
     tf_tool: Optional[str] = None,
     tf_object: Optional[str] = None,
     tf_base: Optional[str] = None,
+    ros_topics: Optional[Mapping[str, _StreamKind]] = None,
 ) -> dict[str, Stream]:
     """The streams of a robot recording (MCAP of ROS 2 or ROS 1 messages, ROS 1 bag, ROS 2
     bag folder or .db3 file, CSV folder, HIRO trial, LeRobot dataset or Parquet file); of a
     LeRobot dataset, `episode` picks the episode and `column_kinds` gives a column's kind;
     of a ROS recording, `tf_tool` and `tf_object` name /tf frames whose poses become the
-    streams `tf/FRAME`, in the frame `tf_base` (the root of the tool's tree by default)."""
+    streams `tf/FRAME`, in the frame `tf_base` (the root of the tool's tree by default),
+    and `ros_topics` maps topics of any message type to the kind of the stream each gives,
+    read by the definition the recording carries."""
 
 def inspect_recording(
     path: _Path,
@@ -165,6 +168,7 @@ def inspect_recording(
     tf_tool: Optional[str] = None,
     tf_object: Optional[str] = None,
     tf_base: Optional[str] = None,
+    ros_topics: Optional[Mapping[str, _StreamKind]] = None,
 ) -> Contents:
     """What a recording holds, read as `read_recording` reads it: its streams (without their
     values), and of a ROS recording its /tf transforms and the topics that give no stream."""

@@ -1,6 +1,6 @@
 //! `manigraph learn`: segment the successful demonstrations and build the skill graph.
 
-use crate::recordings::{LeRobotArgs, RecordingFormat, TfArgs};
+use crate::recordings::{LeRobotArgs, RecordingFormat, RosArgs};
 use crate::segment::ModelOptions;
 use anyhow::{Context, Result, bail};
 use clap::Args;
@@ -76,7 +76,7 @@ pub(crate) struct LearnArgs {
     #[command(flatten)]
     columns: LeRobotArgs,
     #[command(flatten)]
-    tf: TfArgs,
+    ros: RosArgs,
 }
 
 /// One demonstration: a recording file or folder, read when needed, or an episode of a
@@ -125,7 +125,8 @@ impl Demo {
             } => Cow::Owned(lerobot::read_single(path, &args.columns.options())?),
             Demo::File { path, format } => {
                 let choice = recording::Choice {
-                    tf: args.tf.choice(),
+                    tf: args.ros.tf(),
+                    topics: args.ros.topics(),
                     ..recording::Choice::default()
                 };
                 Cow::Owned(recording::read_chosen(path, Some(*format), &choice)?)
@@ -220,9 +221,9 @@ fn segment_demo(demo: &Demo, args: &LearnArgs) -> Result<DemoSegments> {
                 "{} (a LeRobot column is a pose by its name, e.g. observation.pose, or by --column-kind COLUMN=pose)",
                 demo.place()
             ),
-            f if f.is_ros() && args.tf.choice().tool.is_none() => {
+            f if f.is_ros() && args.ros.tf().tool.is_none() => {
                 format!(
-                    "{} (a ROS recording's tool pose is a PoseStamped topic, or a /tf frame given by --tf-tool FRAME)",
+                    "{} (a ROS recording's tool pose is a PoseStamped topic, a /tf frame given by --tf-tool FRAME, or a topic of another type given by --ros-topic TOPIC=pose)",
                     demo.place()
                 )
             }

@@ -6,6 +6,7 @@ use anyhow::{Result, bail};
 use clap::Args;
 use manigraph::io::lerobot::LeRobotOptions;
 use manigraph::io::recording::{self, Choice, LeRobotChoice, RecordingFormat as Format};
+use manigraph::io::rosmsg::TopicChoice;
 use manigraph::io::tf::TfChoice;
 use manigraph::signals::{Recording, StreamKind};
 
@@ -74,9 +75,10 @@ impl LeRobotArgs {
     }
 }
 
-/// Which `/tf` frames of a ROS recording (MCAP, ROS 1 or ROS 2 bag) become pose streams.
+/// What of a ROS recording (MCAP, ROS 1 or ROS 2 bag) is read beyond its known messages:
+/// `/tf` frames as pose streams, topics of any type by their definitions.
 #[derive(Args, Debug, Clone, Default)]
-pub(crate) struct TfArgs {
+pub(crate) struct RosArgs {
     /// ROS recordings: the tool's frame in /tf and /tf_static; its pose becomes the stream
     /// tf/FRAME, the recording's tool pose.
     #[arg(long = "tf-tool", value_name = "FRAME")]
@@ -88,16 +90,42 @@ pub(crate) struct TfArgs {
     /// tool's transform tree).
     #[arg(long = "tf-base", value_name = "FRAME")]
     base: Option<String>,
+    /// ROS recordings: a topic of any message type to read by the definition the recording
+    /// carries, as one stream of KIND (default other): every number of its messages a
+    /// channel named by its field path; a pose takes position.x/y/z and orientation.w/x/y/z,
+    /// a wrench force.x/y/z and torque.x/y/z (or six numbers). Repeatable.
+    #[arg(long = "ros-topic", value_name = "TOPIC[=KIND]", value_parser = topic_spec)]
+    topics: Vec<String>,
 }
 
-impl TfArgs {
+fn topic_spec(text: &str) -> Result<String, String> {
+    TopicChoice::default().add(text)?;
+    Ok(text.to_owned())
+}
+
+impl RosArgs {
     /// The frames chosen.
-    pub(crate) fn choice(&self) -> TfChoice {
+    pub(crate) fn tf(&self) -> TfChoice {
         TfChoice {
             tool: self.tool.clone(),
             object: self.object.clone(),
             base: self.base.clone(),
         }
+    }
+
+    /// The topics chosen.
+    pub(crate) fn topics(&self) -> TopicChoice {
+        let mut topics = TopicChoice::default();
+        for spec in &self.topics {
+            // Checked as the argument was parsed.
+            let _ = topics.add(spec);
+        }
+        topics
+    }
+
+    /// Nothing chosen.
+    fn is_empty(&self) -> bool {
+        self.tf().is_empty() && self.topics.is_empty()
     }
 }
 
@@ -122,7 +150,7 @@ pub(crate) struct RecordingChoice {
     #[command(flatten)]
     columns: LeRobotArgs,
     #[command(flatten)]
-    tf: TfArgs,
+    ros: RosArgs,
 }
 
 impl RecordingChoice {
@@ -133,7 +161,8 @@ impl RecordingChoice {
                 episode: self.episode,
                 options: self.columns.options(),
             },
-            tf: self.tf.choice(),
+            tf: self.ros.tf(),
+            topics: self.ros.topics(),
         }
     }
 
@@ -146,9 +175,9 @@ impl RecordingChoice {
                 path.display()
             );
         }
-        if !format.is_some_and(Format::is_ros) && !self.tf.choice().is_empty() {
+        if !format.is_some_and(Format::is_ros) && !self.ros.is_empty() {
             bail!(
-                "{}: --tf-tool, --tf-object and --tf-base are for ROS recordings (MCAP, ROS 1 and ROS 2 bags)",
+                "{}: --tf-tool, --tf-object, --tf-base and --ros-topic are for ROS recordings (MCAP, ROS 1 and ROS 2 bags)",
                 path.display()
             );
         }

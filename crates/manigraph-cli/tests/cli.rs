@@ -849,7 +849,8 @@ fn a_tf_frame_is_the_tool_pose_of_a_ros_recording() {
         "tool",
     ]);
     assert!(
-        !ok && stderr.contains("--tf-tool, --tf-object and --tf-base are for ROS recordings"),
+        !ok && stderr
+            .contains("--tf-tool, --tf-object, --tf-base and --ros-topic are for ROS recordings"),
         "{stderr}"
     );
     let dir = scratch("tf");
@@ -940,4 +941,65 @@ fn the_biotac_drivers_hand_message_gives_each_biotacs_streams() {
     assert!(ok, "{stderr}");
     let json: serde_json::Value = serde_json::from_str(&out).expect("json");
     assert!(json["n_obs"].as_u64().is_some_and(|n| n > 0), "{out}");
+}
+
+#[test]
+fn a_topic_of_any_type_is_read_by_its_definition_when_chosen() {
+    let bag = fixtures().join("rosbag2/topics_sqlite3");
+    let bag = bag.to_str().expect("utf-8");
+    // Unchosen, its topics are listed as skipped, with their types.
+    let (ok, out, stderr) = manigraph(&["inspect", bag, "--json"]);
+    assert!(ok, "{stderr}");
+    let json: serde_json::Value = serde_json::from_str(&out).expect("json");
+    assert_eq!(json["streams"].as_array().map(Vec::len), Some(0), "{out}");
+    let skipped: Vec<&str> = json["skipped_topics"]
+        .as_array()
+        .expect("skipped")
+        .iter()
+        .map(|t| t["type"].as_str().expect("type"))
+        .collect();
+    assert!(skipped.contains(&"robotiq_ft_sensor/msg/FtSensor"), "{out}");
+    let (ok, out, stderr) = manigraph(&[
+        "inspect",
+        bag,
+        "--ros-topic",
+        "/ft=wrench",
+        "--ros-topic",
+        "imu",
+        "--json",
+    ]);
+    assert!(ok, "{stderr}");
+    let json: serde_json::Value = serde_json::from_str(&out).expect("json");
+    let streams = json["streams"].as_array().expect("streams");
+    let kinds: Vec<(&str, &str)> = streams
+        .iter()
+        .map(|s| {
+            (
+                s["name"].as_str().expect("name"),
+                s["kind"].as_str().expect("kind"),
+            )
+        })
+        .collect();
+    assert_eq!(kinds, [("imu", "other"), ("ft", "wrench")]);
+    assert_eq!(streams[1]["samples"], 100);
+    let (ok, out, stderr) = manigraph(&["segment", bag, "--ros-topic", "ft=wrench"]);
+    assert!(ok, "{stderr}");
+    let json: serde_json::Value = serde_json::from_str(&out).expect("json");
+    assert!(json["n_obs"].as_u64().is_some_and(|n| n > 0), "{out}");
+    // A kind that is none, and a topic choice for a recording that is not ROS.
+    let (ok, _, stderr) = manigraph(&["inspect", bag, "--ros-topic", "ft=force"]);
+    assert!(!ok);
+    assert!(stderr.contains("`force` is not a stream kind"), "{stderr}");
+    let trial = fixtures().join("hiro_snap/success/S-02");
+    let (ok, _, stderr) = manigraph(&[
+        "segment",
+        trial.to_str().expect("utf-8"),
+        "--ros-topic",
+        "ft",
+    ]);
+    assert!(!ok);
+    assert!(
+        stderr.contains("--ros-topic are for ROS recordings"),
+        "{stderr}"
+    );
 }

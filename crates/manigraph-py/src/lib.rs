@@ -200,9 +200,11 @@ fn segment<'py>(
 /// not tell it (`{"observation.state": "pose"}`). Of a ROS recording (MCAP, ROS 1 or ROS 2
 /// bag), `tf_tool` and `tf_object` name `/tf` frames whose poses become the streams
 /// `tf/FRAME` (the tool's pose, the object's), in the frame `tf_base` (the root of the
-/// tool's transform tree when `None`).
+/// tool's transform tree when `None`), and `ros_topics` names topics of any message type to
+/// read by the definition the recording carries, each as a stream of the kind given
+/// (`{"/imu": "other", "/ft": "wrench"}`): every number a channel named by its field path.
 #[pyfunction]
-#[pyo3(signature = (path, format=None, episode=None, column_kinds=None, tf_tool=None, tf_object=None, tf_base=None))]
+#[pyo3(signature = (path, format=None, episode=None, column_kinds=None, tf_tool=None, tf_object=None, tf_base=None, ros_topics=None))]
 // One argument per Python keyword.
 #[allow(clippy::too_many_arguments)]
 fn read_recording<'py>(
@@ -214,6 +216,7 @@ fn read_recording<'py>(
     tf_tool: Option<String>,
     tf_object: Option<String>,
     tf_base: Option<String>,
+    ros_topics: Option<BTreeMap<String, String>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (format, choice) = recording_choice(
         &path,
@@ -225,6 +228,7 @@ fn read_recording<'py>(
             object: tf_object,
             base: tf_base,
         },
+        ros_topics,
     )?;
     let recording = py
         .detach(|| manigraph::io::recording::read_chosen(&path, format, &choice))
@@ -252,7 +256,7 @@ fn read_recording<'py>(
 /// `skipped_topics` (a dict each of `topic`, `type` and `messages`, for the topics whose
 /// types give no stream) — also where no topic gives a stream, to see which frame to name.
 #[pyfunction]
-#[pyo3(signature = (path, format=None, episode=None, column_kinds=None, tf_tool=None, tf_object=None, tf_base=None))]
+#[pyo3(signature = (path, format=None, episode=None, column_kinds=None, tf_tool=None, tf_object=None, tf_base=None, ros_topics=None))]
 // One argument per Python keyword.
 #[allow(clippy::too_many_arguments)]
 fn inspect_recording<'py>(
@@ -264,6 +268,7 @@ fn inspect_recording<'py>(
     tf_tool: Option<String>,
     tf_object: Option<String>,
     tf_base: Option<String>,
+    ros_topics: Option<BTreeMap<String, String>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (format, choice) = recording_choice(
         &path,
@@ -275,6 +280,7 @@ fn inspect_recording<'py>(
             object: tf_object,
             base: tf_base,
         },
+        ros_topics,
     )?;
     let contents = py
         .detach(|| manigraph::io::recording::inspect(&path, format, &choice))
@@ -323,12 +329,14 @@ fn recording_choice(
     episode: Option<i64>,
     column_kinds: Option<BTreeMap<String, String>>,
     tf: TfChoice,
+    ros_topics: Option<BTreeMap<String, String>>,
 ) -> PyResult<(
     Option<manigraph::io::recording::RecordingFormat>,
     manigraph::io::recording::Choice,
 )> {
     use manigraph::io::lerobot::LeRobotOptions;
     use manigraph::io::recording::{Choice, LeRobotChoice, RecordingFormat};
+    use manigraph::io::rosmsg::TopicChoice;
     let format = match format {
         None => RecordingFormat::infer(path),
         Some("mcap") => Some(RecordingFormat::Mcap),
@@ -361,15 +369,23 @@ fn recording_choice(
             path.display()
         )));
     }
-    if !format.is_some_and(RecordingFormat::is_ros) && !tf.is_empty() {
+    let mut topics = TopicChoice::default();
+    for (topic, kind) in ros_topics.unwrap_or_default() {
+        topics
+            .add(&format!("{topic}={kind}"))
+            .map_err(|e| value_error(format!("ros_topics[{topic:?}]: {e}")))?;
+    }
+    let chosen_ros = !tf.is_empty() || !topics.is_empty();
+    if chosen_ros && !format.is_some_and(RecordingFormat::is_ros) {
         return Err(value_error(format!(
-            "{}: tf_tool, tf_object and tf_base are for ROS recordings (MCAP, ROS 1 and ROS 2 bags)",
+            "{}: tf_tool, tf_object, tf_base and ros_topics are for ROS recordings (MCAP, ROS 1 and ROS 2 bags)",
             path.display()
         )));
     }
     let choice = Choice {
         lerobot: LeRobotChoice { episode, options },
         tf,
+        topics,
     };
     Ok((format, choice))
 }

@@ -145,6 +145,27 @@ def test_read_recording_reads_the_biotac_drivers_hand_message():
         np.testing.assert_array_equal(ros2[name]["times"], stream["times"])
 
 
+def test_read_recording_reads_chosen_topics_by_their_definitions():
+    bag = FIXTURES / "rosbag2/topics_sqlite3"
+    streams = manigraph.read_recording(bag, ros_topics={"/ft": "wrench", "odom": "pose"})
+    assert list(streams) == ["ft", "odom"]
+    ft = streams["ft"]
+    assert ft["kind"] == "wrench" and ft["channels"] == ["Fx", "Fy", "Fz", "Mx", "My", "Mz"]
+    # robotiq_ft_sensor/FtSensor has no header: its messages are at the bag's times.
+    np.testing.assert_allclose(ft["times"], 5.0 + 0.02 * np.arange(100), atol=1e-9)
+    np.testing.assert_array_equal(ft["values"][:, 0], np.float32(0.5 * np.arange(100)))
+    odom = streams["odom"]
+    assert odom["channels"] == ["x", "y", "z", "qw", "qx", "qy", "qz"]
+    a = 0.01 * np.arange(100)
+    np.testing.assert_allclose(odom["values"][:, 3], np.cos(a), atol=1e-12)
+    contents = manigraph.inspect_recording(bag, ros_topics={"imu": "other"})
+    assert list(contents["streams"]) == ["imu"]
+    with pytest.raises(ValueError, match="is not a stream kind"):
+        manigraph.read_recording(bag, ros_topics={"ft": "force"})
+    with pytest.raises(OSError, match="is not in the recording"):
+        manigraph.read_recording(bag, ros_topics={"joint_states": "other"})
+
+
 def test_read_recording_reads_the_tool_pose_from_tf():
     bag = FIXTURES / "rosbag2/tf"
     assert set(manigraph.read_recording(bag)) == {"wrench"}

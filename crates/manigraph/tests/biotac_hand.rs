@@ -239,7 +239,10 @@ fn an_mcap_schema_other_than_the_drivers_is_refused_and_the_drivers_reads() {
     let err = recording::read(&mcap_with_schema(dir.path(), &no_time), None)
         .expect_err("refused")
         .to_string();
-    assert!(err.contains("has no biotac_sensors/BioTacTime"), "{err}");
+    assert!(
+        err.contains("biotac_sensors/BioTacTime is used but not defined"),
+        "{err}"
+    );
 }
 
 /// A sqlite3 storage file of ROS 2 Iron and later (with its message_definitions table) of

@@ -5,7 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
-use manigraph::io::recording::{self, Choice, LeRobotChoice};
+use manigraph::io::recording::{self, Choice};
 use manigraph::io::tf::{TfChoice, TfTree};
 use manigraph::io::{rosbag, rosbag2};
 use manigraph::signals::{Recording, StreamKind};
@@ -224,8 +224,8 @@ fn frames_that_cannot_be_placed_are_refused_by_name() {
     // Frames are for ROS recordings.
     let trial = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/hiro_snap/failure/E-06");
     let choice = Choice {
-        lerobot: LeRobotChoice::default(),
         tf: chosen(Some("tool"), None, None),
+        ..Choice::default()
     };
     let err = recording::read_chosen(&trial, None, &choice).expect_err("not ROS");
     assert!(
@@ -234,8 +234,8 @@ fn frames_that_cannot_be_placed_are_refused_by_name() {
     );
     // Through the reading of any recording, the same as the bag reader's.
     let ros = Choice {
-        lerobot: LeRobotChoice::default(),
         tf: chosen(Some("tool"), None, None),
+        ..Choice::default()
     };
     assert_eq!(
         recording::read_chosen(&bag(), None, &ros).expect("reads"),

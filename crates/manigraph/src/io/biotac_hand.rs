@@ -20,6 +20,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::mcap::{Encoding, biotac_streams, push_biotac};
+use super::rosmsg::Definitions;
 use super::{ros1, ros2};
 use crate::robot::BioTacFrame;
 use crate::signals::Stream;
@@ -83,7 +84,7 @@ pub struct BioTacHand<H = ros2::Header, T = ros2::Time> {
 /// The message as ROS 1 lays it out.
 pub type Ros1BioTacHand = BioTacHand<ros1::Header, ros1::Time>;
 
-/// The fields of the driver's three messages, their types as [`normal_type`] writes them.
+/// The fields of the driver's three messages, their types as [`normal_type`](super::rosmsg::normal_type) writes them.
 const DRIVER: [(&str, &[(&str, &str)]); 3] = [
     (
         "biotac_sensors/BioTacHand",
@@ -120,65 +121,6 @@ const DRIVER: [(&str, &[(&str, &str)]); 3] = [
     ),
 ];
 
-const PRIMITIVES: [&str; 17] = [
-    "bool", "byte", "char", "int8", "uint8", "int16", "uint16", "int32", "uint32", "int64",
-    "uint64", "float32", "float64", "string", "wstring", "time", "duration",
-];
-
-/// A field's type as ROS 1 would write it in full: `Header` is `std_msgs/Header`, a ROS 2
-/// name loses its `/msg/`, `builtin_interfaces/Time` is `time`, a message type without a
-/// package is in `package`, the array suffix kept.
-///
-/// ```
-/// use manigraph::io::biotac_hand::normal_type;
-/// assert_eq!(normal_type("BioTacData[]", "biotac_sensors"), "biotac_sensors/BioTacData[]");
-/// assert_eq!(normal_type("builtin_interfaces/msg/Time", "x"), "time");
-/// ```
-pub fn normal_type(field_type: &str, package: &str) -> String {
-    let (base, array) = field_type.split_at(field_type.find('[').unwrap_or(field_type.len()));
-    let base = base.replace("/msg/", "/");
-    let base = match base.as_str() {
-        "Header" => "std_msgs/Header".to_owned(),
-        "builtin_interfaces/Time" => "time".to_owned(),
-        "builtin_interfaces/Duration" => "duration".to_owned(),
-        b if b.contains('/') || PRIMITIVES.contains(&b) || b.starts_with("string<=") => {
-            b.to_owned()
-        }
-        b => format!("{package}/{b}"),
-    };
-    format!("{base}{array}")
-}
-
-/// The messages of a definition (ROS 1's `message_definition`, an MCAP `ros1msg` or
-/// `ros2msg` schema): the first one's, named `top`, then each `MSG:` section's, each with
-/// its fields (type as [`normal_type`] writes it, name), constants and comments left out.
-fn messages(top: &str, definition: &str) -> Vec<(String, Vec<(String, String)>)> {
-    let mut out = vec![(top.to_owned(), Vec::new())];
-    for line in definition.lines() {
-        let line = line.split('#').next().unwrap_or_default().trim();
-        if line.is_empty() || line.chars().all(|c| c == '=') {
-            continue;
-        }
-        if let Some(name) = line.strip_prefix("MSG:") {
-            out.push((name.trim().replace("/msg/", "/"), Vec::new()));
-            continue;
-        }
-        let mut words = line.split_whitespace();
-        let (Some(field_type), Some(name)) = (words.next(), words.next()) else {
-            continue;
-        };
-        // A constant: `TYPE NAME=VALUE` (or `TYPE NAME = VALUE`).
-        if name.contains('=') || words.next().is_some_and(|w| w.starts_with('=')) {
-            continue;
-        }
-        if let Some((message, fields)) = out.last_mut() {
-            let package = message.split('/').next().unwrap_or_default();
-            fields.push((normal_type(field_type, package), name.to_owned()));
-        }
-    }
-    out
-}
-
 /// Checks a recording's definition of `biotac_sensors/BioTacHand` against the driver's:
 /// the same fields of the same types in the same order in the hand, its BioTacs' data and
 /// its times. The error names the first field that differs.
@@ -191,17 +133,18 @@ fn messages(top: &str, definition: &str) -> Vec<(String, Vec<(String, String)>)>
 ///     uint16[19] electrode_data\n===\nMSG: biotac_sensors/BioTacTime\n\
 ///     time frame_start_time\ntime frame_end_time\nuint32 tdc_ns_offset\n\
 ///     uint32 tac_ns_offset\nuint32 pdc_ns_offset\nuint32[22] pac_ns_offset\n\
-///     uint32[19] electrode_ns_offset\n";
+///     uint32[19] electrode_ns_offset\n===\nMSG: std_msgs/Header\nuint32 seq\ntime stamp\n\
+///     string frame_id\n";
 /// assert!(check_definition(driver).is_ok());
 /// let err = check_definition(&driver.replace("uint16 bt_position", "int8 bt_position"))
 ///     .unwrap_err();
 /// assert!(err.contains("`int8 bt_position` where the driver has `uint16 bt_position`"), "{err}");
 /// ```
 pub fn check_definition(definition: &str) -> Result<(), String> {
-    let found = messages(DRIVER[0].0, definition);
+    let found = Definitions::parse(BIOTAC_HAND, definition)?;
     for (name, fields) in DRIVER {
         let short = name.trim_start_matches("biotac_sensors/");
-        let Some((_, theirs)) = found.iter().find(|(n, _)| n == name) else {
+        let Some(theirs) = found.types.get(name) else {
             return Err(format!(
                 "the recording's definition of {BIOTAC_HAND} has no {name}, so it is not the \
                  BioTac driver's"
@@ -215,15 +158,21 @@ pub fn check_definition(definition: &str) -> Result<(), String> {
         };
         for (k, &(ty, field)) in fields.iter().enumerate() {
             match theirs.get(k) {
-                Some((t, f)) if t == ty && f == field => {}
-                Some((t, f)) => {
-                    return differs(format!("`{t} {f}` where the driver has `{ty} {field}`"));
+                Some(f) if f.type_name == ty && f.name == field => {}
+                Some(f) => {
+                    return differs(format!(
+                        "`{} {}` where the driver has `{ty} {field}`",
+                        f.type_name, f.name
+                    ));
                 }
                 None => return differs(format!("no `{ty} {field}`")),
             }
         }
-        if let Some((t, f)) = theirs.get(fields.len()) {
-            return differs(format!("`{t} {f}` beyond the driver's fields"));
+        if let Some(f) = theirs.get(fields.len()) {
+            return differs(format!(
+                "`{} {}` beyond the driver's fields",
+                f.type_name, f.name
+            ));
         }
     }
     Ok(())
@@ -286,31 +235,6 @@ pub(crate) fn add_frame(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn a_constant_or_a_comment_is_no_field() {
-        let found = messages(
-            "pkg/Top",
-            "# a comment\nuint8 MODE_A=1\nuint8 MODE_B = 2\nuint8 mode # which\n\
-             Part[3] parts\n===\nMSG: pkg/msg/Part\nfloat64 x\n",
-        );
-        assert_eq!(
-            found,
-            vec![
-                (
-                    "pkg/Top".to_owned(),
-                    vec![
-                        ("uint8".to_owned(), "mode".to_owned()),
-                        ("pkg/Part[3]".to_owned(), "parts".to_owned())
-                    ]
-                ),
-                (
-                    "pkg/Part".to_owned(),
-                    vec![("float64".to_owned(), "x".to_owned())]
-                ),
-            ]
-        );
-    }
 
     #[test]
     fn a_frame_with_two_biotacs_at_one_position_is_refused() {

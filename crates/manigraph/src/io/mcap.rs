@@ -15,6 +15,9 @@
 //! `tf2_msgs/msg/TFMessage` on `/tf` and `/tf_static` is read too: the frames a
 //! [`TfChoice`] names become pose streams ([`super::tf`]).
 //!
+//! Topics of any other type are read when a [`TopicChoice`] names them, by the definition
+//! the file carries in its schemas ([`super::rosmsg`]).
+//!
 //! The reader also takes the same messages ROS 1 serialised (message encoding `ros1`,
 //! schema names without `/msg/`, e.g. `geometry_msgs/PoseStamped`), as `mcap convert`
 //! writes a ROS 1 bag ([`super::ros1`]).
@@ -28,6 +31,7 @@ use super::ReadError;
 use super::biotac_hand;
 use super::ros1;
 use super::ros2::{self, BioTac, Header, JointState, PoseStamped, Time, WrenchStamped};
+use super::rosmsg::{self, ChosenTopic, TopicChoice, Wire};
 use super::tf::{TfChoice, TfTree, TransformSummary};
 use crate::robot::{BioTacFrame, PAC_PER_FRAME, PAC_RATE};
 use crate::signals::{Recording, Stream, StreamKind};
@@ -283,18 +287,19 @@ pub fn read(path: &Path) -> Result<Recording, ReadError> {
 
 /// Reads the streams of an MCAP file, and the pose streams of the `/tf` frames `tf` names.
 pub fn read_with(path: &Path, tf: &TfChoice) -> Result<Recording, ReadError> {
-    read_streams(path)?.finish_with(path, tf)
+    read_streams(path, &TopicChoice::default())?.finish_with(path, tf)
 }
 
-/// The messages of `path`, before the streams are put together ([`RosStreams`]).
-pub(crate) fn read_streams(path: &Path) -> Result<RosStreams, ReadError> {
+/// The messages of `path`, before the streams are put together ([`RosStreams`]), the
+/// topics `topics` names read by their definitions.
+pub(crate) fn read_streams(path: &Path, topics: &TopicChoice) -> Result<RosStreams, ReadError> {
     let bytes = std::fs::read(path).map_err(|e| ReadError::new(path, e.to_string()))?;
-    streams_of(path, &bytes)
+    streams_of(path, &bytes, topics)
 }
 
 /// The messages of MCAP `bytes`, each stream under its channel's id.
-fn streams_of(path: &Path, bytes: &[u8]) -> Result<RosStreams, ReadError> {
-    let mut streams = RosStreams::default();
+fn streams_of(path: &Path, bytes: &[u8], topics: &TopicChoice) -> Result<RosStreams, ReadError> {
+    let mut streams = RosStreams::new(topics);
     add_messages(path, bytes, &mut streams, |channel, _| u32::from(channel))?;
     Ok(streams)
 }
@@ -332,8 +337,14 @@ pub(crate) struct RosStreams {
     streams: BTreeMap<u32, Vec<Stream>>,
     tf: TfTree,
     skipped: BTreeMap<String, SkippedTopic>,
-    /// The channels whose definition was checked.
+    /// The channels seen ([`Self::register`]).
     checked: BTreeSet<u32>,
+    /// The topics to read by their definitions.
+    topics: TopicChoice,
+    /// Those of them seen, by channel.
+    chosen: BTreeMap<u32, ChosenTopic>,
+    /// Every topic seen.
+    seen: BTreeSet<String>,
 }
 
 /// The four streams of one BioTac, named `PREFIX/electrodes`, `…/pressure`,
@@ -406,9 +417,11 @@ pub struct Contents {
 }
 
 impl RosStreams {
-    /// Adds one message of `channel` on `topic` (without its leading `/`): `message_type` is
-    /// its ROS 2 name, `kind_hint` the `manigraph.kind` its channel carries. A type it does
-    /// not know is skipped.
+    /// Adds one message of `channel` on `topic` (without its leading `/`), logged at
+    /// `log_time` (s): `message_type` is its ROS 2 name, `kind_hint` the `manigraph.kind` its
+    /// channel carries. A topic chosen ([`Self::register`]) is read by its definition; of
+    /// the others, a type it does not know is skipped.
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn add(
         &mut self,
         channel: u32,
@@ -417,7 +430,15 @@ impl RosStreams {
         encoding: Encoding,
         kind_hint: Option<&str>,
         data: &[u8],
+        log_time: f64,
     ) -> Result<(), String> {
+        if let Some(chosen) = self.chosen.get_mut(&channel) {
+            let wire = match encoding {
+                Encoding::Cdr => Wire::Cdr,
+                Encoding::Ros1 => Wire::Ros1,
+            };
+            return chosen.add(topic, wire, data, log_time);
+        }
         let streams = &mut self.streams;
         match message_type {
             ros2::POSE_STAMPED => {
@@ -516,20 +537,46 @@ impl RosStreams {
                     )?;
                 }
             }
-            _ => self.skip(topic, message_type),
+            _ => self.skip(topic, message_type)?,
         }
         Ok(())
     }
 
-    /// Checks the definition a recording carries of the messages of `channel` (once per
-    /// channel), for the types whose layout has variants ([`biotac_hand::check_definition`]).
-    pub(crate) fn check_definition(
+    /// No messages yet; the topics `topics` names are to be read by their definitions.
+    pub(crate) fn new(topics: &TopicChoice) -> Self {
+        Self {
+            topics: topics.clone(),
+            ..Self::default()
+        }
+    }
+
+    /// Notes `channel`, of `topic` (without its leading `/`) and `message_type` (its ROS 2
+    /// name), with the definition the recording carries of its messages if any, before its
+    /// messages are added; only the first call per channel counts. A topic the
+    /// [`TopicChoice`] names is read by that definition (it needs one); a type whose layout
+    /// has variants is checked against the one read ([`biotac_hand::check_definition`]).
+    pub(crate) fn register(
         &mut self,
         channel: u32,
+        topic: &str,
         message_type: &str,
-        definition: &[u8],
+        definition: Option<&[u8]>,
     ) -> Result<(), String> {
-        if message_type == biotac_hand::BIOTAC_HAND && self.checked.insert(channel) {
+        if !self.checked.insert(channel) {
+            return Ok(());
+        }
+        self.seen.insert(topic.to_owned());
+        if let Some(&kind) = self.topics.kinds.get(topic) {
+            let Some(definition) = definition.filter(|d| !d.is_empty()) else {
+                return Err(format!(
+                    "the recording holds no definition of {message_type}, which reading the topic needs (ROS 2 bags hold them since Iron)"
+                ));
+            };
+            self.chosen
+                .insert(channel, ChosenTopic::new(message_type, definition, kind)?);
+            return Ok(());
+        }
+        if let Some(definition) = definition.filter(|_| message_type == biotac_hand::BIOTAC_HAND) {
             let text = std::str::from_utf8(definition)
                 .map_err(|_| format!("the definition of {message_type} is not UTF-8 text"))?;
             biotac_hand::check_definition(text)?;
@@ -537,8 +584,16 @@ impl RosStreams {
         Ok(())
     }
 
-    /// Notes a message of `topic` that gives no stream: its type is not one read.
-    pub(crate) fn skip(&mut self, topic: &str, message_type: &str) {
+    /// Notes a message of `topic` that gives no stream: its type is not one read, or its
+    /// serialisation is none read (then `message_type` says which). A topic chosen to be
+    /// read is an error instead.
+    pub(crate) fn skip(&mut self, topic: &str, message_type: &str) -> Result<(), String> {
+        if self.topics.kinds.contains_key(topic) {
+            return Err(format!(
+                "the topic was chosen to be read, but its messages ({message_type}) are not CDR or ROS 1 serialised with a definition"
+            ));
+        }
+        self.seen.insert(topic.to_owned());
         self.skipped
             .entry(topic.to_owned())
             .or_insert_with(|| SkippedTopic {
@@ -547,6 +602,7 @@ impl RosStreams {
                 messages: 0,
             })
             .messages += 1;
+        Ok(())
     }
 
     /// The recording of `path`: its streams in the order of their channels, each with
@@ -566,12 +622,25 @@ impl RosStreams {
                 self.tf.frames().join(", ")
             )
         };
+        let topic_hint = if self.skipped.is_empty() {
+            String::new()
+        } else {
+            let topics: Vec<String> = self
+                .skipped
+                .values()
+                .map(|t| format!("/{} ({})", t.topic, t.message_type))
+                .collect();
+            format!(
+                "; its topics of other types give streams when chosen, read by their definitions: {}",
+                topics.join(", ")
+            )
+        };
         let contents = self.contents(path, tf)?;
         if contents.recording.streams.is_empty() {
             return Err(ReadError::new(
                 path,
                 format!(
-                    "no topic with a known ROS 2 or ROS 1 message (PoseStamped, WrenchStamped, JointState, manigraph_msgs/BioTac, biotac_sensors/BioTacHand){tf_hint}"
+                    "no topic with a known ROS 2 or ROS 1 message (PoseStamped, WrenchStamped, JointState, manigraph_msgs/BioTac, biotac_sensors/BioTacHand){tf_hint}{topic_hint}"
                 ),
             ));
         }
@@ -582,7 +651,17 @@ impl RosStreams {
     /// strictly increasing times, with the pose streams of the `/tf` frames `tf` names each
     /// just before the first topic's stream of its kind (so that it is the recording's pose
     /// of that kind), or after them all; the transforms; the topics skipped.
-    pub(crate) fn contents(self, path: &Path, tf: &TfChoice) -> Result<Contents, ReadError> {
+    pub(crate) fn contents(mut self, path: &Path, tf: &TfChoice) -> Result<Contents, ReadError> {
+        let seen: Vec<&str> = self.seen.iter().map(String::as_str).collect();
+        if let Some(topic) = self.topics.kinds.keys().find(|t| !self.seen.contains(*t)) {
+            return Err(rosmsg::missing_topic(path, topic, &seen));
+        }
+        for (channel, chosen) in std::mem::take(&mut self.chosen) {
+            self.streams
+                .entry(channel)
+                .or_default()
+                .extend(chosen.into_stream());
+        }
         let mut streams: Vec<Stream> = self.streams.into_values().flatten().collect();
         if tf.base.is_some() && tf.tool.is_none() && tf.object.is_none() {
             return Err(ReadError::new(
@@ -624,7 +703,7 @@ impl RosStreams {
 
 /// Parses MCAP bytes; `path` names the file in errors.
 pub fn parse(path: &Path, bytes: &[u8]) -> Result<Recording, ReadError> {
-    streams_of(path, bytes)?.finish(path)
+    streams_of(path, bytes, &TopicChoice::default())?.finish(path)
 }
 
 /// Adds the messages of MCAP `bytes` to `streams`, each under the key `key(channel id,
@@ -641,28 +720,33 @@ pub(crate) fn add_messages(
         let message = message.map_err(|e| ReadError::new(path, format!("message {index}: {e}")))?;
         let channel = &message.channel;
         let topic = channel.topic.trim_start_matches('/');
-        let Some(schema) = &channel.schema else {
-            streams.skip(topic, &format!("(no schema, {})", channel.message_encoding));
-            continue;
-        };
-        let (encoding, message_type) = match channel.message_encoding.as_str() {
-            "cdr" => (Encoding::Cdr, schema.name.clone()),
-            "ros1" => (Encoding::Ros1, ros1::ros2_name(&schema.name)),
-            other => {
-                streams.skip(topic, &format!("{} ({other})", schema.name));
-                continue;
-            }
-        };
-        let data: &Cow<[u8]> = &message.data;
-        let key = key(channel.id, topic);
         let in_place = |e: String| {
             ReadError::new(
                 path,
                 format!("topic {}, message {index}: {e}", channel.topic),
             )
         };
+        let Some(schema) = &channel.schema else {
+            streams
+                .skip(topic, &format!("(no schema, {})", channel.message_encoding))
+                .map_err(in_place)?;
+            continue;
+        };
+        let log_time = message.log_time as f64 * 1e-9;
+        let (encoding, message_type) = match channel.message_encoding.as_str() {
+            "cdr" => (Encoding::Cdr, schema.name.clone()),
+            "ros1" => (Encoding::Ros1, ros1::ros2_name(&schema.name)),
+            other => {
+                streams
+                    .skip(topic, &format!("{} ({other})", schema.name))
+                    .map_err(in_place)?;
+                continue;
+            }
+        };
+        let data: &Cow<[u8]> = &message.data;
+        let key = key(channel.id, topic);
         streams
-            .check_definition(key, &message_type, &schema.data)
+            .register(key, topic, &message_type, Some(&schema.data))
             .map_err(in_place)?;
         streams
             .add(
@@ -672,6 +756,7 @@ pub(crate) fn add_messages(
                 encoding,
                 channel.metadata.get(KIND_KEY).map(String::as_str),
                 data,
+                log_time,
             )
             .map_err(in_place)?;
     }

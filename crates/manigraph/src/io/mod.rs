@@ -15,6 +15,7 @@ pub mod ros1;
 pub mod ros2;
 pub mod rosbag;
 pub mod rosbag2;
+pub mod rosmsg;
 pub mod tcpd;
 pub mod tf;
 

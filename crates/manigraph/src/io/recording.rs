@@ -3,6 +3,7 @@
 use std::path::Path;
 
 pub use super::mcap::{Contents, SkippedTopic};
+use super::rosmsg::TopicChoice;
 use super::tf::TfChoice;
 use super::{ReadError, csv_recording, hiro, lerobot, mcap, rosbag, rosbag2};
 use crate::signals::Recording;
@@ -98,8 +99,10 @@ impl LeRobotChoice {
 pub struct Choice {
     /// Of a LeRobot dataset.
     pub lerobot: LeRobotChoice,
-    /// Of an MCAP file or a ROS 1 or ROS 2 bag.
+    /// Of an MCAP file or a ROS 1 or ROS 2 bag: its `/tf` frames to read as poses.
     pub tf: TfChoice,
+    /// Of an MCAP file or a ROS 1 or ROS 2 bag: its topics to read by their definitions.
+    pub topics: TopicChoice,
 }
 
 /// Reads the recording at `path` in `format` (inferred when `None`).
@@ -118,9 +121,15 @@ pub fn read_chosen(
 ) -> Result<Recording, ReadError> {
     let lerobot = &choice.lerobot;
     match checked_format(path, format, choice)? {
-        RecordingFormat::Mcap => mcap::read_with(path, &choice.tf),
-        RecordingFormat::Bag => rosbag::read_with(path, &choice.tf),
-        RecordingFormat::Rosbag2 => rosbag2::read_with(path, &choice.tf),
+        RecordingFormat::Mcap => {
+            mcap::read_streams(path, &choice.topics)?.finish_with(path, &choice.tf)
+        }
+        RecordingFormat::Bag => {
+            rosbag::read_streams(path, &choice.topics)?.finish_with(path, &choice.tf)
+        }
+        RecordingFormat::Rosbag2 => {
+            rosbag2::read_streams(path, &choice.topics)?.finish_with(path, &choice.tf)
+        }
         RecordingFormat::CsvFolder => csv_recording::read_dir(path),
         RecordingFormat::Hiro => hiro::read_trial(path),
         RecordingFormat::LeRobot => match lerobot.episode {
@@ -150,9 +159,15 @@ pub fn inspect(
     choice: &Choice,
 ) -> Result<Contents, ReadError> {
     let contents = match checked_format(path, format, choice)? {
-        RecordingFormat::Mcap => mcap::read_streams(path)?.contents(path, &choice.tf)?,
-        RecordingFormat::Bag => rosbag::read_streams(path)?.contents(path, &choice.tf)?,
-        RecordingFormat::Rosbag2 => rosbag2::read_streams(path)?.contents(path, &choice.tf)?,
+        RecordingFormat::Mcap => {
+            mcap::read_streams(path, &choice.topics)?.contents(path, &choice.tf)?
+        }
+        RecordingFormat::Bag => {
+            rosbag::read_streams(path, &choice.topics)?.contents(path, &choice.tf)?
+        }
+        RecordingFormat::Rosbag2 => {
+            rosbag2::read_streams(path, &choice.topics)?.contents(path, &choice.tf)?
+        }
         other => Contents {
             recording: read_chosen(path, Some(other), choice)?,
             transforms: Vec::new(),
@@ -182,6 +197,12 @@ fn checked_format(
         return Err(ReadError::new(
             path,
             "an episode, column kinds and a task are for LeRobot datasets, and this is none",
+        ));
+    }
+    if !format.is_ros() && !choice.topics.is_empty() {
+        return Err(ReadError::new(
+            path,
+            "topics are for ROS recordings (MCAP, ROS 1 and ROS 2 bags), and this is none",
         ));
     }
     if !format.is_ros() && !choice.tf.is_empty() {

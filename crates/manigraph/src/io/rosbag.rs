@@ -3,9 +3,10 @@
 //! (`geometry_msgs/PoseStamped`, `geometry_msgs/WrenchStamped`, `sensor_msgs/JointState`,
 //! `manigraph_msgs/BioTac`, the BioTac driver's `biotac_sensors/BioTacHand`, and `/tf` for
 //! the frames a [`TfChoice`] names), one stream per topic as from an MCAP file, each message
-//! at its header's stamp. Other topics are skipped; a bag with none of these is an error. A
-//! connection's message definition is checked where a type's layout has variants
-//! ([`super::biotac_hand::check_definition`]).
+//! at its header's stamp. Other topics are skipped, unless a [`TopicChoice`] names them (read
+//! by their connections' message definitions, [`super::rosmsg`]); a bag with none of these
+//! is an error. A connection's message definition is checked where a type's layout has
+//! variants ([`super::biotac_hand::check_definition`]).
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -15,6 +16,7 @@ use rosbag::{ChunkRecord, MessageRecord, RosBag};
 use super::ReadError;
 use super::mcap::{Encoding, RosStreams};
 use super::ros1;
+use super::rosmsg::TopicChoice;
 use super::tf::TfChoice;
 use crate::signals::Recording;
 
@@ -26,16 +28,17 @@ pub fn read(path: &Path) -> Result<Recording, ReadError> {
 /// Reads the streams of the bag at `path`, and the pose streams of the `/tf` frames `tf`
 /// names.
 pub fn read_with(path: &Path, tf: &TfChoice) -> Result<Recording, ReadError> {
-    read_streams(path)?.finish_with(path, tf)
+    read_streams(path, &TopicChoice::default())?.finish_with(path, tf)
 }
 
-/// The messages of `path`, before the streams are put together ([`RosStreams`]).
-pub(crate) fn read_streams(path: &Path) -> Result<RosStreams, ReadError> {
+/// The messages of `path`, before the streams are put together ([`RosStreams`]), the
+/// topics `topics` names read by their definitions.
+pub(crate) fn read_streams(path: &Path, topics: &TopicChoice) -> Result<RosStreams, ReadError> {
     let bag =
         RosBag::new(path).map_err(|e| ReadError::new(path, format!("not a ROS 1 bag: {e}")))?;
     // Connection id → topic and ROS 2 message type.
     let mut connections: BTreeMap<u32, (String, String)> = BTreeMap::new();
-    let mut streams = RosStreams::default();
+    let mut streams = RosStreams::new(topics);
     let mut index = 0usize;
     for record in bag.chunk_records() {
         let record = record.map_err(|e| ReadError::new(path, format!("chunk: {e}")))?;
@@ -46,8 +49,10 @@ pub(crate) fn read_streams(path: &Path) -> Result<RosStreams, ReadError> {
             match message.map_err(|e| ReadError::new(path, format!("message {index}: {e}")))? {
                 MessageRecord::Connection(c) => {
                     let message_type = ros1::ros2_name(c.tp);
+                    let topic = c.topic.trim_start_matches('/');
+                    let definition = c.message_definition.as_bytes();
                     streams
-                        .check_definition(c.id, &message_type, c.message_definition.as_bytes())
+                        .register(c.id, topic, &message_type, Some(definition))
                         .map_err(|e| {
                             ReadError::new(path, format!("connection of topic {}: {e}", c.topic))
                         })?;
@@ -71,6 +76,7 @@ pub(crate) fn read_streams(path: &Path) -> Result<RosStreams, ReadError> {
                             Encoding::Ros1,
                             None,
                             m.data,
+                            m.time as f64 * 1e-9,
                         )
                         .map_err(|e| {
                             ReadError::new(path, format!("topic {topic}, message {index}: {e}"))

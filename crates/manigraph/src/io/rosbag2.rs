@@ -4,8 +4,9 @@
 //! them. The messages of [`super::mcap`]'s table, CDR-serialised, one stream per topic as
 //! from an MCAP file, each message at its header's stamp; other topics are skipped, and a bag
 //! with none of these is an error. The message definitions a bag holds (MCAP schemas; the
-//! `message_definitions` table of sqlite3 storage since ROS 2 Iron) are checked where a
-//! type's layout has variants ([`super::biotac_hand::check_definition`]).
+//! `message_definitions` table of sqlite3 storage since ROS 2 Iron) read the topics a
+//! [`TopicChoice`] names, of any type ([`super::rosmsg`]), and are checked where a type's
+//! layout has variants ([`super::biotac_hand::check_definition`]).
 //!
 //! Also read: one file of a bag alone (stored and compressed as the `metadata.yaml` beside
 //! it says, where it lists the file; else a `.db3` or `.mcap` by its extension,
@@ -26,6 +27,7 @@ use yaml_rust2::{Yaml, YamlLoader};
 
 use super::ReadError;
 use super::mcap::{self, Encoding, RosStreams};
+use super::rosmsg::TopicChoice;
 use super::tf::TfChoice;
 use crate::signals::Recording;
 
@@ -198,7 +200,6 @@ pub fn read_metadata(dir: &Path) -> Result<BagInfo, ReadError> {
 }
 
 /// The streams of the messages in a bag read so far, and the key of each topic.
-#[derive(Default)]
 struct Topics {
     streams: RosStreams,
     keys: BTreeMap<String, u32>,
@@ -236,12 +237,16 @@ pub fn read(path: &Path) -> Result<Recording, ReadError> {
 
 /// Reads the bag at `path`, and the pose streams of the `/tf` frames `tf` names.
 pub fn read_with(path: &Path, tf: &TfChoice) -> Result<Recording, ReadError> {
-    read_streams(path)?.finish_with(path, tf)
+    read_streams(path, &TopicChoice::default())?.finish_with(path, tf)
 }
 
-/// The messages of `path`, before the streams are put together ([`RosStreams`]).
-pub(crate) fn read_streams(path: &Path) -> Result<RosStreams, ReadError> {
-    let mut topics = Topics::default();
+/// The messages of `path`, before the streams are put together ([`RosStreams`]), the
+/// topics `chosen` names read by their definitions.
+pub(crate) fn read_streams(path: &Path, chosen: &TopicChoice) -> Result<RosStreams, ReadError> {
+    let mut topics = Topics {
+        streams: RosStreams::new(chosen),
+        keys: BTreeMap::new(),
+    };
     if path.is_file() {
         // One file of a bag: stored and compressed as the metadata beside it says where it
         // lists the file; else told by its extension, uncompressed.
@@ -418,15 +423,15 @@ fn read_sqlite_file(
         }
     }
     for topic in by_id.values() {
-        if let Some(definition) = definitions.get(&topic.message_type) {
-            topics
-                .streams
-                .check_definition(topic.key, &topic.message_type, definition.as_bytes())
-                .map_err(|e| ReadError::new(path, format!("topic {}: {e}", topic.name)))?;
-        }
+        let name = topic.name.trim_start_matches('/');
+        let definition = definitions.get(&topic.message_type).map(String::as_bytes);
+        topics
+            .streams
+            .register(topic.key, name, &topic.message_type, definition)
+            .map_err(|e| ReadError::new(path, format!("topic {}: {e}", topic.name)))?;
     }
     let mut statement = connection
-        .prepare("SELECT topic_id, data FROM messages ORDER BY timestamp, id")
+        .prepare("SELECT topic_id, timestamp, data FROM messages ORDER BY timestamp, id")
         .map_err(|e| sql("its messages table", e))?;
     let mut rows = statement.query([]).map_err(|e| sql("its messages", e))?;
     let mut index = 0usize;
@@ -442,11 +447,15 @@ fn read_sqlite_file(
         };
         let Some(encoding) = topic.encoding else {
             let name = topic.name.trim_start_matches('/');
-            topics.streams.skip(name, &topic.message_type);
+            topics
+                .streams
+                .skip(name, &topic.message_type)
+                .map_err(|e| at(format!("topic {}: {e}", topic.name)))?;
             continue;
         };
+        let log_time: i64 = row.get(1).map_err(|e| at(format!("timestamp: {e}")))?;
         let blob = row
-            .get_ref(1)
+            .get_ref(2)
             .and_then(|v| v.as_blob().map_err(Into::into))
             .map_err(|e| at(format!("data is not bytes: {e}")))?;
         let data: Cow<[u8]> = match compression {
@@ -460,7 +469,15 @@ fn read_sqlite_file(
         let name = topic.name.trim_start_matches('/');
         topics
             .streams
-            .add(topic.key, name, &topic.message_type, encoding, None, &data)
+            .add(
+                topic.key,
+                name,
+                &topic.message_type,
+                encoding,
+                None,
+                &data,
+                log_time as f64 * 1e-9,
+            )
             .map_err(|e| at(format!("topic {}: {e}", topic.name)))?;
     }
     Ok(())
