@@ -4,7 +4,10 @@
 //! (v2.1), and a float32 file of two episodes, byte-stream-split and zstd-compressed, from
 //! which the episode is picked (v3.0); and from the ROS 2 bag made of it
 //! (`fixtures/rosbag2/sqlite3_file_zstd`, written by `rosbags`): sqlite3 storage as it is
-//! shipped, zstd-compressed as a file, and decompressed beforehand into an uncompressed bag.
+//! shipped, zstd-compressed as a file, and decompressed beforehand into an uncompressed bag;
+//! and that uncompressed bag with its two topics read by the definitions it carries
+//! (`io::rosmsg`, as `--ros-topic pose=pose --ros-topic wrench=wrench` reads them) instead of
+//! by the typed decoders.
 //!
 //! The baseline in the same process is the HIRO text reader; the ratios are what the
 //! Parquet and rosbag2 readers cost against it. The files are read from disk each time (the page
@@ -13,7 +16,9 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use manigraph::io::hiro;
 use manigraph::io::lerobot::{self, LeRobotOptions};
+use manigraph::io::recording::{self, Choice};
 use manigraph::io::rosbag2;
+use manigraph::io::rosmsg::TopicChoice;
 use manigraph::signals::StreamKind;
 use std::path::Path;
 
@@ -52,6 +57,21 @@ fn bench(c: &mut Criterion) {
     );
     assert_eq!(rows(&rosbag2::read(&bag).expect("bag")), expected);
     assert_eq!(rows(&rosbag2::read(&plain_bag).expect("bag")), expected);
+    let mut topics = TopicChoice::default();
+    topics.add("pose=pose").expect("topic");
+    topics.add("wrench=wrench").expect("topic");
+    let by_definition = Choice {
+        topics,
+        ..Choice::default()
+    };
+    let generic = recording::read_chosen(&plain_bag, None, &by_definition).expect("bag");
+    assert_eq!(rows(&generic), expected);
+    // The same numbers as the typed decoders read.
+    let typed = rosbag2::read(&plain_bag).expect("bag");
+    for kind in [StreamKind::Pose, StreamKind::Wrench] {
+        let values = |r: &manigraph::signals::Recording| r.stream(kind).map(|s| s.values.clone());
+        assert_eq!(values(&generic), values(&typed), "{kind:?}");
+    }
     let mut group = c.benchmark_group("s02_trial");
     group.sample_size(30);
     group.bench_function("hiro_text", |b| {
@@ -65,6 +85,9 @@ fn bench(c: &mut Criterion) {
     });
     group.bench_function("rosbag2_sqlite3", |b| {
         b.iter(|| rosbag2::read(&plain_bag).expect("bag"))
+    });
+    group.bench_function("rosbag2_sqlite3_by_definition", |b| {
+        b.iter(|| recording::read_chosen(&plain_bag, None, &by_definition).expect("bag"))
     });
     group.bench_function("rosbag2_sqlite3_file_zstd", |b| {
         b.iter(|| rosbag2::read(&bag).expect("bag"))

@@ -94,13 +94,8 @@ pub(crate) struct RosArgs {
     /// carries, as one stream of KIND (default other): every number of its messages a
     /// channel named by its field path; a pose takes position.x/y/z and orientation.w/x/y/z,
     /// a wrench force.x/y/z and torque.x/y/z (or six numbers). Repeatable.
-    #[arg(long = "ros-topic", value_name = "TOPIC[=KIND]", value_parser = topic_spec)]
-    topics: Vec<String>,
-}
-
-fn topic_spec(text: &str) -> Result<String, String> {
-    TopicChoice::default().add(text)?;
-    Ok(text.to_owned())
+    #[arg(long = "ros-topic", value_name = "TOPIC[=KIND]", value_parser = TopicChoice::parse)]
+    topics: Vec<(String, StreamKind)>,
 }
 
 impl RosArgs {
@@ -115,12 +110,9 @@ impl RosArgs {
 
     /// The topics chosen.
     pub(crate) fn topics(&self) -> TopicChoice {
-        let mut topics = TopicChoice::default();
-        for spec in &self.topics {
-            // Checked as the argument was parsed.
-            let _ = topics.add(spec);
+        TopicChoice {
+            kinds: self.topics.iter().cloned().collect(),
         }
-        topics
     }
 
     /// Nothing chosen.

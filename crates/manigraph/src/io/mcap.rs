@@ -418,9 +418,10 @@ pub struct Contents {
 
 impl RosStreams {
     /// Adds one message of `channel` on `topic` (without its leading `/`), logged at
-    /// `log_time` (s): `message_type` is its ROS 2 name, `kind_hint` the `manigraph.kind` its
-    /// channel carries. A topic chosen ([`Self::register`]) is read by its definition; of
-    /// the others, a type it does not know is skipped.
+    /// `log_time` (s; used only where [`Self::reads_by_definition`]): `message_type` is its
+    /// ROS 2 name, `kind_hint` the `manigraph.kind` its channel carries. A topic chosen
+    /// ([`Self::register`]) is read by its definition; of the others, a type it does not
+    /// know is skipped.
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn add(
         &mut self,
@@ -582,6 +583,12 @@ impl RosStreams {
             biotac_hand::check_definition(text)?;
         }
         Ok(())
+    }
+
+    /// Whether the messages of `channel` are read by their definition ([`Self::register`]),
+    /// the one case where [`Self::add`] uses their log time.
+    pub(crate) fn reads_by_definition(&self, channel: u32) -> bool {
+        self.chosen.contains_key(&channel)
     }
 
     /// Notes a message of `topic` that gives no stream: its type is not one read, or its

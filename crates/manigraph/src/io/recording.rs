@@ -112,8 +112,8 @@ pub fn read(path: &Path, format: Option<RecordingFormat>) -> Result<Recording, R
 
 /// Reads the recording at `path` in `format` (inferred when `None`): of a LeRobot dataset
 /// the episode `choice` names (the only one where it names none) read as it says, of a ROS
-/// recording also the pose streams of the `/tf` frames it names; a choice for a recording
-/// of another format is an error.
+/// recording also the pose streams of the `/tf` frames it names and the topics it names read
+/// by their definitions; a choice for a recording of another format is an error.
 pub fn read_chosen(
     path: &Path,
     format: Option<RecordingFormat>,

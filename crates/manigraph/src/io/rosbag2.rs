@@ -453,7 +453,13 @@ fn read_sqlite_file(
                 .map_err(|e| at(format!("topic {}: {e}", topic.name)))?;
             continue;
         };
-        let log_time: i64 = row.get(1).map_err(|e| at(format!("timestamp: {e}")))?;
+        // The time the bag logged it, which only a topic read by its definition may need.
+        let log_time = if topics.streams.reads_by_definition(topic.key) {
+            let ns: i64 = row.get(1).map_err(|e| at(format!("timestamp: {e}")))?;
+            ns as f64 * 1e-9
+        } else {
+            f64::NAN
+        };
         let blob = row
             .get_ref(2)
             .and_then(|v| v.as_blob().map_err(Into::into))
@@ -476,7 +482,7 @@ fn read_sqlite_file(
                 encoding,
                 None,
                 &data,
-                log_time as f64 * 1e-9,
+                log_time,
             )
             .map_err(|e| at(format!("topic {}: {e}", topic.name)))?;
     }

@@ -284,6 +284,8 @@ impl Definitions {
         Ok(out)
     }
 
+    /// Reads the fields of message `name` into `out`; the channels' names (under `prefix`)
+    /// only where `names` is given, so that later messages allocate nothing.
     fn visit(
         &self,
         name: &str,
@@ -295,9 +297,8 @@ impl Definitions {
     ) -> Result<(), String> {
         let fields = self.types.get(name).map(Vec::as_slice).unwrap_or_default();
         for (k, f) in fields.iter().enumerate() {
-            let path = format!("{prefix}{}", f.name);
-            let at = |e: String| format!("field {path}: {e}");
-            if top && k == 0 && f.base == Base::Message(HEADER.to_owned()) {
+            let at = |e: String| format!("field {} of {name}: {e}", f.name);
+            if top && k == 0 && matches!(&f.base, Base::Message(m) if m == HEADER) {
                 out.stamp = Some(self.header(r).map_err(at)?);
                 continue;
             }
@@ -312,8 +313,8 @@ impl Definitions {
             };
             for i in 0..count.unwrap_or(1) {
                 let element = || match count {
-                    None => path.clone(),
-                    Some(_) => format!("{path}[{i}]"),
+                    None => format!("{prefix}{}", f.name),
+                    Some(_) => format!("{prefix}{}[{i}]", f.name),
                 };
                 match &f.base {
                     Base::Primitive(p) => {
@@ -325,7 +326,10 @@ impl Definitions {
                         }
                     }
                     Base::Message(m) => {
-                        let inner = format!("{}.", element());
+                        let inner = match names {
+                            Some(_) => format!("{}.", element()),
+                            None => String::new(),
+                        };
                         self.visit(m, &inner, false, r, out, names)?;
                     }
                 }
@@ -490,6 +494,14 @@ impl TopicChoice {
     /// # Ok::<(), String>(())
     /// ```
     pub fn add(&mut self, spec: &str) -> Result<(), String> {
+        let (topic, kind) = Self::parse(spec)?;
+        self.kinds.insert(topic, kind);
+        Ok(())
+    }
+
+    /// The topic (without its leading `/`) and the kind `TOPIC` or `TOPIC=KIND` names, as
+    /// [`Self::add`] takes it.
+    pub fn parse(spec: &str) -> Result<(String, StreamKind), String> {
         let (topic, kind) = match spec.rsplit_once('=') {
             Some((topic, kind)) => (
                 topic,
@@ -506,8 +518,7 @@ impl TopicChoice {
         if topic.is_empty() {
             return Err(format!("`{spec}` names no topic"));
         }
-        self.kinds.insert(topic.to_owned(), kind);
-        Ok(())
+        Ok((topic.to_owned(), kind))
     }
 }
 
