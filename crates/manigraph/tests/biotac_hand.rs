@@ -3,6 +3,9 @@
 //! `rosbags` library, `scripts/make_ros_fixtures.py`) read back as the frames the script
 //! made, and definitions other than the driver's are refused in every container.
 
+mod common;
+use common::{biotac_frame, fixtures};
+
 use std::path::{Path, PathBuf};
 
 use manigraph::io::biotac_hand::{BioTacData, BioTacHand, BioTacTime};
@@ -10,10 +13,6 @@ use manigraph::io::recording;
 use manigraph::io::{ros2, rosbag, rosbag2};
 use manigraph::signals::{Recording, Stream, StreamKind};
 use rusqlite::Connection;
-
-fn fixtures() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures")
-}
 
 fn ros1_bag() -> PathBuf {
     fixtures().join("rosbag1/biotac_hand.bag")
@@ -28,19 +27,6 @@ fn stream<'a>(r: &'a Recording, name: &str) -> &'a Stream {
         .iter()
         .find(|s| s.name == name)
         .unwrap_or_else(|| panic!("no stream {name}"))
-}
-
-/// The script's `biotac_frame`: electrodes, pdc, tac, tdc and the 22 pac samples of frame i.
-fn biotac_frame(i: usize) -> ([f64; 19], f64, f64, f64, [f64; 22]) {
-    let electrodes = std::array::from_fn(|j| (3000 + 17 * j + (i * (j + 1)) % 23) as f64);
-    let pac = std::array::from_fn(|k| (2048 + ((i * 22 + k) * 37) % 101) as f64 - 50.0);
-    (
-        electrodes,
-        (1800 + 3 * i) as f64,
-        (2100 + i % 11) as f64,
-        (2500 - i) as f64,
-        pac,
-    )
 }
 
 /// The hand's 200 frames: two BioTacs, at board positions 1 and 3, each with its four

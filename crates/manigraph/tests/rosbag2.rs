@@ -2,6 +2,9 @@
 //! `scripts/make_ros_fixtures.py`) read back as the HIRO trials they were made of and as
 //! the BioTac frames the script made; split bags, lone files and bad bags.
 
+mod common;
+use common::{biotac_frame, fixtures};
+
 use std::path::{Path, PathBuf};
 
 use manigraph::io::hiro;
@@ -9,10 +12,6 @@ use manigraph::io::recording::{self, RecordingFormat};
 use manigraph::io::rosbag2::{self, Compression, Storage};
 use manigraph::signals::{Recording, Stream, StreamKind};
 use rusqlite::Connection;
-
-fn fixtures() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures")
-}
 
 fn bag(name: &str) -> PathBuf {
     fixtures().join("rosbag2").join(name)
@@ -79,19 +78,6 @@ fn a_bag_compressed_as_a_file_reads_as_its_trial() {
     assert_eq!(info.files, [PathBuf::from("sqlite3_file_zstd.db3.zstd")]);
     let r = rosbag2::read(&bag("sqlite3_file_zstd")).expect("reads");
     assert_same_as_trial(&r, &trial("success/S-02"));
-}
-
-/// The made-up BioTac frame `i` of the fixture script: electrodes, pdc, tac, tdc, pac.
-fn biotac_frame(i: usize) -> ([f64; 19], f64, f64, f64, [f64; 22]) {
-    let electrodes = std::array::from_fn(|j| (3000 + 17 * j + (i * (j + 1)) % 23) as f64);
-    let pac = std::array::from_fn(|k| (2048 + ((i * 22 + k) * 37) % 101) as f64 - 50.0);
-    (
-        electrodes,
-        (1800 + 3 * i) as f64,
-        (2100 + i % 11) as f64,
-        (2500 - i) as f64,
-        pac,
-    )
 }
 
 fn assert_biotac_bag(r: &Recording) {
