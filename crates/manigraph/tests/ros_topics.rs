@@ -242,7 +242,7 @@ fn a_bag_without_definitions_or_with_cut_messages_is_refused() {
     let err = read(&db3, &["mixed"]).expect_err("refused").to_string();
     assert!(err.contains("topics.db3"), "{err}");
     assert!(
-        err.contains("holds no definition of manigraph_test/msg/Mixed"),
+        err.contains("holds no .msg definition of manigraph_test/msg/Mixed"),
         "{err}"
     );
     // Without the choice it reads as before: the topic is skipped.
@@ -262,22 +262,21 @@ fn a_bag_without_definitions_or_with_cut_messages_is_refused() {
     assert!(err.contains("the message ends at byte"), "{err}");
 }
 
-#[test]
-fn a_variable_length_array_that_changes_length_is_refused() {
-    // Two ROS 1 JointState messages with two and then three positions, in an MCAP file.
-    let dir = tempfile::tempdir().expect("tempdir");
-    let path = dir.path().join("joints.mcap");
+/// An MCAP file of two ROS 1 JointState messages of `positions[k]` positions each, its
+/// schema of `encoding`.
+fn joint_states(dir: &Path, encoding: &str, positions: [usize; 2]) -> PathBuf {
+    let path = dir.join("joints.mcap");
     let definition = "Header header\nstring[] name\nfloat64[] position\nfloat64[] velocity\n\
         float64[] effort\n===\nMSG: std_msgs/Header\nuint32 seq\ntime stamp\nstring frame_id\n";
     let file = std::io::BufWriter::new(std::fs::File::create(&path).expect("creates"));
     let mut writer = mcap::Writer::new(file).expect("writer");
     let schema = writer
-        .add_schema("sensor_msgs/JointState", "ros1msg", definition.as_bytes())
+        .add_schema("sensor_msgs/JointState", encoding, definition.as_bytes())
         .expect("schema");
     let channel = writer
         .add_channel(schema, "/joints", "ros1", &Default::default())
         .expect("channel");
-    for (k, n) in [2usize, 3].into_iter().enumerate() {
+    for (k, n) in positions.into_iter().enumerate() {
         let message = ros1::JointState {
             header: ros1::Header {
                 seq: 0,
@@ -305,10 +304,35 @@ fn a_variable_length_array_that_changes_length_is_refused() {
     }
     writer.finish().expect("finishes");
     drop(writer);
+    path
+}
+
+#[test]
+fn a_variable_length_array_that_changes_length_is_refused() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = joint_states(dir.path(), "ros1msg", [2, 2]);
+    assert_eq!(read(&path, &["joints"]).expect("reads").streams[0].dim(), 2);
+    let path = joint_states(dir.path(), "ros1msg", [2, 3]);
     let err = read(&path, &["joints"]).expect_err("refused").to_string();
     assert!(err.contains("message 1"), "{err}");
     assert!(
         err.contains("lengths [3, 3, 0, 0] where the first message's had [2, 2, 0, 0]"),
         "{err}"
+    );
+}
+
+#[test]
+fn a_definition_that_is_not_msg_text_is_none() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = joint_states(dir.path(), "ros2idl", [2, 2]);
+    let err = read(&path, &["joints"]).expect_err("refused").to_string();
+    assert!(
+        err.contains("holds no .msg definition of sensor_msgs/msg/JointState"),
+        "{err}"
+    );
+    // Unchosen, the topic is read as a JointState, as ever.
+    assert_eq!(
+        recording::read(&path, None).expect("reads").streams[0].dim(),
+        2
     );
 }

@@ -570,7 +570,7 @@ impl RosStreams {
         if let Some(&kind) = self.topics.kinds.get(topic) {
             let Some(definition) = definition.filter(|d| !d.is_empty()) else {
                 return Err(format!(
-                    "the recording holds no definition of {message_type}, which reading the topic needs (ROS 2 bags hold them since Iron)"
+                    "the recording holds no .msg definition of {message_type}, which reading the topic needs (ROS 1 bags and MCAP files of ros1msg or ros2msg schemas carry one, ROS 2 bags since Iron)"
                 ));
             };
             self.chosen
@@ -752,8 +752,11 @@ pub(crate) fn add_messages(
         };
         let data: &Cow<[u8]> = &message.data;
         let key = key(channel.id, topic);
+        // A definition in .msg text (not, say, ros2idl).
+        let definition = matches!(schema.encoding.as_str(), "ros1msg" | "ros2msg")
+            .then_some(schema.data.as_ref());
         streams
-            .register(key, topic, &message_type, Some(&schema.data))
+            .register(key, topic, &message_type, definition)
             .map_err(in_place)?;
         streams
             .add(
