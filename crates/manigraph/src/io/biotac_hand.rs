@@ -13,14 +13,15 @@
 //! them from seconds and nanoseconds mixed with milliseconds, which goes wrong for every
 //! frame that spans a whole second.
 //!
-//! Where the recording carries the message's definition (ROS 1 bags and MCAP files do), the
-//! definition is checked against the driver's, field by field, so that a fork with other
-//! fields is refused by name instead of read as garbage.
+//! Where the recording carries the message's definition (ROS 1 bags and MCAP files do, and
+//! sqlite3 bags since ROS 2 Iron), the definition is checked against the driver's, field by
+//! field, so that a fork with other fields is refused by name instead of read as garbage.
 
 use serde::{Deserialize, Serialize};
 
-use super::mcap::{Encoding, biotac_streams, push_biotac};
+use super::mcap::{biotac_streams, push_biotac};
 use super::rosmsg::Definitions;
+use super::rosmsg::Wire;
 use super::{ros1, ros2};
 use crate::robot::BioTacFrame;
 use crate::signals::Stream;
@@ -179,13 +180,13 @@ pub fn check_definition(definition: &str) -> Result<(), String> {
 }
 
 /// The stamp (s) and the BioTacs of a message's bytes.
-pub(crate) fn decode(encoding: Encoding, data: &[u8]) -> Result<(f64, Vec<BioTacData>), String> {
+pub(crate) fn decode(encoding: Wire, data: &[u8]) -> Result<(f64, Vec<BioTacData>), String> {
     match encoding {
-        Encoding::Cdr => {
+        Wire::Cdr => {
             let m: BioTacHand = ros2::decode(data)?;
             Ok((m.header.stamp.seconds(), m.bt_data))
         }
-        Encoding::Ros1 => {
+        Wire::Ros1 => {
             let m: Ros1BioTacHand = ros1::decode(data)?;
             let header = ros2::Header::try_from(m.header)?;
             Ok((header.stamp.seconds(), m.bt_data))

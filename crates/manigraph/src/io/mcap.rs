@@ -308,25 +308,16 @@ fn strings(names: &[&str]) -> Vec<String> {
     names.iter().map(|s| (*s).to_owned()).collect()
 }
 
-/// How a channel's messages are serialised.
-#[derive(Debug, Clone, Copy)]
-pub(crate) enum Encoding {
-    /// ROS 2: CDR.
-    Cdr,
-    /// ROS 1 (a ROS 1 bag, or an MCAP converted from one).
-    Ros1,
-}
-
 /// A message as its ROS 2 type `T`, decoded from CDR or from the ROS 1 layout `R`.
-fn decode<T, R>(encoding: Encoding, data: &[u8]) -> Result<T, String>
+fn decode<T, R>(encoding: Wire, data: &[u8]) -> Result<T, String>
 where
     T: for<'de> serde::Deserialize<'de>,
     R: for<'de> serde::Deserialize<'de>
         + ros2::Stamped<Header = ros1::Header, With<ros2::Header> = T>,
 {
     match encoding {
-        Encoding::Cdr => ros2::decode(data),
-        Encoding::Ros1 => ros1::to_ros2(ros1::decode::<R>(data)?),
+        Wire::Cdr => ros2::decode(data),
+        Wire::Ros1 => ros1::to_ros2(ros1::decode::<R>(data)?),
     }
 }
 
@@ -428,17 +419,13 @@ impl RosStreams {
         channel: u32,
         topic: &str,
         message_type: &str,
-        encoding: Encoding,
+        encoding: Wire,
         kind_hint: Option<&str>,
         data: &[u8],
         log_time: f64,
     ) -> Result<(), String> {
         if let Some(chosen) = self.chosen.get_mut(&channel) {
-            let wire = match encoding {
-                Encoding::Cdr => Wire::Cdr,
-                Encoding::Ros1 => Wire::Ros1,
-            };
-            return chosen.add(topic, wire, data, log_time);
+            return chosen.add(topic, encoding, data, log_time);
         }
         let streams = &mut self.streams;
         match message_type {
@@ -523,8 +510,8 @@ impl RosStreams {
             }
             ros2::TF_MESSAGE | "tf/msg/tfMessage" => {
                 let m = match encoding {
-                    Encoding::Cdr => ros2::decode::<ros2::TfMessage>(data)?,
-                    Encoding::Ros1 => ros1::tf_to_ros2(ros1::decode::<ros1::TfMessage>(data)?)?,
+                    Wire::Cdr => ros2::decode::<ros2::TfMessage>(data)?,
+                    Wire::Ros1 => ros1::tf_to_ros2(ros1::decode::<ros1::TfMessage>(data)?)?,
                 };
                 let fixed = topic.ends_with("tf_static");
                 for t in m.transforms {
@@ -741,8 +728,8 @@ pub(crate) fn add_messages(
         };
         let log_time = message.log_time as f64 * 1e-9;
         let (encoding, message_type) = match channel.message_encoding.as_str() {
-            "cdr" => (Encoding::Cdr, schema.name.clone()),
-            "ros1" => (Encoding::Ros1, ros1::ros2_name(&schema.name)),
+            "cdr" => (Wire::Cdr, schema.name.clone()),
+            "ros1" => (Wire::Ros1, ros1::ros2_name(&schema.name)),
             other => {
                 streams
                     .skip(topic, &format!("{} ({other})", schema.name))

@@ -14,9 +14,10 @@ use std::path::Path;
 use rosbag::{ChunkRecord, MessageRecord, RosBag};
 
 use super::ReadError;
-use super::mcap::{Encoding, RosStreams};
+use super::mcap::RosStreams;
 use super::ros1;
 use super::rosmsg::TopicChoice;
+use super::rosmsg::Wire;
 use super::tf::TfChoice;
 use crate::signals::Recording;
 
@@ -73,7 +74,7 @@ pub(crate) fn read_streams(path: &Path, topics: &TopicChoice) -> Result<RosStrea
                             m.conn_id,
                             topic.trim_start_matches('/'),
                             message_type,
-                            Encoding::Ros1,
+                            Wire::Ros1,
                             None,
                             m.data,
                             m.time as f64 * 1e-9,

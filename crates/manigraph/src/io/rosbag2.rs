@@ -26,8 +26,9 @@ use rusqlite::{Connection, OpenFlags};
 use yaml_rust2::{Yaml, YamlLoader};
 
 use super::ReadError;
-use super::mcap::{self, Encoding, RosStreams};
+use super::mcap::{self, RosStreams};
 use super::rosmsg::TopicChoice;
+use super::rosmsg::Wire;
 use super::tf::TfChoice;
 use crate::signals::Recording;
 
@@ -359,7 +360,7 @@ struct Topic {
     name: String,
     message_type: String,
     /// `None` for a serialisation other than CDR: skipped.
-    encoding: Option<Encoding>,
+    encoding: Option<Wire>,
     /// Its key among the bag's topics ([`topic_key`]).
     key: u32,
 }
@@ -383,7 +384,7 @@ fn read_sqlite_file(
             let read = |i| row.get::<_, String>(i).map_err(|e| sql("a topic", e));
             let id: i64 = row.get(0).map_err(|e| sql("a topic id", e))?;
             let name = read(1)?;
-            let encoding = (read(3)? == "cdr").then_some(Encoding::Cdr);
+            let encoding = (read(3)? == "cdr").then_some(Wire::Cdr);
             let key = topic_key(&mut topics.keys, name.trim_start_matches('/'));
             by_id.insert(
                 id,
