@@ -115,7 +115,7 @@ fn table(contents: &Contents) -> String {
     if !contents.skipped.is_empty() {
         let _ = writeln!(
             out,
-            "topics without a stream ({}; their types are not read):",
+            "topics without a stream ({}; --ros-topic TOPIC[=KIND] reads one by its definition):",
             contents.skipped.len()
         );
         for t in &contents.skipped {
