@@ -767,20 +767,23 @@ fn ros2_bags_segment_and_learn_as_the_same_trials_in_a_lerobot_dataset() {
         &demos.join("a_S-02"),
     );
     copy_folder(&fixtures().join("rosbag2/sqlite3"), &demos.join("b_E-06"));
-    let learned = |input: &Path, out: &str| -> serde_json::Value {
+    let learned_with = |input: &Path, out: &str, extra: &[&str]| -> serde_json::Value {
         let out = dir.path().join(out);
-        let (ok, stdout, stderr) = manigraph(&[
+        let mut args = vec![
             "learn",
             input.to_str().expect("utf-8"),
             "--out",
             out.to_str().expect("utf-8"),
-        ]);
+        ];
+        args.extend_from_slice(extra);
+        let (ok, stdout, stderr) = manigraph(&args);
         assert!(ok && stdout.contains("2 demonstrations"), "{stderr}");
         serde_json::from_str(
             &std::fs::read_to_string(out.join("skill_graph.json")).expect("written"),
         )
         .expect("valid")
     };
+    let learned = |input: &Path, out: &str| learned_with(input, out, &[]);
     let from_bags = learned(&demos, "bags");
     let from_lerobot = learned(&fixtures().join("lerobot/v2.1"), "lerobot");
     let ids: Vec<&str> = from_bags["demos"]
@@ -794,6 +797,25 @@ fn ros2_bags_segment_and_learn_as_the_same_trials_in_a_lerobot_dataset() {
     assert_json_close(&from_bags["nodes"], &from_lerobot["nodes"], "nodes");
     assert_json_close(&from_bags["edges"], &from_lerobot["edges"], "edges");
     assert_eq!(from_bags["nodes"].as_array().map(Vec::len), Some(12));
+    // Their topics read by the definitions the bags hold instead: the same skills.
+    let by_definition = learned_with(
+        &demos,
+        "by_definition",
+        &["--ros-topic", "pose=pose", "--ros-topic", "wrench=wrench"],
+    );
+    assert_json_close(&by_definition["nodes"], &from_bags["nodes"], "nodes");
+    assert_json_close(&by_definition["edges"], &from_bags["edges"], "edges");
+    // Which learn does take: the pose topic read as another kind leaves no pose.
+    let out = dir.path().join("no_pose");
+    let (ok, _, stderr) = manigraph(&[
+        "learn",
+        demos.to_str().expect("utf-8"),
+        "--out",
+        out.to_str().expect("utf-8"),
+        "--ros-topic",
+        "pose=other",
+    ]);
+    assert!(!ok && stderr.contains("--ros-topic TOPIC=pose"), "{stderr}");
 }
 
 /// `a` and `b` alike, their numbers within 1e-9 (relative to 1 + |b|).
