@@ -4,10 +4,11 @@
 //! an execution a robot recorded (`--recording`), judged the same way after the fact.
 
 use crate::explore::{read_skill_graph, steps_from_truth};
+use crate::recordings::{RecordingChoice, RecordingFormat, read_recording};
 use anyhow::{Context, Result};
 use clap::Args;
 use manigraph::explore::Exploration;
-use manigraph::io::{csv_recording, mcap, recording};
+use manigraph::io::{csv_recording, mcap};
 use manigraph::manipulation::{Assessment, ManipulationGraph, SUCCESS};
 use manigraph::replay::{Monitored, monitored_recording};
 use manigraph_sim::scene::Scene;
@@ -41,11 +42,18 @@ pub(crate) struct MonitorArgs {
     /// to this folder of CSV streams.
     #[arg(long, conflicts_with = "recording")]
     record: Option<PathBuf>,
-    /// Monitor a recorded execution instead of simulating one: an `.mcap` file or a folder
-    /// of CSV streams with the robot's frames and the `manigraph/skills` events, as
-    /// `--record` writes them.
+    /// Monitor a recorded execution instead of simulating one: a recording (an `.mcap`
+    /// file, a ROS 1 or ROS 2 bag, a folder of CSV streams, …) with the robot's frames and
+    /// the `manigraph/skills` events, as `--record` writes them.
     #[arg(long, conflicts_with_all = ["task", "fault", "demos"])]
     recording: Option<PathBuf>,
+    /// The recording's format; inferred when not given.
+    #[arg(long, value_enum, requires = "recording")]
+    format: Option<RecordingFormat>,
+    /// What to read of the recording beyond its own streams (`/tf` frames, topics of other
+    /// types, a LeRobot episode): only with --recording.
+    #[command(flatten)]
+    choice: RecordingChoice,
 }
 
 /// Per skill, the contact states its successful training replays ended in, from the
@@ -105,6 +113,9 @@ fn verdict(manipulation: &ManipulationGraph, m: &Monitored) -> serde_json::Value
 pub(crate) fn run_monitor(args: &MonitorArgs) -> Result<()> {
     match (&args.recording, &args.task) {
         (Some(path), _) => monitor_recording(args, path),
+        (None, Some(_)) if !args.choice.is_empty() => anyhow::bail!(
+            "--episode, --column-kind, --task-index, --tf-tool, --tf-object, --tf-base and --ros-topic choose what to read of a --recording"
+        ),
         (None, Some(task)) => monitor_simulated(args, task),
         (None, None) => anyhow::bail!("give --task or --recording"),
     }
@@ -114,7 +125,7 @@ pub(crate) fn run_monitor(args: &MonitorArgs) -> Result<()> {
 fn monitor_recording(args: &MonitorArgs, path: &Path) -> Result<()> {
     let (graph, _) = read_skill_graph(&args.model)?;
     let manipulation = read_manipulation_graph(&args.model, "TASK")?;
-    let recorded = recording::read(path, None).context("--recording")?;
+    let recorded = read_recording(path, args.format, &args.choice).context("--recording")?;
     let skills = monitored_recording(&recorded, &Exploration::default())
         .with_context(|| path.display().to_string())?;
     if let Some(m) = skills.iter().find(|m| m.skill >= graph.nodes.len()) {

@@ -158,6 +158,11 @@ impl RecordingChoice {
         }
     }
 
+    /// Nothing chosen.
+    pub(crate) fn is_empty(&self) -> bool {
+        self.episode.is_none() && !self.columns.is_set() && self.ros.is_empty()
+    }
+
     /// An error unless nothing was chosen of what a recording in `format` does not hold:
     /// for a `path` that is not a LeRobot dataset, or not a ROS recording (`None`: neither).
     pub(crate) fn only_for(&self, path: &Path, format: Option<Format>) -> Result<()> {

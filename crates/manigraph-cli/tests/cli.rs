@@ -577,6 +577,26 @@ fn explore_learns_the_manipulation_graph_from_a_saved_skill_graph() {
         &path(&demo),
     ]);
     assert!(!ok && stderr.contains("manigraph/skills"), "{stderr}");
+    // The recording is read with the choices of any recording: a topic to read by its
+    // definition must be in it; and they are for a recording, not a simulated execution.
+    let (ok, _, stderr) = manigraph(&[
+        "monitor",
+        "--model",
+        &path(&model),
+        "--recording",
+        &as_mcap,
+        "--ros-topic",
+        "gripper/force",
+    ]);
+    assert!(
+        !ok && stderr.contains("topic /gripper/force, chosen to be read, is not in the recording"),
+        "{stderr}"
+    );
+    let (ok, _, stderr) = monitor(&["--tf-tool", "tool"]);
+    assert!(
+        !ok && stderr.contains("choose what to read of a --recording"),
+        "{stderr}"
+    );
     assert_eq!(missed["task_success"], false, "{stdout}");
     let failed: Vec<&serde_json::Value> = missed["skills"]
         .as_array()
