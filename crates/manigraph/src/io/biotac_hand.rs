@@ -10,8 +10,9 @@
 //! Times: a frame's electrodes, DC pressure and temperatures are stamped with the message's
 //! header, which the driver sets to the frame's end; its 22 AC-pressure samples end there,
 //! 1/2200 s apart. The driver's per-channel offsets (`bt_time`) are not used: it computes
-//! them from seconds and nanoseconds mixed with milliseconds, which goes wrong for every
-//! frame that spans a whole second.
+//! them from a frame's span taken as seconds plus nanoseconds / 10⁶, which is right within
+//! a second and wrong (negative, then cast to unsigned) for every frame that crosses a
+//! second boundary.
 //!
 //! Where the recording carries the message's definition (ROS 1 bags and MCAP files do, and
 //! sqlite3 bags since ROS 2 Iron), the definition is checked against the driver's, field by
