@@ -196,8 +196,18 @@ def arm_stop(
 ) -> list[float]:
     """Where the arm stopped against its goal: x y z (mm) in the goal's frame."""
 
-def recorded_skills(path: _Path) -> list[RecordedSkill]:
-    """What the monitor takes from each skill of a recorded execution."""
+def recorded_skills(
+    path: _Path,
+    format: Optional[Literal["mcap", "bag", "rosbag2", "csv", "hiro", "lerobot"]] = None,
+    episode: Optional[int] = None,
+    column_kinds: Optional[Mapping[str, _StreamKind]] = None,
+    tf_tool: Optional[str] = None,
+    tf_object: Optional[str] = None,
+    tf_base: Optional[str] = None,
+    ros_topics: Optional[Mapping[str, _StreamKind]] = None,
+) -> list[RecordedSkill]:
+    """What the monitor takes from each skill of a recorded execution, read as
+    `read_recording` reads it (the same arguments)."""
 
 @final
 class SkillGraph:

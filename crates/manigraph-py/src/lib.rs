@@ -607,14 +607,40 @@ fn arm_stop<'py>(
 
 /// What the monitor takes from each skill of an execution recorded as
 /// `manigraph monitor --record` writes it (an `.mcap` file or a folder of CSV streams with
-/// the robot's frames and the `manigraph/skills` events, docs/manipulation_graph.md): a
-/// list of dicts of `skill`, `signature` (the tactile signature of its exploration, or
-/// None) and `stop` (where the arm stopped against its goal, mm, or None), in the order
-/// executed — each ready for `ManipulationGraph.monitor`.
+/// the robot's frames and the `manigraph/skills` events, docs/manipulation_graph.md), or in
+/// any recording `read_recording` reads, with its arguments: a list of dicts of `skill`,
+/// `signature` (the tactile signature of its exploration, or None) and `stop` (where the
+/// arm stopped against its goal, mm, or None), in the order executed — each ready for
+/// `ManipulationGraph.monitor`.
 #[pyfunction]
-fn recorded_skills<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyList>> {
+#[pyo3(signature = (path, format=None, episode=None, column_kinds=None, tf_tool=None, tf_object=None, tf_base=None, ros_topics=None))]
+// One argument per Python keyword.
+#[allow(clippy::too_many_arguments)]
+fn recorded_skills<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    format: Option<&str>,
+    episode: Option<i64>,
+    column_kinds: Option<BTreeMap<String, String>>,
+    tf_tool: Option<String>,
+    tf_object: Option<String>,
+    tf_base: Option<String>,
+    ros_topics: Option<BTreeMap<String, String>>,
+) -> PyResult<Bound<'py, PyList>> {
+    let (format, choice) = recording_choice(
+        &path,
+        format,
+        episode,
+        column_kinds,
+        TfChoice {
+            tool: tf_tool,
+            object: tf_object,
+            base: tf_base,
+        },
+        ros_topics,
+    )?;
     let recording = py
-        .detach(|| manigraph::io::recording::read(&path, None))
+        .detach(|| manigraph::io::recording::read_chosen(&path, format, &choice))
         .map_err(|e| PyOSError::new_err(e.to_string()))?;
     let skills = manigraph::replay::monitored_recording(
         &recording,

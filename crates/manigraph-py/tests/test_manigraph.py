@@ -418,3 +418,11 @@ def test_a_recorded_execution_monitors_as_the_command_line_does(tmp_path):
         assert np.allclose(s["stop"], expected["stop_mm"], rtol=1e-9, atol=1e-9)
     with pytest.raises(ValueError, match="manigraph/skills"):
         manigraph.recorded_skills(next((sim / "demos").glob("*.mcap")))
+    # Read as any recording, with read_recording's arguments.
+    again = manigraph.recorded_skills(recorded, format="mcap")
+    assert [s["skill"] for s in again] == [s["skill"] for s in skills]
+    assert all(np.array_equal(a["signature"], b["signature"]) for a, b in zip(again, skills))
+    with pytest.raises(OSError, match="is not in the recording"):
+        manigraph.recorded_skills(recorded, ros_topics={"gripper/force": "wrench"})
+    with pytest.raises(ValueError, match="are for ROS recordings"):
+        manigraph.recorded_skills(FIXTURES / "hiro_snap/success/S-02", tf_tool="tool")
