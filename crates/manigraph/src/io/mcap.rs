@@ -646,9 +646,8 @@ impl RosStreams {
     /// just before the first topic's stream of its kind (so that it is the recording's pose
     /// of that kind), or after them all; the transforms; the topics skipped.
     pub(crate) fn contents(mut self, path: &Path, tf: &TfChoice) -> Result<Contents, ReadError> {
-        let seen: Vec<&str> = self.seen.iter().map(String::as_str).collect();
         if let Some(topic) = self.topics.kinds.keys().find(|t| !self.seen.contains(*t)) {
-            return Err(rosmsg::missing_topic(path, topic, &seen));
+            return Err(rosmsg::missing_topic(path, topic, &self.seen));
         }
         for (channel, chosen) in std::mem::take(&mut self.chosen) {
             self.streams

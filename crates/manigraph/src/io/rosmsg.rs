@@ -664,7 +664,11 @@ fn picked(kind: StreamKind, names: &[String]) -> Result<Vec<usize>, String> {
 }
 
 /// The error for a chosen topic the recording never had, listing those it has.
-pub(crate) fn missing_topic(path: &std::path::Path, topic: &str, topics: &[&str]) -> ReadError {
+pub(crate) fn missing_topic(
+    path: &std::path::Path,
+    topic: &str,
+    topics: &std::collections::BTreeSet<String>,
+) -> ReadError {
     ReadError::new(
         path,
         format!(
