@@ -41,6 +41,10 @@ Into `fixtures/rosbag2/`:
   length before its numbers so that CDR pads them differently message by message, a
   nested array, an int64, a time and a negative duration); sqlite3 storage (its
   `message_definitions` table holding the definitions) and MCAP storage.
+- `shared_topics/`: topics that several publishers share, as a robot's drivers do
+  (`shared_topic_messages`): `/joint_states` from an arm's driver, a gripper's and an
+  estimator of efforts without positions, and a `/wrench` whose driver restarts under
+  another name; sqlite3 storage.
 
 Into `fixtures/rosbag1/`:
 - `tf.bag`: the same messages as `tf/` in a ROS 1 bag (ROS 1 serialisation, frame names with
@@ -48,6 +52,8 @@ Into `fixtures/rosbag1/`:
 - `topics.bag`: the messages of `topics_sqlite3/` in a ROS 1 bag.
 - `biotac_hand.bag`: the messages of `biotac_hand/` in a ROS 1 bag, as the driver defines
   them (`time` fields; the definition's MD5 is the driver's, d96f900cbfb096d61de125081e11dcab).
+- `shared_topics.bag`: the messages of `shared_topics/` in a ROS 1 bag, a connection per
+  topic and publisher (five).
 
 Header stamps and bag timestamps are the trials' times (to the nanosecond).
 """
@@ -341,6 +347,76 @@ def tf_messages(store, ros1):
     return messages
 
 
+ARM = [f"arm_joint_{j}" for j in range(1, 7)]
+GRIPPER = ["finger_left", "finger_right"]
+
+
+def arm_positions(k):
+    return [0.1 * j + 0.001 * k for j in range(1, 7)]
+
+
+def gripper_positions(k):
+    return [0.02 + 0.0001 * k, -0.02 - 0.0001 * k]
+
+
+def shared_topic_messages(store):
+    """The `shared_topics` bags' messages in order: (topic, type, bag time in ns, message,
+    publisher). On `/joint_states` three publishers, as a robot's drivers share the topic:
+    the arm's six joints every 10 ms from 10 s (each 25th message, k = 7, 32, ..., naming them
+    in reverse order, as after a driver's restart), the gripper's two every 20 ms from
+    10.003 s, and an estimator's efforts of the arm's joints, without positions, every 10 ms
+    from 10.005 s. On `/wrench` every 20 ms from 10.001 s (`wrench_at`), published by
+    `/ft_driver` and, from the 51st message on, by `/ft_driver_restarted`."""
+    types = store.types
+    state = types["sensor_msgs/msg/JointState"]
+    empty = np.array([], np.float64)
+    out = []
+    for k in range(200):
+        ns = 10_000_000_000 + k * 10_000_000
+        names, positions = ARM, arm_positions(k)
+        if k % 25 == 7:
+            names, positions = names[::-1], positions[::-1]
+        out.append(("/joint_states", "sensor_msgs/msg/JointState", ns, state(
+            header=header(types, ns, ""), name=names,
+            position=np.array(positions, np.float64), velocity=empty, effort=empty),
+            "/arm_driver"))
+        if k % 2 == 0:
+            g = k // 2
+            out.append(("/joint_states", "sensor_msgs/msg/JointState", ns + 3_000_000, state(
+                header=header(types, ns + 3_000_000, ""), name=GRIPPER,
+                position=np.array(gripper_positions(g), np.float64), velocity=empty,
+                effort=empty), "/gripper_driver"))
+            w = wrench_at((ns + 1_000_000) * 1e-9)
+            vector = types["geometry_msgs/msg/Vector3"]
+            out.append(("/wrench", "geometry_msgs/msg/WrenchStamped", ns + 1_000_000,
+                        types["geometry_msgs/msg/WrenchStamped"](
+                            header=header(types, ns + 1_000_000, "tool"),
+                            wrench=types["geometry_msgs/msg/Wrench"](
+                                force=vector(x=w[0], y=w[1], z=w[2]),
+                                torque=vector(x=w[3], y=w[4], z=w[5]))),
+                        "/ft_driver" if g < 50 else "/ft_driver_restarted"))
+        out.append(("/joint_states", "sensor_msgs/msg/JointState", ns + 5_000_000, state(
+            header=header(types, ns + 5_000_000, ""), name=ARM, position=empty,
+            velocity=empty, effort=np.array([-1.0 * j for j in range(6)], np.float64)),
+            "/effort_estimator"))
+    return out
+
+
+def write_shared_topics(writer, store, messages, serialize, ros1):
+    """Writes (topic, type, bag time in ns, message, publisher) in order: in a ROS 1 bag a
+    connection per topic and publisher, as `rosbag record` makes them; in a ROS 2 bag one
+    per topic."""
+    with writer:
+        connections = {}
+        for topic, msgtype, ns, message, publisher in messages:
+            key = (topic, publisher) if ros1 else topic
+            if key not in connections:
+                extra = {"callerid": publisher} if ros1 else {}
+                connections[key] = writer.add_connection(topic, msgtype, typestore=store,
+                                                         **extra)
+            writer.write(connections[key], ns, serialize(message, msgtype))
+
+
 def write_messages(writer, store, messages, serialize):
     """Writes (topic, type, bag time in ns, message) in order, a connection per topic."""
     with writer:
@@ -425,7 +501,13 @@ def main():
     (fixtures / "rosbag1/biotac_hand.bag").unlink(missing_ok=True)
     write_messages(Ros1Writer(fixtures / "rosbag1/biotac_hand.bag"), ros1,
                    hand_messages(ros1), ros1.serialize_ros1)
-    print(f"eight ROS 2 bags into {out}, three ROS 1 bags into {fixtures / 'rosbag1'}")
+    shutil.rmtree(out / "shared_topics", ignore_errors=True)
+    write_shared_topics(open_writer(out / "shared_topics", 9, StoragePlugin.SQLITE3, None),
+                        store, shared_topic_messages(store), store.serialize_cdr, ros1=False)
+    (fixtures / "rosbag1/shared_topics.bag").unlink(missing_ok=True)
+    write_shared_topics(Ros1Writer(fixtures / "rosbag1/shared_topics.bag"), ros1,
+                        shared_topic_messages(ros1), ros1.serialize_ros1, ros1=True)
+    print(f"nine ROS 2 bags into {out}, four ROS 1 bags into {fixtures / 'rosbag1'}")
 
 
 if __name__ == "__main__":

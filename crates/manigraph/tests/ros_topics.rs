@@ -286,7 +286,7 @@ fn joint_states(dir: &Path, encoding: &str, positions: [usize; 2]) -> PathBuf {
                 },
                 frame_id: String::new(),
             },
-            name: vec![String::new(); n],
+            name: (0..n).map(|j| format!("j{j}")).collect(),
             position: vec![0.5; n],
             velocity: Vec::new(),
             effort: Vec::new(),

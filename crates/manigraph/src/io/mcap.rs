@@ -5,7 +5,7 @@
 //! |---|---|---|
 //! | [`StreamKind::Pose`], [`StreamKind::ObjectPose`] | `/NAME` | `geometry_msgs/msg/PoseStamped` |
 //! | [`StreamKind::Wrench`] | `/NAME` | `geometry_msgs/msg/WrenchStamped` |
-//! | [`StreamKind::Other`] | `/NAME` | `sensor_msgs/msg/JointState` (positions) |
+//! | [`StreamKind::Other`] | `/NAME` | `sensor_msgs/msg/JointState` (positions; where publishers share the topic, each with joints of its own, a stream `NAME/JOINT` per set of joints: [`super::joint_states`]) |
 //! | `P/electrodes`, `P/pressure`, `P/temperature`, `P/vibration` | `/P/biotac` | `manigraph_msgs/msg/BioTac`, one per 10 ms frame |
 //! | the same four per BioTac of a hand, `T/btN/…` for board position N | `/T` | `biotac_sensors/msg/BioTacHand` (read only: the SynTouch driver's message, [`super::biotac_hand`]) |
 //!
@@ -29,6 +29,7 @@ use std::path::Path;
 
 use super::ReadError;
 use super::biotac_hand;
+use super::joint_states::JointTopic;
 use super::ros1;
 use super::ros2::{self, BioTac, Header, JointState, PoseStamped, Time, WrenchStamped};
 use super::rosmsg::{self, ChosenTopic, TopicChoice, Wire};
@@ -321,8 +322,9 @@ where
     }
 }
 
-/// The streams of ROS messages as they are read, one entry per channel (an MCAP channel,
-/// a bag's connection): the messages this project writes, from CDR or ROS 1 bytes.
+/// The streams of ROS messages as they are read, one entry per topic and message type,
+/// under its first channel (an MCAP channel, a bag's connection; a ROS 1 bag has one per
+/// publisher): the messages this project writes, from CDR or ROS 1 bytes.
 #[derive(Default)]
 pub(crate) struct RosStreams {
     streams: BTreeMap<u32, Vec<Stream>>,
@@ -336,6 +338,13 @@ pub(crate) struct RosStreams {
     chosen: BTreeMap<u32, ChosenTopic>,
     /// Every topic seen.
     seen: BTreeSet<String>,
+    /// The JointState topics, by channel ([`super::joint_states`]).
+    joints: BTreeMap<u32, JointTopic>,
+    /// The first channel of each topic and message type: a topic's later channels (a ROS 1
+    /// bag's connections of other publishers) are read into its streams.
+    firsts: BTreeMap<(String, String), u32>,
+    /// The channels read into an earlier one's streams, and that one.
+    merged: BTreeMap<u32, u32>,
 }
 
 /// The four streams of one BioTac, named `PREFIX/electrodes`, `…/pressure`,
@@ -424,6 +433,7 @@ impl RosStreams {
         data: &[u8],
         log_time: f64,
     ) -> Result<(), String> {
+        let channel = self.merged.get(&channel).copied().unwrap_or(channel);
         if let Some(chosen) = self.chosen.get_mut(&channel) {
             return chosen.add(topic, encoding, data, log_time);
         }
@@ -471,18 +481,10 @@ impl RosStreams {
             }
             ros2::JOINT_STATE => {
                 let m = decode::<JointState, ros1::JointState>(encoding, data)?;
-                let s = streams.entry(channel).or_insert_with(|| {
-                    vec![Stream::empty(topic, StreamKind::Other, m.name.clone())]
-                });
-                if m.position.len() != s[0].dim() {
-                    return Err(format!(
-                        "{} positions where earlier messages had {}",
-                        m.position.len(),
-                        s[0].dim()
-                    ));
-                }
-                s[0].times.push(m.header.stamp.seconds());
-                s[0].values.extend_from_slice(&m.position);
+                self.joints
+                    .entry(channel)
+                    .or_insert_with(|| JointTopic::new(topic))
+                    .add(m.header.stamp.seconds(), &m.name, &m.position)?;
             }
             ros2::BIOTAC => {
                 let m = decode::<BioTac, ros1::BioTac>(encoding, data)?;
@@ -554,14 +556,31 @@ impl RosStreams {
             return Ok(());
         }
         self.seen.insert(topic.to_owned());
+        let first = *self
+            .firsts
+            .entry((topic.to_owned(), message_type.to_owned()))
+            .or_insert(channel);
+        if first != channel {
+            self.merged.insert(channel, first);
+        }
         if let Some(&kind) = self.topics.kinds.get(topic) {
             let Some(definition) = definition.filter(|d| !d.is_empty()) else {
                 return Err(format!(
                     "the recording holds no .msg definition of {message_type}, which reading the topic needs (ROS 1 bags and MCAP files of ros1msg or ros2msg schemas carry one, ROS 2 bags since Iron)"
                 ));
             };
-            self.chosen
-                .insert(channel, ChosenTopic::new(message_type, definition, kind)?);
+            let chosen = ChosenTopic::new(message_type, definition, kind)?;
+            match self.chosen.get(&first) {
+                Some(earlier) if !earlier.reads_like(&chosen) => {
+                    return Err(format!(
+                        "the topic's channels (a ROS 1 bag's connections) carry different definitions of {message_type}"
+                    ));
+                }
+                Some(_) => {}
+                None => {
+                    self.chosen.insert(channel, chosen);
+                }
+            }
             return Ok(());
         }
         if let Some(definition) = definition.filter(|_| message_type == biotac_hand::BIOTAC_HAND) {
@@ -575,6 +594,7 @@ impl RosStreams {
     /// Whether the messages of `channel` are read by their definition ([`Self::register`]),
     /// the one case where [`Self::add`] uses their log time.
     pub(crate) fn reads_by_definition(&self, channel: u32) -> bool {
+        let channel = self.merged.get(&channel).copied().unwrap_or(channel);
         self.chosen.contains_key(&channel)
     }
 
@@ -654,6 +674,12 @@ impl RosStreams {
                 .entry(channel)
                 .or_default()
                 .extend(chosen.into_stream());
+        }
+        for (channel, joints) in std::mem::take(&mut self.joints) {
+            self.streams
+                .entry(channel)
+                .or_default()
+                .extend(joints.into_streams());
         }
         let mut streams: Vec<Stream> = self.streams.into_values().flatten().collect();
         if tf.base.is_some() && tf.tool.is_none() && tf.object.is_none() {

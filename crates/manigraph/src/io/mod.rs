@@ -8,6 +8,7 @@ pub mod biotac_hand;
 pub mod csv;
 pub mod csv_recording;
 pub mod hiro;
+pub mod joint_states;
 pub mod lerobot;
 pub mod mcap;
 pub mod recording;

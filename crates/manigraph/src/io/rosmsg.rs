@@ -549,6 +549,12 @@ impl ChosenTopic {
         })
     }
 
+    /// Whether `other` reads its messages as this one does: the same definitions, the same
+    /// kind.
+    pub(crate) fn reads_like(&self, other: &ChosenTopic) -> bool {
+        self.definitions == other.definitions && self.kind == other.kind
+    }
+
     /// Adds one message, at its header's stamp or else at `log_time` (s).
     pub(crate) fn add(
         &mut self,
