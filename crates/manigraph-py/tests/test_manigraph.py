@@ -145,6 +145,17 @@ def test_read_recording_reads_the_biotac_drivers_hand_message():
         np.testing.assert_array_equal(ros2[name]["times"], stream["times"])
 
 
+def test_read_recording_gives_each_publishers_joints_a_stream():
+    # On /joint_states an arm's driver, a gripper's and an estimator of efforts only.
+    streams = manigraph.read_recording(FIXTURES / "rosbag1/shared_topics.bag")
+    assert list(streams) == ["joint_states/arm_joint_1", "joint_states/finger_left", "wrench"]
+    arm = streams["joint_states/arm_joint_1"]
+    assert arm["channels"] == [f"arm_joint_{j}" for j in range(1, 7)]
+    k = np.arange(200)[:, None]
+    np.testing.assert_allclose(arm["values"], 0.1 * np.arange(1, 7) + 0.001 * k, atol=1e-12)
+    assert streams["joint_states/finger_left"]["values"].shape == (100, 2)
+
+
 def test_read_recording_reads_chosen_topics_by_their_definitions():
     bag = FIXTURES / "rosbag2/topics_sqlite3"
     streams = manigraph.read_recording(bag, ros_topics={"/ft": "wrench", "odom": "pose"})
