@@ -45,6 +45,8 @@ Into `fixtures/rosbag2/`:
   (`shared_topic_messages`): `/joint_states` from an arm's driver, a gripper's and an
   estimator of efforts without positions, and a `/wrench` whose driver restarts under
   another name; sqlite3 storage.
+- `unstamped/`: a `/tool_pose` whose header stamps are unset (zero) beside a `/wrench`
+  stamped 2 ms before the bag's times (`unstamped_messages`); sqlite3 storage.
 
 Into `fixtures/rosbag1/`:
 - `tf.bag`: the same messages as `tf/` in a ROS 1 bag (ROS 1 serialisation, frame names with
@@ -54,6 +56,7 @@ Into `fixtures/rosbag1/`:
   them (`time` fields; the definition's MD5 is the driver's, d96f900cbfb096d61de125081e11dcab).
 - `shared_topics.bag`: the messages of `shared_topics/` in a ROS 1 bag, a connection per
   topic and publisher (five).
+- `unstamped.bag`: the messages of `unstamped/` in a ROS 1 bag.
 
 Header stamps and bag timestamps are the trials' times (to the nanosecond).
 """
@@ -402,6 +405,34 @@ def shared_topic_messages(store):
     return out
 
 
+def unstamped_messages(store):
+    """The `unstamped` bags' messages in order: (topic, type, bag time in ns, message).
+    `/tool_pose` every 20 ms from 3 s with its header stamps unset (zero), as a relay that
+    does not fill them publishes; `/wrench` at the same bag times, stamped 2 ms before them
+    (`wrench_at` of the stamp)."""
+    types = store.types
+    vector, quat = types["geometry_msgs/msg/Vector3"], types["geometry_msgs/msg/Quaternion"]
+    out = []
+    for k in range(100):
+        ns = 3_000_000_000 + k * 20_000_000
+        a = 0.02 * k
+        out.append(("/tool_pose", "geometry_msgs/msg/PoseStamped", ns,
+                    types["geometry_msgs/msg/PoseStamped"](
+                        header=header(types, 0, "base"),
+                        pose=types["geometry_msgs/msg/Pose"](
+                            position=types["geometry_msgs/msg/Point"](x=0.4, y=0.01 * k, z=0.3),
+                            orientation=quat(x=0.0, y=0.0, z=math.sin(a / 2),
+                                             w=math.cos(a / 2))))))
+        w = wrench_at((ns - 2_000_000) * 1e-9)
+        out.append(("/wrench", "geometry_msgs/msg/WrenchStamped", ns,
+                    types["geometry_msgs/msg/WrenchStamped"](
+                        header=header(types, ns - 2_000_000, "tool"),
+                        wrench=types["geometry_msgs/msg/Wrench"](
+                            force=vector(x=w[0], y=w[1], z=w[2]),
+                            torque=vector(x=w[3], y=w[4], z=w[5])))))
+    return out
+
+
 def write_shared_topics(writer, store, messages, serialize, ros1):
     """Writes (topic, type, bag time in ns, message, publisher) in order: in a ROS 1 bag a
     connection per topic and publisher, as `rosbag record` makes them; in a ROS 2 bag one
@@ -507,7 +538,13 @@ def main():
     (fixtures / "rosbag1/shared_topics.bag").unlink(missing_ok=True)
     write_shared_topics(Ros1Writer(fixtures / "rosbag1/shared_topics.bag"), ros1,
                         shared_topic_messages(ros1), ros1.serialize_ros1, ros1=True)
-    print(f"nine ROS 2 bags into {out}, four ROS 1 bags into {fixtures / 'rosbag1'}")
+    shutil.rmtree(out / "unstamped", ignore_errors=True)
+    write_messages(open_writer(out / "unstamped", 9, StoragePlugin.SQLITE3, None), store,
+                   unstamped_messages(store), store.serialize_cdr)
+    (fixtures / "rosbag1/unstamped.bag").unlink(missing_ok=True)
+    write_messages(Ros1Writer(fixtures / "rosbag1/unstamped.bag"), ros1,
+                   unstamped_messages(ros1), ros1.serialize_ros1)
+    print(f"ten ROS 2 bags into {out}, five ROS 1 bags into {fixtures / 'rosbag1'}")
 
 
 if __name__ == "__main__":

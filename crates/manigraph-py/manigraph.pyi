@@ -76,12 +76,21 @@ class SkippedTopic(TypedDict):
     messages: int
 
 @type_check_only
+class UnstampedTopic(TypedDict):
+    """A topic of a ROS recording whose messages' header stamps were unset (read at their
+    log times)."""
+
+    topic: str
+    messages: int
+
+@type_check_only
 class Contents(TypedDict):
     """What a recording holds, as `inspect_recording` gives it."""
 
     streams: dict[str, StreamSummary]
     transforms: list[TransformSummary]
     skipped_topics: list[SkippedTopic]
+    unstamped_topics: list[UnstampedTopic]
 
 @type_check_only
 class RecordedSkill(TypedDict):
@@ -151,14 +160,16 @@ def read_recording(
     tf_object: Optional[str] = None,
     tf_base: Optional[str] = None,
     ros_topics: Optional[Mapping[str, _StreamKind]] = None,
+    stamps: Literal["header", "log"] = "header",
 ) -> dict[str, Stream]:
     """The streams of a robot recording (MCAP of ROS 2 or ROS 1 messages, ROS 1 bag, ROS 2
     bag folder or .db3 file, CSV folder, HIRO trial, LeRobot dataset or Parquet file); of a
     LeRobot dataset, `episode` picks the episode and `column_kinds` gives a column's kind;
     of a ROS recording, `tf_tool` and `tf_object` name /tf frames whose poses become the
     streams `tf/FRAME`, in the frame `tf_base` (the root of the tool's tree by default),
-    and `ros_topics` maps topics of any message type to the kind of the stream each gives,
-    read by the definition the recording carries."""
+    `ros_topics` maps topics of any message type to the kind of the stream each gives,
+    read by the definition the recording carries, and `stamps` is the time each message is
+    read at: its header's stamp (unset: its log time) or the time the recording logged it."""
 
 def inspect_recording(
     path: _Path,
@@ -169,9 +180,11 @@ def inspect_recording(
     tf_object: Optional[str] = None,
     tf_base: Optional[str] = None,
     ros_topics: Optional[Mapping[str, _StreamKind]] = None,
+    stamps: Literal["header", "log"] = "header",
 ) -> Contents:
     """What a recording holds, read as `read_recording` reads it: its streams (without their
-    values), and of a ROS recording its /tf transforms and the topics that give no stream."""
+    values), and of a ROS recording its /tf transforms, the topics that give no stream and
+    those whose header stamps were unset."""
 
 def lerobot_episodes(path: _Path, task_index: Optional[int] = None) -> list[int]:
     """The episode indices of a LeRobot dataset or Parquet file (of one task if given)."""
@@ -205,6 +218,7 @@ def recorded_skills(
     tf_object: Optional[str] = None,
     tf_base: Optional[str] = None,
     ros_topics: Optional[Mapping[str, _StreamKind]] = None,
+    stamps: Literal["header", "log"] = "header",
 ) -> list[RecordedSkill]:
     """What the monitor takes from each skill of a recorded execution, read as
     `read_recording` reads it (the same arguments)."""

@@ -61,7 +61,17 @@ fn to_json(contents: &Contents) -> serde_json::Value {
         .iter()
         .map(|t| json!({"topic": t.topic, "type": t.message_type, "messages": t.messages}))
         .collect();
-    json!({"streams": streams, "transforms": transforms, "skipped_topics": skipped})
+    let unstamped: Vec<_> = contents
+        .unstamped
+        .iter()
+        .map(|t| json!({"topic": t.topic, "messages": t.messages}))
+        .collect();
+    json!({
+        "streams": streams,
+        "transforms": transforms,
+        "skipped_topics": skipped,
+        "unstamped_topics": unstamped,
+    })
 }
 
 fn table(contents: &Contents) -> String {
@@ -124,6 +134,16 @@ fn table(contents: &Contents) -> String {
                 "  {}  {}  {} messages",
                 t.topic, t.message_type, t.messages
             );
+        }
+    }
+    if !contents.unstamped.is_empty() {
+        let _ = writeln!(
+            out,
+            "topics with unset header stamps ({}; those messages at the times the recording logged them):",
+            contents.unstamped.len()
+        );
+        for t in &contents.unstamped {
+            let _ = writeln!(out, "  {}  {} messages", t.topic, t.messages);
         }
     }
     out

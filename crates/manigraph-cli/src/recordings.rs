@@ -6,7 +6,7 @@ use anyhow::{Result, bail};
 use clap::Args;
 use manigraph::io::lerobot::LeRobotOptions;
 use manigraph::io::recording::{self, Choice, LeRobotChoice, RecordingFormat as Format};
-use manigraph::io::rosmsg::TopicChoice;
+use manigraph::io::rosmsg::{Stamps, TopicChoice};
 use manigraph::io::tf::TfChoice;
 use manigraph::signals::{Recording, StreamKind};
 
@@ -96,6 +96,21 @@ pub(crate) struct RosArgs {
     /// a wrench force.x/y/z and torque.x/y/z (or six numbers). Repeatable.
     #[arg(long = "ros-topic", value_name = "TOPIC[=KIND]", value_parser = TopicChoice::parse)]
     topics: Vec<(String, StreamKind)>,
+    /// ROS recordings: the time each message is read at: its header's stamp (a message
+    /// without a header, or whose stamp is unset, at its log time), or the time the
+    /// recording logged it, for publishers whose stamps are wrong.
+    #[arg(long, value_enum, default_value_t = StampsArg::Header)]
+    stamps: StampsArg,
+}
+
+/// `--stamps`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, clap::ValueEnum)]
+pub(crate) enum StampsArg {
+    /// The header's stamp.
+    #[default]
+    Header,
+    /// The time the recording logged the message.
+    Log,
 }
 
 impl RosArgs {
@@ -112,12 +127,16 @@ impl RosArgs {
     pub(crate) fn topics(&self) -> TopicChoice {
         TopicChoice {
             kinds: self.topics.iter().cloned().collect(),
+            stamps: match self.stamps {
+                StampsArg::Header => Stamps::Header,
+                StampsArg::Log => Stamps::Log,
+            },
         }
     }
 
     /// Nothing chosen.
     fn is_empty(&self) -> bool {
-        self.tf().is_empty() && self.topics.is_empty()
+        self.tf().is_empty() && self.topics().is_empty()
     }
 }
 
@@ -174,7 +193,7 @@ impl RecordingChoice {
         }
         if !format.is_some_and(Format::is_ros) && !self.ros.is_empty() {
             bail!(
-                "{}: --tf-tool, --tf-object, --tf-base and --ros-topic are for ROS recordings (MCAP, ROS 1 and ROS 2 bags)",
+                "{}: --tf-tool, --tf-object, --tf-base, --ros-topic and --stamps are for ROS recordings (MCAP, ROS 1 and ROS 2 bags)",
                 path.display()
             );
         }

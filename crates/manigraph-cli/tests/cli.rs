@@ -891,8 +891,9 @@ fn a_tf_frame_is_the_tool_pose_of_a_ros_recording() {
         "tool",
     ]);
     assert!(
-        !ok && stderr
-            .contains("--tf-tool, --tf-object, --tf-base and --ros-topic are for ROS recordings"),
+        !ok && stderr.contains(
+            "--tf-tool, --tf-object, --tf-base, --ros-topic and --stamps are for ROS recordings"
+        ),
         "{stderr}"
     );
     let dir = scratch("tf");
@@ -1041,7 +1042,48 @@ fn a_topic_of_any_type_is_read_by_its_definition_when_chosen() {
     ]);
     assert!(!ok);
     assert!(
-        stderr.contains("--ros-topic are for ROS recordings"),
+        stderr.contains("--ros-topic and --stamps are for ROS recordings"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn inspect_and_segment_read_at_the_stamps_chosen() {
+    let bag = fixtures().join("rosbag1/unstamped.bag");
+    let bag = bag.to_str().expect("utf-8");
+    // The pose's stamps are unset: at its log times, and listed.
+    let (ok, table, stderr) = manigraph(&["inspect", bag]);
+    assert!(ok, "{stderr}");
+    assert!(
+        table.contains("topics with unset header stamps (1;")
+            && table.contains("  tool_pose  100 messages"),
+        "{table}"
+    );
+    assert!(
+        table.contains("wrench  wrench  100 samples, 2.998 s to 4.978 s"),
+        "{table}"
+    );
+    let (ok, out, stderr) = manigraph(&["inspect", bag, "--stamps", "log", "--json"]);
+    assert!(ok, "{stderr}");
+    let json: serde_json::Value = serde_json::from_str(&out).expect("json");
+    assert_eq!(json["unstamped_topics"], serde_json::json!([]), "{out}");
+    let wrench = &json["streams"]
+        .as_array()
+        .expect("streams")
+        .iter()
+        .find(|s| s["name"] == "wrench")
+        .expect("a wrench")
+        .clone();
+    assert!(
+        (wrench["start_s"].as_f64().expect("start") - 3.0).abs() < 1e-9,
+        "{out}"
+    );
+    let (ok, _, stderr) = manigraph(&["segment", bag, "--stamps", "log"]);
+    assert!(ok, "{stderr}");
+    let (ok, _, stderr) = manigraph(&["inspect", bag, "--stamps", "bag"]);
+    assert!(!ok);
+    assert!(
+        stderr.contains("'bag'") && stderr.contains("header, log"),
         "{stderr}"
     );
 }

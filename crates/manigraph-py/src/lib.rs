@@ -202,9 +202,12 @@ fn segment<'py>(
 /// `tf/FRAME` (the tool's pose, the object's), in the frame `tf_base` (the root of the
 /// tool's transform tree when `None`), and `ros_topics` names topics of any message type to
 /// read by the definition the recording carries, each as a stream of the kind given
-/// (`{"/imu": "other", "/ft": "wrench"}`): every number a channel named by its field path.
+/// (`{"/imu": "other", "/ft": "wrench"}`): every number a channel named by its field path;
+/// `stamps` is the time each message is read at: `"header"`, its header's stamp (a message
+/// without a header, or whose stamp is unset, at its log time), or `"log"`, the time the
+/// recording logged it.
 #[pyfunction]
-#[pyo3(signature = (path, format=None, episode=None, column_kinds=None, tf_tool=None, tf_object=None, tf_base=None, ros_topics=None))]
+#[pyo3(signature = (path, format=None, episode=None, column_kinds=None, tf_tool=None, tf_object=None, tf_base=None, ros_topics=None, stamps="header"))]
 // One argument per Python keyword.
 #[allow(clippy::too_many_arguments)]
 fn read_recording<'py>(
@@ -217,6 +220,7 @@ fn read_recording<'py>(
     tf_object: Option<String>,
     tf_base: Option<String>,
     ros_topics: Option<BTreeMap<String, String>>,
+    stamps: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (format, choice) = recording_choice(
         &path,
@@ -229,6 +233,7 @@ fn read_recording<'py>(
             base: tf_base,
         },
         ros_topics,
+        stamps,
     )?;
     let recording = py
         .detach(|| manigraph::io::recording::read_chosen(&path, format, &choice))
@@ -254,9 +259,11 @@ fn read_recording<'py>(
 /// (s), without the values), `transforms` (of a ROS recording's `/tf` and `/tf_static`: a
 /// dict each of `parent`, `child`, `moving`, `samples`, `start` and `end`) and
 /// `skipped_topics` (a dict each of `topic`, `type` and `messages`, for the topics whose
-/// types give no stream) — also where no topic gives a stream, to see which frame to name.
+/// types give no stream) and `unstamped_topics` (a dict each of `topic` and `messages`, for
+/// the topics of messages whose header stamps were unset, read at their log times) — also
+/// where no topic gives a stream, to see which frame to name.
 #[pyfunction]
-#[pyo3(signature = (path, format=None, episode=None, column_kinds=None, tf_tool=None, tf_object=None, tf_base=None, ros_topics=None))]
+#[pyo3(signature = (path, format=None, episode=None, column_kinds=None, tf_tool=None, tf_object=None, tf_base=None, ros_topics=None, stamps="header"))]
 // One argument per Python keyword.
 #[allow(clippy::too_many_arguments)]
 fn inspect_recording<'py>(
@@ -269,6 +276,7 @@ fn inspect_recording<'py>(
     tf_object: Option<String>,
     tf_base: Option<String>,
     ros_topics: Option<BTreeMap<String, String>>,
+    stamps: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (format, choice) = recording_choice(
         &path,
@@ -281,6 +289,7 @@ fn inspect_recording<'py>(
             base: tf_base,
         },
         ros_topics,
+        stamps,
     )?;
     let contents = py
         .detach(|| manigraph::io::recording::inspect(&path, format, &choice))
@@ -318,6 +327,14 @@ fn inspect_recording<'py>(
     out.set_item("streams", streams)?;
     out.set_item("transforms", transforms)?;
     out.set_item("skipped_topics", skipped)?;
+    let unstamped = PyList::empty(py);
+    for t in &contents.unstamped {
+        let entry = PyDict::new(py);
+        entry.set_item("topic", &t.topic)?;
+        entry.set_item("messages", t.messages)?;
+        unstamped.append(entry)?;
+    }
+    out.set_item("unstamped_topics", unstamped)?;
     Ok(out)
 }
 
@@ -330,13 +347,14 @@ fn recording_choice(
     column_kinds: Option<BTreeMap<String, String>>,
     tf: TfChoice,
     ros_topics: Option<BTreeMap<String, String>>,
+    stamps: &str,
 ) -> PyResult<(
     Option<manigraph::io::recording::RecordingFormat>,
     manigraph::io::recording::Choice,
 )> {
     use manigraph::io::lerobot::LeRobotOptions;
     use manigraph::io::recording::{Choice, LeRobotChoice, RecordingFormat};
-    use manigraph::io::rosmsg::TopicChoice;
+    use manigraph::io::rosmsg::{Stamps, TopicChoice};
     let format = match format {
         None => RecordingFormat::infer(path),
         Some("mcap") => Some(RecordingFormat::Mcap),
@@ -369,7 +387,12 @@ fn recording_choice(
             path.display()
         )));
     }
-    let mut topics = TopicChoice::default();
+    let mut topics = TopicChoice {
+        stamps: Stamps::from_name(stamps).ok_or_else(|| {
+            value_error(format!("stamps: {stamps:?} is not \"header\" or \"log\""))
+        })?,
+        ..TopicChoice::default()
+    };
     for (topic, kind) in ros_topics.unwrap_or_default() {
         topics
             .add(&format!("{topic}={kind}"))
@@ -378,7 +401,7 @@ fn recording_choice(
     let chosen_ros = !tf.is_empty() || !topics.is_empty();
     if chosen_ros && !format.is_some_and(RecordingFormat::is_ros) {
         return Err(value_error(format!(
-            "{}: tf_tool, tf_object, tf_base and ros_topics are for ROS recordings (MCAP, ROS 1 and ROS 2 bags)",
+            "{}: tf_tool, tf_object, tf_base, ros_topics and stamps are for ROS recordings (MCAP, ROS 1 and ROS 2 bags)",
             path.display()
         )));
     }
@@ -613,7 +636,7 @@ fn arm_stop<'py>(
 /// arm stopped against its goal, mm, or None), in the order executed — each ready for
 /// `ManipulationGraph.monitor`.
 #[pyfunction]
-#[pyo3(signature = (path, format=None, episode=None, column_kinds=None, tf_tool=None, tf_object=None, tf_base=None, ros_topics=None))]
+#[pyo3(signature = (path, format=None, episode=None, column_kinds=None, tf_tool=None, tf_object=None, tf_base=None, ros_topics=None, stamps="header"))]
 // One argument per Python keyword.
 #[allow(clippy::too_many_arguments)]
 fn recorded_skills<'py>(
@@ -626,6 +649,7 @@ fn recorded_skills<'py>(
     tf_object: Option<String>,
     tf_base: Option<String>,
     ros_topics: Option<BTreeMap<String, String>>,
+    stamps: &str,
 ) -> PyResult<Bound<'py, PyList>> {
     let (format, choice) = recording_choice(
         &path,
@@ -638,6 +662,7 @@ fn recorded_skills<'py>(
             base: tf_base,
         },
         ros_topics,
+        stamps,
     )?;
     let recording = py
         .detach(|| manigraph::io::recording::read_chosen(&path, format, &choice))

@@ -156,6 +156,24 @@ def test_read_recording_gives_each_publishers_joints_a_stream():
     assert streams["joint_states/finger_left"]["values"].shape == (100, 2)
 
 
+def test_read_recording_reads_at_the_stamps_chosen():
+    bag = FIXTURES / "rosbag2/unstamped"
+    bag_times = 3.0 + 0.02 * np.arange(100)
+    # The pose's stamps are unset: at the bag's times; the wrench at its stamps, 2 ms before.
+    streams = manigraph.read_recording(bag)
+    np.testing.assert_allclose(streams["tool_pose"]["times"], bag_times, atol=1e-9)
+    np.testing.assert_allclose(streams["wrench"]["times"], bag_times - 0.002, atol=1e-9)
+    assert manigraph.inspect_recording(bag)["unstamped_topics"] == [
+        {"topic": "tool_pose", "messages": 100}]
+    logged = manigraph.read_recording(bag, stamps="log")
+    np.testing.assert_allclose(logged["wrench"]["times"], bag_times, atol=1e-9)
+    assert manigraph.inspect_recording(bag, stamps="log")["unstamped_topics"] == []
+    with pytest.raises(ValueError, match='stamps: "bag" is not "header" or "log"'):
+        manigraph.read_recording(bag, stamps="bag")
+    with pytest.raises(ValueError, match="stamps are for ROS recordings"):
+        manigraph.read_recording(FIXTURES / "hiro_snap/success/S-02", stamps="log")
+
+
 def test_read_recording_reads_chosen_topics_by_their_definitions():
     bag = FIXTURES / "rosbag2/topics_sqlite3"
     streams = manigraph.read_recording(bag, ros_topics={"/ft": "wrench", "odom": "pose"})

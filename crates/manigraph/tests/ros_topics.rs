@@ -221,7 +221,10 @@ fn unreadable_choices_are_refused_by_topic() {
     assert!(err.contains("force.x"), "{err}");
     let hiro = fixtures().join("hiro_snap/success/S-02");
     let err = read(&hiro, &["imu"]).expect_err("refused").to_string();
-    assert!(err.contains("topics are for ROS recordings"), "{err}");
+    assert!(
+        err.contains("topics and stamps are for ROS recordings"),
+        "{err}"
+    );
 }
 
 /// A copy of the sqlite3 bag's database, changed by `sql`.

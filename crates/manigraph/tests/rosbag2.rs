@@ -243,7 +243,7 @@ fn a_bag_split_into_files_is_one_recording() {
         .replace("split_x", "split_1");
     std::fs::write(dir.path().join("metadata.yaml"), swapped).expect("writes");
     let err = rosbag2::read(dir.path()).expect_err("times go back");
-    assert!(err.message.contains("not strictly increasing"), "{err}");
+    assert!(err.message.contains("is not after the one before"), "{err}");
 }
 
 fn with_metadata(text: &str) -> (tempfile::TempDir, PathBuf) {

@@ -18,6 +18,10 @@
 //! Topics of any other type are read when a [`TopicChoice`] names them, by the definition
 //! the file carries in its schemas ([`super::rosmsg`]).
 //!
+//! A message is at its header's stamp; one without a header, or whose stamp is unset, at
+//! its log time; every message at its log time where the [`TopicChoice`] asks for
+//! [`Stamps::Log`].
+//!
 //! The reader also takes the same messages ROS 1 serialised (message encoding `ros1`,
 //! schema names without `/msg/`, e.g. `geometry_msgs/PoseStamped`), as `mcap convert`
 //! writes a ROS 1 bag ([`super::ros1`]).
@@ -32,7 +36,7 @@ use super::biotac_hand;
 use super::joint_states::JointTopic;
 use super::ros1;
 use super::ros2::{self, BioTac, Header, JointState, PoseStamped, Time, WrenchStamped};
-use super::rosmsg::{self, ChosenTopic, TopicChoice, Wire};
+use super::rosmsg::{self, ChosenTopic, Stamps, TopicChoice, Wire};
 use super::tf::{TfChoice, TfTree, TransformSummary};
 use crate::robot::{BioTacFrame, PAC_PER_FRAME, PAC_RATE};
 use crate::signals::{Recording, Stream, StreamKind};
@@ -345,6 +349,30 @@ pub(crate) struct RosStreams {
     firsts: BTreeMap<(String, String), u32>,
     /// The channels read into an earlier one's streams, and that one.
     merged: BTreeMap<u32, u32>,
+    /// The topics of messages whose header stamps were unset, read at their log times: the
+    /// messages of each.
+    unstamped: BTreeMap<String, usize>,
+}
+
+/// The time a message of `topic` is read at by `stamps`, its header's `stamp` (s; `None`
+/// without a header) and `log_time` (s), counting it in `unstamped` where its stamp is unset.
+fn read_time(
+    stamps: Stamps,
+    unstamped: &mut BTreeMap<String, usize>,
+    topic: &str,
+    stamp: Option<f64>,
+    log_time: f64,
+) -> f64 {
+    let (t, unset) = stamps.time(stamp, log_time);
+    if unset {
+        match unstamped.get_mut(topic) {
+            Some(n) => *n += 1,
+            None => {
+                unstamped.insert(topic.to_owned(), 1);
+            }
+        }
+    }
+    t
 }
 
 /// The four streams of one BioTac, named `PREFIX/electrodes`, `…/pressure`,
@@ -414,14 +442,26 @@ pub struct Contents {
     pub transforms: Vec<TransformSummary>,
     /// The topics that gave no stream.
     pub skipped: Vec<SkippedTopic>,
+    /// The topics of messages whose header stamps were unset, read at their log times.
+    pub unstamped: Vec<UnstampedTopic>,
+}
+
+/// A topic of messages whose header stamps were unset (zero), as [`Contents`] lists it:
+/// those messages are at the times the recording logged them ([`Stamps::Header`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct UnstampedTopic {
+    /// The topic (without its leading `/`).
+    pub topic: String,
+    /// Its messages whose stamps were unset.
+    pub messages: usize,
 }
 
 impl RosStreams {
     /// Adds one message of `channel` on `topic` (without its leading `/`), logged at
-    /// `log_time` (s; used only where [`Self::reads_by_definition`]): `message_type` is its
-    /// ROS 2 name, `kind_hint` the `manigraph.kind` its channel carries. A topic chosen
-    /// ([`Self::register`]) is read by its definition; of the others, a type it does not
-    /// know is skipped.
+    /// `log_time` (s): `message_type` is its ROS 2 name, `kind_hint` the `manigraph.kind`
+    /// its channel carries. A topic chosen ([`Self::register`]) is read by its definition;
+    /// of the others, a type it does not know is skipped. The message is at the time the
+    /// [`TopicChoice`]'s [`Stamps`] give.
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn add(
         &mut self,
@@ -434,8 +474,12 @@ impl RosStreams {
         log_time: f64,
     ) -> Result<(), String> {
         let channel = self.merged.get(&channel).copied().unwrap_or(channel);
+        let (stamps, unstamped) = (self.topics.stamps, &mut self.unstamped);
+        let mut time = |stamp: f64| read_time(stamps, unstamped, topic, Some(stamp), log_time);
         if let Some(chosen) = self.chosen.get_mut(&channel) {
-            return chosen.add(topic, encoding, data, log_time);
+            return chosen.add(topic, encoding, data, |stamp| {
+                read_time(stamps, unstamped, topic, stamp, log_time)
+            });
         }
         let streams = &mut self.streams;
         match message_type {
@@ -455,7 +499,7 @@ impl RosStreams {
                     )]
                 });
                 let o = m.orientation;
-                s[0].times.push(m.header.stamp.seconds());
+                s[0].times.push(time(m.header.stamp.seconds()));
                 s[0].values.extend_from_slice(&[
                     m.position[0],
                     m.position[1],
@@ -475,7 +519,7 @@ impl RosStreams {
                         strings(&["fx", "fy", "fz", "mx", "my", "mz"]),
                     )]
                 });
-                s[0].times.push(m.header.stamp.seconds());
+                s[0].times.push(time(m.header.stamp.seconds()));
                 s[0].values.extend_from_slice(&m.force);
                 s[0].values.extend_from_slice(&m.torque);
             }
@@ -484,7 +528,7 @@ impl RosStreams {
                 self.joints
                     .entry(channel)
                     .or_insert_with(|| JointTopic::new(topic))
-                    .add(m.header.stamp.seconds(), &m.name, &m.position)?;
+                    .add(time(m.header.stamp.seconds()), &m.name, &m.position)?;
             }
             ros2::BIOTAC => {
                 let m = decode::<BioTac, ros1::BioTac>(encoding, data)?;
@@ -499,14 +543,14 @@ impl RosStreams {
                     tdc: m.tdc,
                     pac: m.pac,
                 };
-                push_biotac(s, m.header.stamp.seconds(), &frame);
+                push_biotac(s, time(m.header.stamp.seconds()), &frame);
             }
             biotac_hand::BIOTAC_HAND => {
                 let (stamp, biotacs) = biotac_hand::decode(encoding, data)?;
                 biotac_hand::add_frame(
                     streams.entry(channel).or_default(),
                     topic,
-                    stamp,
+                    time(stamp),
                     &biotacs,
                 )?;
             }
@@ -517,10 +561,12 @@ impl RosStreams {
                 };
                 let fixed = topic.ends_with("tf_static");
                 for t in m.transforms {
+                    let stamp = t.header.stamp.seconds();
                     self.tf.add(
                         &t.header.frame_id,
                         &t.child_frame_id,
-                        t.header.stamp.seconds(),
+                        // A static transform holds at every time.
+                        if fixed { stamp } else { time(stamp) },
                         t.translation,
                         t.rotation,
                         fixed,
@@ -589,13 +635,6 @@ impl RosStreams {
             biotac_hand::check_definition(text)?;
         }
         Ok(())
-    }
-
-    /// Whether the messages of `channel` are read by their definition ([`Self::register`]),
-    /// the one case where [`Self::add`] uses their log time.
-    pub(crate) fn reads_by_definition(&self, channel: u32) -> bool {
-        let channel = self.merged.get(&channel).copied().unwrap_or(channel);
-        self.chosen.contains_key(&channel)
     }
 
     /// Notes a message of `topic` that gives no stream: its type is not one read, or its
@@ -705,10 +744,22 @@ impl RosStreams {
             }
         }
         for s in &streams {
-            if s.times.windows(2).any(|w| w[1] <= w[0]) {
+            if let Some(i) = s.times.windows(2).position(|w| w[1] <= w[0]) {
+                let hint = match self.topics.stamps {
+                    Stamps::Header => {
+                        "; read at their header stamps: log stamps (`--stamps log`) read each message at the time the recording logged it"
+                    }
+                    Stamps::Log => "",
+                };
                 return Err(ReadError::new(
                     path,
-                    format!("stream {}: timestamps are not strictly increasing", s.name),
+                    format!(
+                        "stream {}: its time at row {} ({:.9} s) is not after the one before ({:.9} s){hint}",
+                        s.name,
+                        i + 1,
+                        s.times[i + 1],
+                        s.times[i]
+                    ),
                 ));
             }
         }
@@ -716,6 +767,11 @@ impl RosStreams {
             recording: Recording { streams },
             transforms: self.tf.transforms(),
             skipped: self.skipped.into_values().collect(),
+            unstamped: self
+                .unstamped
+                .into_iter()
+                .map(|(topic, messages)| UnstampedTopic { topic, messages })
+                .collect(),
         })
     }
 }

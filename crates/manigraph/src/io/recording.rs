@@ -172,6 +172,7 @@ pub fn inspect(
             recording: read_chosen(path, Some(other), choice)?,
             transforms: Vec::new(),
             skipped: Vec::new(),
+            unstamped: Vec::new(),
         },
     };
     Ok(contents)
@@ -202,7 +203,7 @@ fn checked_format(
     if !format.is_ros() && !choice.topics.is_empty() {
         return Err(ReadError::new(
             path,
-            "topics are for ROS recordings (MCAP, ROS 1 and ROS 2 bags), and this is none",
+            "topics and stamps are for ROS recordings (MCAP, ROS 1 and ROS 2 bags), and this is none",
         ));
     }
     if !format.is_ros() && !choice.tf.is_empty() {

@@ -2,8 +2,9 @@
 //! crate: the messages of [`super::mcap`]'s table on their ROS 1 types
 //! (`geometry_msgs/PoseStamped`, `geometry_msgs/WrenchStamped`, `sensor_msgs/JointState`,
 //! `manigraph_msgs/BioTac`, the BioTac driver's `biotac_sensors/BioTacHand`, and `/tf` for
-//! the frames a [`TfChoice`] names), one stream per topic as from an MCAP file, each message
-//! at its header's stamp. Other topics are skipped, unless a [`TopicChoice`] names them (read
+//! the frames a [`TfChoice`] names), one stream per topic as from an MCAP file (its
+//! connections, one per publisher, read together), each message at the time the
+//! [`TopicChoice`]'s stamps give (its header's, or an unset one's log time). Other topics are skipped, unless a [`TopicChoice`] names them (read
 //! by their connections' message definitions, [`super::rosmsg`]); a bag with none of these
 //! is an error. A connection's message definition is checked where a type's layout has
 //! variants ([`super::biotac_hand::check_definition`]).

@@ -2,7 +2,8 @@
 //! (`.db3`, read with SQLite itself through `rusqlite`) or MCAP storage, each uncompressed or
 //! zstd-compressed by file or by message as `ros2 bag record --compression-mode` writes
 //! them. The messages of [`super::mcap`]'s table, CDR-serialised, one stream per topic as
-//! from an MCAP file, each message at its header's stamp; other topics are skipped, and a bag
+//! from an MCAP file, each message at the time the [`TopicChoice`]'s stamps give (its
+//! header's, or an unset one's log time); other topics are skipped, and a bag
 //! with none of these is an error. The message definitions a bag holds (MCAP schemas; the
 //! `message_definitions` table of sqlite3 storage since ROS 2 Iron) read the topics a
 //! [`TopicChoice`] names, of any type ([`super::rosmsg`]), and are checked where a type's
@@ -454,13 +455,8 @@ fn read_sqlite_file(
                 .map_err(|e| at(format!("topic {}: {e}", topic.name)))?;
             continue;
         };
-        // The time the bag logged it, which only a topic read by its definition may need.
-        let log_time = if topics.streams.reads_by_definition(topic.key) {
-            let ns: i64 = row.get(1).map_err(|e| at(format!("timestamp: {e}")))?;
-            ns as f64 * 1e-9
-        } else {
-            f64::NAN
-        };
+        let ns: i64 = row.get(1).map_err(|e| at(format!("timestamp: {e}")))?;
+        let log_time = ns as f64 * 1e-9;
         let blob = row
             .get_ref(2)
             .and_then(|v| v.as_blob().map_err(Into::into))

@@ -466,18 +466,68 @@ impl Reader<'_> {
     }
 }
 
-/// The topics to read by their definitions, each as a stream of a kind: `--ros-topic
-/// TOPIC[=KIND]` on the command line.
+/// The time a ROS message is read at: `--stamps header|log` on the command line.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Stamps {
+    /// Its header's stamp; a message without a header, or whose stamp is unset (zero, as
+    /// a publisher that does not fill it leaves it), at the time the recording logged it.
+    #[default]
+    Header,
+    /// The time the recording logged it (a bag's receive time, an MCAP message's log
+    /// time), for publishers whose stamps are wrong: another clock, repeated stamps.
+    Log,
+}
+
+impl Stamps {
+    /// Both, by [`Self::name`].
+    pub const ALL: [Stamps; 2] = [Stamps::Header, Stamps::Log];
+
+    /// `header` or `log`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Stamps::Header => "header",
+            Stamps::Log => "log",
+        }
+    }
+
+    /// The one of `name` ([`Self::name`]).
+    ///
+    /// ```
+    /// use manigraph::io::rosmsg::Stamps;
+    /// assert_eq!(Stamps::from_name("log"), Some(Stamps::Log));
+    /// assert_eq!(Stamps::from_name("bag"), None);
+    /// ```
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|s| s.name() == name)
+    }
+
+    /// The time of a message whose header says `stamp` (s; `None` without a header), which
+    /// the recording logged at `log_time` (s), and whether it is the log time because the
+    /// stamp is unset.
+    pub(crate) fn time(self, stamp: Option<f64>, log_time: f64) -> (f64, bool) {
+        match (self, stamp) {
+            (Stamps::Header, Some(t)) if t != 0.0 => (t, false),
+            (Stamps::Header, Some(_)) => (log_time, true),
+            _ => (log_time, false),
+        }
+    }
+}
+
+/// What to read of a ROS recording's topics: those to read by their definitions, each as
+/// a stream of a kind (`--ros-topic TOPIC[=KIND]` on the command line), and the time each
+/// message is read at.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct TopicChoice {
     /// Topic (without its leading `/`) → the kind of its stream.
     pub kinds: BTreeMap<String, StreamKind>,
+    /// The time each message of any topic is read at.
+    pub stamps: Stamps,
 }
 
 impl TopicChoice {
-    /// No topic chosen.
+    /// No topic chosen, and the header stamps.
     pub fn is_empty(&self) -> bool {
-        self.kinds.is_empty()
+        self.kinds.is_empty() && self.stamps == Stamps::Header
     }
 
     /// Adds `TOPIC` or `TOPIC=KIND` (a kind's name, [`StreamKind::name`]; `other` if none).
@@ -555,13 +605,14 @@ impl ChosenTopic {
         self.definitions == other.definitions && self.kind == other.kind
     }
 
-    /// Adds one message, at its header's stamp or else at `log_time` (s).
+    /// Adds one message, at the time `time` gives its header's stamp (s; `None` for a
+    /// message without a header).
     pub(crate) fn add(
         &mut self,
         topic: &str,
         wire: Wire,
         data: &[u8],
-        log_time: f64,
+        time: impl FnOnce(Option<f64>) -> f64,
     ) -> Result<(), String> {
         let mut names = Vec::new();
         let first = self.read.is_none();
@@ -602,7 +653,7 @@ impl ChosenTopic {
             .map(|&i| decoded.values.get(i).copied())
             .collect();
         let row = row.ok_or_else(|| "fewer numbers than the first message had".to_owned())?;
-        stream.times.push(decoded.stamp.unwrap_or(log_time));
+        stream.times.push(time(decoded.stamp));
         stream.values.extend(row);
         Ok(())
     }
