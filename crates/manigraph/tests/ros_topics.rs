@@ -6,15 +6,14 @@
 
 use std::path::{Path, PathBuf};
 
+mod common;
+
+use common::{JOINT_STATE_ROS1, Ros1Channel, fixtures, ros1_header, write_ros1_mcap};
 use manigraph::io::recording::{self, Choice};
 use manigraph::io::rosmsg::TopicChoice;
 use manigraph::io::{ReadError, ros1};
 use manigraph::signals::{Recording, Stream, StreamKind};
 use rusqlite::Connection;
-
-fn fixtures() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures")
-}
 
 fn sqlite3_bag() -> PathBuf {
     fixtures().join("rosbag2/topics_sqlite3")
@@ -269,44 +268,27 @@ fn a_bag_without_definitions_or_with_cut_messages_is_refused() {
 /// schema of `encoding`.
 fn joint_states(dir: &Path, encoding: &str, positions: [usize; 2]) -> PathBuf {
     let path = dir.join("joints.mcap");
-    let definition = "Header header\nstring[] name\nfloat64[] position\nfloat64[] velocity\n\
-        float64[] effort\n===\nMSG: std_msgs/Header\nuint32 seq\ntime stamp\nstring frame_id\n";
-    let file = std::io::BufWriter::new(std::fs::File::create(&path).expect("creates"));
-    let mut writer = mcap::Writer::new(file).expect("writer");
-    let schema = writer
-        .add_schema("sensor_msgs/JointState", encoding, definition.as_bytes())
-        .expect("schema");
-    let channel = writer
-        .add_channel(schema, "/joints", "ros1", &Default::default())
-        .expect("channel");
-    for (k, n) in positions.into_iter().enumerate() {
-        let message = ros1::JointState {
-            header: ros1::Header {
-                seq: 0,
-                stamp: ros1::Time {
-                    secs: 1 + k as u32,
-                    nsecs: 0,
-                },
-                frame_id: String::new(),
-            },
-            name: (0..n).map(|j| format!("j{j}")).collect(),
-            position: vec![0.5; n],
-            velocity: Vec::new(),
-            effort: Vec::new(),
-        };
-        let data = ros1::encode(&message).expect("encodes");
-        let header = mcap::records::MessageHeader {
-            channel_id: channel,
-            sequence: k as u32,
-            log_time: 1_000_000_000 * (1 + k as u64),
-            publish_time: 0,
-        };
-        writer
-            .write_to_known_channel(&header, &data)
-            .expect("writes");
-    }
-    writer.finish().expect("finishes");
-    drop(writer);
+    let channel = Ros1Channel {
+        topic: "/joints",
+        schema: "sensor_msgs/JointState",
+        encoding,
+        definition: JOINT_STATE_ROS1,
+    };
+    let messages: Vec<_> = positions
+        .into_iter()
+        .enumerate()
+        .map(|(k, n)| {
+            let message = ros1::JointState {
+                header: ros1_header(1 + k as u32, 0),
+                name: (0..n).map(|j| format!("j{j}")).collect(),
+                position: vec![0.5; n],
+                velocity: Vec::new(),
+                effort: Vec::new(),
+            };
+            (0, 1_000_000_000 * (1 + k as u64), message)
+        })
+        .collect();
+    write_ros1_mcap(&path, &[channel], &messages);
     path
 }
 

@@ -8,7 +8,9 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use common::fixtures;
+use common::{
+    JOINT_STATE_ROS1, Ros1Channel, WRENCH_STAMPED_ROS1, fixtures, ros1_header, write_ros1_mcap,
+};
 use manigraph::io::recording::{self, Choice};
 use manigraph::io::rosmsg::TopicChoice;
 use manigraph::io::{ReadError, ros1};
@@ -123,41 +125,26 @@ fn a_topic_chosen_reads_every_publishers_messages_into_one_stream() {
 /// `/joint_states`, one channel.
 fn joint_states(dir: &Path, messages: &[(u32, &[&str], &[f64])]) -> PathBuf {
     let path = dir.join("joints.mcap");
-    let definition = "Header header\nstring[] name\nfloat64[] position\nfloat64[] velocity\n\
-        float64[] effort\n===\nMSG: std_msgs/Header\nuint32 seq\ntime stamp\nstring frame_id\n";
-    let file = std::io::BufWriter::new(std::fs::File::create(&path).expect("creates"));
-    let mut writer = mcap::Writer::new(file).expect("writer");
-    let schema = writer
-        .add_schema("sensor_msgs/JointState", "ros1msg", definition.as_bytes())
-        .expect("schema");
-    let channel = writer
-        .add_channel(schema, "/joint_states", "ros1", &Default::default())
-        .expect("channel");
-    for (k, &(secs, names, positions)) in messages.iter().enumerate() {
-        let message = ros1::JointState {
-            header: ros1::Header {
-                seq: 0,
-                stamp: ros1::Time { secs, nsecs: 0 },
-                frame_id: String::new(),
-            },
-            name: names.iter().map(|n| n.to_string()).collect(),
-            position: positions.to_vec(),
-            velocity: Vec::new(),
-            effort: Vec::new(),
-        };
-        let data = ros1::encode(&message).expect("encodes");
-        let header = mcap::records::MessageHeader {
-            channel_id: channel,
-            sequence: k as u32,
-            log_time: 1_000_000_000 * u64::from(secs),
-            publish_time: 0,
-        };
-        writer
-            .write_to_known_channel(&header, &data)
-            .expect("writes");
-    }
-    writer.finish().expect("finishes");
-    drop(writer);
+    let channel = Ros1Channel {
+        topic: "/joint_states",
+        schema: "sensor_msgs/JointState",
+        encoding: "ros1msg",
+        definition: JOINT_STATE_ROS1,
+    };
+    let messages: Vec<_> = messages
+        .iter()
+        .map(|&(secs, names, positions)| {
+            let message = ros1::JointState {
+                header: ros1_header(secs, 0),
+                name: names.iter().map(|n| n.to_string()).collect(),
+                position: positions.to_vec(),
+                velocity: Vec::new(),
+                effort: Vec::new(),
+            };
+            (0, 1_000_000_000 * u64::from(secs), message)
+        })
+        .collect();
+    write_ros1_mcap(&path, &[channel], &messages);
     path
 }
 
@@ -194,50 +181,25 @@ fn joints_in_two_sets_are_refused_by_name() {
 /// the message's definition, the second from one of `second_definition`.
 fn two_wrench_channels(dir: &Path, second_definition: &str) -> PathBuf {
     let path = dir.join("wrench.mcap");
-    let file = std::io::BufWriter::new(std::fs::File::create(&path).expect("creates"));
-    let mut writer = mcap::Writer::new(file).expect("writer");
-    for (k, definition) in [WRENCH_STAMPED, second_definition].into_iter().enumerate() {
-        let schema = writer
-            .add_schema(
-                "geometry_msgs/WrenchStamped",
-                "ros1msg",
-                definition.as_bytes(),
-            )
-            .expect("schema");
-        let channel = writer
-            .add_channel(schema, "/wrench", "ros1", &Default::default())
-            .expect("channel");
-        let message = ros1::WrenchStamped {
-            header: ros1::Header {
-                seq: 0,
-                stamp: ros1::Time {
-                    secs: 1 + k as u32,
-                    nsecs: 0,
-                },
-                frame_id: String::new(),
-            },
-            force: [1.0, 2.0, 3.0],
-            torque: [4.0, 5.0, 6.0],
-        };
-        let header = mcap::records::MessageHeader {
-            channel_id: channel,
-            sequence: 0,
-            log_time: 1_000_000_000 * (1 + k as u64),
-            publish_time: 0,
-        };
-        let data = ros1::encode(&message).expect("encodes");
-        writer
-            .write_to_known_channel(&header, &data)
-            .expect("writes");
-    }
-    writer.finish().expect("finishes");
-    drop(writer);
+    let channels = [WRENCH_STAMPED_ROS1, second_definition].map(|definition| Ros1Channel {
+        topic: "/wrench",
+        schema: "geometry_msgs/WrenchStamped",
+        encoding: "ros1msg",
+        definition,
+    });
+    let messages: Vec<_> = (0..2)
+        .map(|k| {
+            let message = ros1::WrenchStamped {
+                header: ros1_header(1 + k as u32, 0),
+                force: [1.0, 2.0, 3.0],
+                torque: [4.0, 5.0, 6.0],
+            };
+            (k, 1_000_000_000 * (1 + k as u64), message)
+        })
+        .collect();
+    write_ros1_mcap(&path, &channels, &messages);
     path
 }
-
-const WRENCH_STAMPED: &str = "Header header\nWrench wrench\n===\nMSG: std_msgs/Header\n\
-    uint32 seq\ntime stamp\nstring frame_id\n===\nMSG: geometry_msgs/Wrench\nVector3 force\n\
-    Vector3 torque\n===\nMSG: geometry_msgs/Vector3\nfloat64 x\nfloat64 y\nfloat64 z\n";
 
 #[test]
 fn a_chosen_topic_whose_channels_define_it_differently_is_refused() {
@@ -249,14 +211,14 @@ fn a_chosen_topic_whose_channels_define_it_differently_is_refused() {
         ..Choice::default()
     };
     // The same definition, spelt with a comment: one stream of both channels' messages.
-    let commented = WRENCH_STAMPED.replace("Vector3 torque", "Vector3 torque  # N m");
+    let commented = WRENCH_STAMPED_ROS1.replace("Vector3 torque", "Vector3 torque  # N m");
     let path = two_wrench_channels(dir.path(), &commented);
     let r = recording::read_chosen(&path, None, &choice).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(r.streams.len(), 1);
     assert_eq!(r.streams[0].times, [1.0, 2.0]);
     assert_eq!(r.streams[0].row(1), [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]);
     // Another layout under the same name.
-    let float32 = WRENCH_STAMPED.replace("float64", "float32");
+    let float32 = WRENCH_STAMPED_ROS1.replace("float64", "float32");
     let path = two_wrench_channels(dir.path(), &float32);
     let err = recording::read_chosen(&path, None, &choice)
         .expect_err("refused")

@@ -8,7 +8,7 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use common::fixtures;
+use common::{Ros1Channel, WRENCH_STAMPED_ROS1, fixtures, ros1_header, write_ros1_mcap};
 use manigraph::io::recording::{self, Choice};
 use manigraph::io::ros1;
 use manigraph::io::rosmsg::{Stamps, TopicChoice};
@@ -115,47 +115,23 @@ fn log_stamps_read_every_message_at_its_log_time() {
 /// stamped in pairs, as a driver that stamps two readings at once.
 fn repeated_stamps(dir: &Path) -> PathBuf {
     let path = dir.join("wrench.mcap");
-    let definition = "Header header\nWrench wrench\n===\nMSG: std_msgs/Header\nuint32 seq\n\
-        time stamp\nstring frame_id\n===\nMSG: geometry_msgs/Wrench\nVector3 force\n\
-        Vector3 torque\n===\nMSG: geometry_msgs/Vector3\nfloat64 x\nfloat64 y\nfloat64 z\n";
-    let file = std::io::BufWriter::new(std::fs::File::create(&path).expect("creates"));
-    let mut writer = mcap::Writer::new(file).expect("writer");
-    let schema = writer
-        .add_schema(
-            "geometry_msgs/WrenchStamped",
-            "ros1msg",
-            definition.as_bytes(),
-        )
-        .expect("schema");
-    let channel = writer
-        .add_channel(schema, "/wrench", "ros1", &Default::default())
-        .expect("channel");
-    for k in 0..6u32 {
-        let message = ros1::WrenchStamped {
-            header: ros1::Header {
-                seq: k,
-                stamp: ros1::Time {
-                    secs: 1,
-                    nsecs: 20_000_000 * (k / 2),
-                },
-                frame_id: String::new(),
-            },
-            force: [f64::from(k), 0.0, 0.0],
-            torque: [0.0; 3],
-        };
-        let header = mcap::records::MessageHeader {
-            channel_id: channel,
-            sequence: k,
-            log_time: 1_000_000_000 + 10_000_000 * u64::from(k),
-            publish_time: 0,
-        };
-        let data = ros1::encode(&message).expect("encodes");
-        writer
-            .write_to_known_channel(&header, &data)
-            .expect("writes");
-    }
-    writer.finish().expect("finishes");
-    drop(writer);
+    let channel = Ros1Channel {
+        topic: "/wrench",
+        schema: "geometry_msgs/WrenchStamped",
+        encoding: "ros1msg",
+        definition: WRENCH_STAMPED_ROS1,
+    };
+    let messages: Vec<_> = (0..6u32)
+        .map(|k| {
+            let message = ros1::WrenchStamped {
+                header: ros1_header(1, 20_000_000 * (k / 2)),
+                force: [f64::from(k), 0.0, 0.0],
+                torque: [0.0; 3],
+            };
+            (0, 1_000_000_000 + 10_000_000 * u64::from(k), message)
+        })
+        .collect();
+    write_ros1_mcap(&path, &[channel], &messages);
     path
 }
 
