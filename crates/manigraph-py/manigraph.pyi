@@ -161,6 +161,7 @@ def read_recording(
     tf_base: Optional[str] = None,
     ros_topics: Optional[Mapping[str, _StreamKind]] = None,
     stamps: Literal["header", "log"] = "header",
+    joint_fields: Optional[Sequence[Literal["position", "velocity", "effort"]]] = None,
 ) -> dict[str, Stream]:
     """The streams of a robot recording (MCAP of ROS 2 or ROS 1 messages, ROS 1 bag, ROS 2
     bag folder or .db3 file, CSV folder, HIRO trial, LeRobot dataset or Parquet file); of a
@@ -168,8 +169,9 @@ def read_recording(
     of a ROS recording, `tf_tool` and `tf_object` name /tf frames whose poses become the
     streams `tf/FRAME`, in the frame `tf_base` (the root of the tool's tree by default),
     `ros_topics` maps topics of any message type to the kind of the stream each gives,
-    read by the definition the recording carries, and `stamps` is the time each message is
-    read at: its header's stamp (unset: its log time) or the time the recording logged it."""
+    read by the definition the recording carries, `stamps` is the time each message is read
+    at: its header's stamp (unset: its log time) or the time the recording logged it, and
+    `joint_fields` lists the JointState fields read beside the positions."""
 
 def inspect_recording(
     path: _Path,
@@ -181,6 +183,7 @@ def inspect_recording(
     tf_base: Optional[str] = None,
     ros_topics: Optional[Mapping[str, _StreamKind]] = None,
     stamps: Literal["header", "log"] = "header",
+    joint_fields: Optional[Sequence[Literal["position", "velocity", "effort"]]] = None,
 ) -> Contents:
     """What a recording holds, read as `read_recording` reads it: its streams (without their
     values), and of a ROS recording its /tf transforms, the topics that give no stream and
@@ -219,6 +222,7 @@ def recorded_skills(
     tf_base: Optional[str] = None,
     ros_topics: Optional[Mapping[str, _StreamKind]] = None,
     stamps: Literal["header", "log"] = "header",
+    joint_fields: Optional[Sequence[Literal["position", "velocity", "effort"]]] = None,
 ) -> list[RecordedSkill]:
     """What the monitor takes from each skill of a recorded execution, read as
     `read_recording` reads it (the same arguments)."""

@@ -114,7 +114,7 @@ pub(crate) fn run_monitor(args: &MonitorArgs) -> Result<()> {
     match (&args.recording, &args.task) {
         (Some(path), _) => monitor_recording(args, path),
         (None, Some(_)) if !args.choice.is_empty() => anyhow::bail!(
-            "--episode, --column-kind, --task-index, --tf-tool, --tf-object, --tf-base, --ros-topic and --stamps choose what to read of a --recording"
+            "--episode, --column-kind, --task-index, --tf-tool, --tf-object, --tf-base, --ros-topic, --stamps and --joint-fields choose what to read of a --recording"
         ),
         (None, Some(task)) => monitor_simulated(args, task),
         (None, None) => anyhow::bail!("give --task or --recording"),

@@ -4,6 +4,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Result, bail};
 use clap::Args;
+use manigraph::io::joint_states::JointFields;
 use manigraph::io::lerobot::LeRobotOptions;
 use manigraph::io::recording::{self, Choice, LeRobotChoice, RecordingFormat as Format};
 use manigraph::io::rosmsg::{Stamps, TopicChoice};
@@ -101,6 +102,11 @@ pub(crate) struct RosArgs {
     /// recording logged it, for publishers whose stamps are wrong.
     #[arg(long, value_enum, default_value_t = StampsArg::Header)]
     stamps: StampsArg,
+    /// ROS recordings: the fields of sensor_msgs/JointState read, a comma-separated list of
+    /// position, velocity, effort (e.g. `position,effort`: joint torques, as streams
+    /// TOPIC/effort); positions always.
+    #[arg(long = "joint-fields", value_name = "FIELDS", value_parser = JointFields::parse)]
+    joint_fields: Option<JointFields>,
 }
 
 /// `--stamps`.
@@ -131,6 +137,7 @@ impl RosArgs {
                 StampsArg::Header => Stamps::Header,
                 StampsArg::Log => Stamps::Log,
             },
+            joint_fields: self.joint_fields.unwrap_or_default(),
         }
     }
 
@@ -193,7 +200,7 @@ impl RecordingChoice {
         }
         if !format.is_some_and(Format::is_ros) && !self.ros.is_empty() {
             bail!(
-                "{}: --tf-tool, --tf-object, --tf-base, --ros-topic and --stamps are for ROS recordings (MCAP, ROS 1 and ROS 2 bags)",
+                "{}: --tf-tool, --tf-object, --tf-base, --ros-topic, --stamps and --joint-fields are for ROS recordings (MCAP, ROS 1 and ROS 2 bags)",
                 path.display()
             );
         }

@@ -892,7 +892,7 @@ fn a_tf_frame_is_the_tool_pose_of_a_ros_recording() {
     ]);
     assert!(
         !ok && stderr.contains(
-            "--tf-tool, --tf-object, --tf-base, --ros-topic and --stamps are for ROS recordings"
+            "--tf-tool, --tf-object, --tf-base, --ros-topic, --stamps and --joint-fields are for ROS recordings"
         ),
         "{stderr}"
     );
@@ -1042,7 +1042,7 @@ fn a_topic_of_any_type_is_read_by_its_definition_when_chosen() {
     ]);
     assert!(!ok);
     assert!(
-        stderr.contains("--ros-topic and --stamps are for ROS recordings"),
+        stderr.contains("--ros-topic, --stamps and --joint-fields are for ROS recordings"),
         "{stderr}"
     );
 }
@@ -1084,6 +1084,26 @@ fn inspect_and_segment_read_at_the_stamps_chosen() {
     assert!(!ok);
     assert!(
         stderr.contains("'bag'") && stderr.contains("header, log"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn inspect_reads_the_joint_fields_chosen() {
+    let bag = fixtures().join("rosbag1/shared_topics.bag");
+    let bag = bag.to_str().expect("utf-8");
+    let (ok, table, stderr) = manigraph(&["inspect", bag, "--joint-fields", "position,effort"]);
+    assert!(ok, "{stderr}");
+    assert!(
+        table.contains("joint_states/arm_joint_1/effort  other  200 samples, 10.005 s"),
+        "{table}"
+    );
+    let (ok, table, _) = manigraph(&["inspect", bag]);
+    assert!(ok && !table.contains("/effort"), "{table}");
+    let (ok, _, stderr) = manigraph(&["inspect", bag, "--joint-fields", "torque"]);
+    assert!(!ok);
+    assert!(
+        stderr.contains("`torque` is not a JointState field (one of position, velocity, effort)"),
         "{stderr}"
     );
 }

@@ -205,9 +205,11 @@ fn segment<'py>(
 /// (`{"/imu": "other", "/ft": "wrench"}`): every number a channel named by its field path;
 /// `stamps` is the time each message is read at: `"header"`, its header's stamp (a message
 /// without a header, or whose stamp is unset, at its log time), or `"log"`, the time the
-/// recording logged it.
+/// recording logged it; `joint_fields` lists the fields of `sensor_msgs/JointState` read
+/// beside the positions (`["velocity", "effort"]`: the streams `TOPIC/velocity`,
+/// `TOPIC/effort`).
 #[pyfunction]
-#[pyo3(signature = (path, format=None, episode=None, column_kinds=None, tf_tool=None, tf_object=None, tf_base=None, ros_topics=None, stamps="header"))]
+#[pyo3(signature = (path, format=None, episode=None, column_kinds=None, tf_tool=None, tf_object=None, tf_base=None, ros_topics=None, stamps="header", joint_fields=None))]
 // One argument per Python keyword.
 #[allow(clippy::too_many_arguments)]
 fn read_recording<'py>(
@@ -221,20 +223,20 @@ fn read_recording<'py>(
     tf_base: Option<String>,
     ros_topics: Option<BTreeMap<String, String>>,
     stamps: &str,
+    joint_fields: Option<Vec<String>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let (format, choice) = recording_choice(
-        &path,
+    let (format, choice) = RecordingKeywords {
         format,
         episode,
         column_kinds,
-        TfChoice {
-            tool: tf_tool,
-            object: tf_object,
-            base: tf_base,
-        },
+        tf_tool,
+        tf_object,
+        tf_base,
         ros_topics,
         stamps,
-    )?;
+        joint_fields,
+    }
+    .choice(&path)?;
     let recording = py
         .detach(|| manigraph::io::recording::read_chosen(&path, format, &choice))
         .map_err(|e| PyOSError::new_err(e.to_string()))?;
@@ -263,7 +265,7 @@ fn read_recording<'py>(
 /// the topics of messages whose header stamps were unset, read at their log times) — also
 /// where no topic gives a stream, to see which frame to name.
 #[pyfunction]
-#[pyo3(signature = (path, format=None, episode=None, column_kinds=None, tf_tool=None, tf_object=None, tf_base=None, ros_topics=None, stamps="header"))]
+#[pyo3(signature = (path, format=None, episode=None, column_kinds=None, tf_tool=None, tf_object=None, tf_base=None, ros_topics=None, stamps="header", joint_fields=None))]
 // One argument per Python keyword.
 #[allow(clippy::too_many_arguments)]
 fn inspect_recording<'py>(
@@ -277,20 +279,20 @@ fn inspect_recording<'py>(
     tf_base: Option<String>,
     ros_topics: Option<BTreeMap<String, String>>,
     stamps: &str,
+    joint_fields: Option<Vec<String>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let (format, choice) = recording_choice(
-        &path,
+    let (format, choice) = RecordingKeywords {
         format,
         episode,
         column_kinds,
-        TfChoice {
-            tool: tf_tool,
-            object: tf_object,
-            base: tf_base,
-        },
+        tf_tool,
+        tf_object,
+        tf_base,
         ros_topics,
         stamps,
-    )?;
+        joint_fields,
+    }
+    .choice(&path)?;
     let contents = py
         .detach(|| manigraph::io::recording::inspect(&path, format, &choice))
         .map_err(|e| PyOSError::new_err(e.to_string()))?;
@@ -338,79 +340,112 @@ fn inspect_recording<'py>(
     Ok(out)
 }
 
-/// The format and the choice the arguments of `read_recording` name, checked against each
-/// other (a `ValueError` for a choice the format cannot hold).
-fn recording_choice(
-    path: &Path,
-    format: Option<&str>,
+/// The keyword arguments of `read_recording` (and of the functions that read as it does).
+struct RecordingKeywords<'a> {
+    format: Option<&'a str>,
     episode: Option<i64>,
     column_kinds: Option<BTreeMap<String, String>>,
-    tf: TfChoice,
+    tf_tool: Option<String>,
+    tf_object: Option<String>,
+    tf_base: Option<String>,
     ros_topics: Option<BTreeMap<String, String>>,
-    stamps: &str,
-) -> PyResult<(
-    Option<manigraph::io::recording::RecordingFormat>,
-    manigraph::io::recording::Choice,
-)> {
-    use manigraph::io::lerobot::LeRobotOptions;
-    use manigraph::io::recording::{Choice, LeRobotChoice, RecordingFormat};
-    use manigraph::io::rosmsg::{Stamps, TopicChoice};
-    let format = match format {
-        None => RecordingFormat::infer(path),
-        Some("mcap") => Some(RecordingFormat::Mcap),
-        Some("bag") => Some(RecordingFormat::Bag),
-        Some("rosbag2") => Some(RecordingFormat::Rosbag2),
-        Some("csv") => Some(RecordingFormat::CsvFolder),
-        Some("hiro") => Some(RecordingFormat::Hiro),
-        Some("lerobot") => Some(RecordingFormat::LeRobot),
-        Some(other) => {
+    stamps: &'a str,
+    joint_fields: Option<Vec<String>>,
+}
+
+impl RecordingKeywords<'_> {
+    /// The format and the choice they name for `path`, checked against each other (a
+    /// `ValueError` for a choice the format cannot hold).
+    fn choice(
+        self,
+        path: &Path,
+    ) -> PyResult<(
+        Option<manigraph::io::recording::RecordingFormat>,
+        manigraph::io::recording::Choice,
+    )> {
+        use manigraph::io::joint_states::JointFields;
+        use manigraph::io::lerobot::LeRobotOptions;
+        use manigraph::io::recording::{Choice, LeRobotChoice, RecordingFormat};
+        use manigraph::io::rosmsg::{Stamps, TopicChoice};
+        let RecordingKeywords {
+            format,
+            episode,
+            column_kinds,
+            tf_tool,
+            tf_object,
+            tf_base,
+            ros_topics,
+            stamps,
+            joint_fields,
+        } = self;
+        let tf = TfChoice {
+            tool: tf_tool,
+            object: tf_object,
+            base: tf_base,
+        };
+        let format = match format {
+            None => RecordingFormat::infer(path),
+            Some("mcap") => Some(RecordingFormat::Mcap),
+            Some("bag") => Some(RecordingFormat::Bag),
+            Some("rosbag2") => Some(RecordingFormat::Rosbag2),
+            Some("csv") => Some(RecordingFormat::CsvFolder),
+            Some("hiro") => Some(RecordingFormat::Hiro),
+            Some("lerobot") => Some(RecordingFormat::LeRobot),
+            Some(other) => {
+                return Err(value_error(format!(
+                    "format: {other:?} is not \"mcap\", \"bag\", \"rosbag2\", \"csv\", \"hiro\" or \"lerobot\""
+                )));
+            }
+        };
+        let mut options = LeRobotOptions::default();
+        for (column, kind) in column_kinds.unwrap_or_default() {
+            let Some(k) = StreamKind::from_name(&kind) else {
+                let names: Vec<_> = StreamKind::ALL.iter().map(|k| k.name()).collect();
+                return Err(value_error(format!(
+                    "column_kinds[{column:?}]: {kind:?} is not one of {}",
+                    names.join(", ")
+                )));
+            };
+            options.kinds.insert(column, k);
+        }
+        if format != Some(RecordingFormat::LeRobot)
+            && (episode.is_some() || !options.kinds.is_empty())
+        {
             return Err(value_error(format!(
-                "format: {other:?} is not \"mcap\", \"bag\", \"rosbag2\", \"csv\", \"hiro\" or \"lerobot\""
+                "{}: episode and column_kinds are for LeRobot datasets",
+                path.display()
             )));
         }
-    };
-    let mut options = LeRobotOptions::default();
-    for (column, kind) in column_kinds.unwrap_or_default() {
-        let Some(k) = StreamKind::from_name(&kind) else {
-            let names: Vec<_> = StreamKind::ALL.iter().map(|k| k.name()).collect();
-            return Err(value_error(format!(
-                "column_kinds[{column:?}]: {kind:?} is not one of {}",
-                names.join(", ")
-            )));
+        let mut topics = TopicChoice {
+            stamps: Stamps::from_name(stamps).ok_or_else(|| {
+                value_error(format!("stamps: {stamps:?} is not \"header\" or \"log\""))
+            })?,
+            joint_fields: match joint_fields {
+                None => JointFields::POSITIONS,
+                Some(fields) => JointFields::parse(&fields.join(","))
+                    .map_err(|e| value_error(format!("joint_fields: {e}")))?,
+            },
+            ..TopicChoice::default()
         };
-        options.kinds.insert(column, k);
+        for (topic, kind) in ros_topics.unwrap_or_default() {
+            topics
+                .add(&format!("{topic}={kind}"))
+                .map_err(|e| value_error(format!("ros_topics[{topic:?}]: {e}")))?;
+        }
+        let chosen_ros = !tf.is_empty() || !topics.is_empty();
+        if chosen_ros && !format.is_some_and(RecordingFormat::is_ros) {
+            return Err(value_error(format!(
+                "{}: tf_tool, tf_object, tf_base, ros_topics, stamps and joint_fields are for ROS recordings (MCAP, ROS 1 and ROS 2 bags)",
+                path.display()
+            )));
+        }
+        let choice = Choice {
+            lerobot: LeRobotChoice { episode, options },
+            tf,
+            topics,
+        };
+        Ok((format, choice))
     }
-    if format != Some(RecordingFormat::LeRobot) && (episode.is_some() || !options.kinds.is_empty())
-    {
-        return Err(value_error(format!(
-            "{}: episode and column_kinds are for LeRobot datasets",
-            path.display()
-        )));
-    }
-    let mut topics = TopicChoice {
-        stamps: Stamps::from_name(stamps).ok_or_else(|| {
-            value_error(format!("stamps: {stamps:?} is not \"header\" or \"log\""))
-        })?,
-        ..TopicChoice::default()
-    };
-    for (topic, kind) in ros_topics.unwrap_or_default() {
-        topics
-            .add(&format!("{topic}={kind}"))
-            .map_err(|e| value_error(format!("ros_topics[{topic:?}]: {e}")))?;
-    }
-    let chosen_ros = !tf.is_empty() || !topics.is_empty();
-    if chosen_ros && !format.is_some_and(RecordingFormat::is_ros) {
-        return Err(value_error(format!(
-            "{}: tf_tool, tf_object, tf_base, ros_topics and stamps are for ROS recordings (MCAP, ROS 1 and ROS 2 bags)",
-            path.display()
-        )));
-    }
-    let choice = Choice {
-        lerobot: LeRobotChoice { episode, options },
-        tf,
-        topics,
-    };
-    Ok((format, choice))
 }
 
 /// The `episode_index` of every episode of a LeRobot dataset (its root folder) or of one of
@@ -636,7 +671,7 @@ fn arm_stop<'py>(
 /// arm stopped against its goal, mm, or None), in the order executed — each ready for
 /// `ManipulationGraph.monitor`.
 #[pyfunction]
-#[pyo3(signature = (path, format=None, episode=None, column_kinds=None, tf_tool=None, tf_object=None, tf_base=None, ros_topics=None, stamps="header"))]
+#[pyo3(signature = (path, format=None, episode=None, column_kinds=None, tf_tool=None, tf_object=None, tf_base=None, ros_topics=None, stamps="header", joint_fields=None))]
 // One argument per Python keyword.
 #[allow(clippy::too_many_arguments)]
 fn recorded_skills<'py>(
@@ -650,20 +685,20 @@ fn recorded_skills<'py>(
     tf_base: Option<String>,
     ros_topics: Option<BTreeMap<String, String>>,
     stamps: &str,
+    joint_fields: Option<Vec<String>>,
 ) -> PyResult<Bound<'py, PyList>> {
-    let (format, choice) = recording_choice(
-        &path,
+    let (format, choice) = RecordingKeywords {
         format,
         episode,
         column_kinds,
-        TfChoice {
-            tool: tf_tool,
-            object: tf_object,
-            base: tf_base,
-        },
+        tf_tool,
+        tf_object,
+        tf_base,
         ros_topics,
         stamps,
-    )?;
+        joint_fields,
+    }
+    .choice(&path)?;
     let recording = py
         .detach(|| manigraph::io::recording::read_chosen(&path, format, &choice))
         .map_err(|e| PyOSError::new_err(e.to_string()))?;

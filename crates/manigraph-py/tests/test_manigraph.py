@@ -154,6 +154,13 @@ def test_read_recording_gives_each_publishers_joints_a_stream():
     k = np.arange(200)[:, None]
     np.testing.assert_allclose(arm["values"], 0.1 * np.arange(1, 7) + 0.001 * k, atol=1e-12)
     assert streams["joint_states/finger_left"]["values"].shape == (100, 2)
+    # The estimator's efforts, where asked for.
+    streams = manigraph.read_recording(FIXTURES / "rosbag1/shared_topics.bag",
+                                       joint_fields=["position", "effort"])
+    effort = streams["joint_states/arm_joint_1/effort"]
+    np.testing.assert_array_equal(effort["values"][0], -np.arange(6.0))
+    with pytest.raises(ValueError, match="joint_fields: `torque` is not a JointState field"):
+        manigraph.read_recording(FIXTURES / "rosbag1/shared_topics.bag", joint_fields=["torque"])
 
 
 def test_read_recording_reads_at_the_stamps_chosen():
@@ -170,7 +177,7 @@ def test_read_recording_reads_at_the_stamps_chosen():
     assert manigraph.inspect_recording(bag, stamps="log")["unstamped_topics"] == []
     with pytest.raises(ValueError, match='stamps: "bag" is not "header" or "log"'):
         manigraph.read_recording(bag, stamps="bag")
-    with pytest.raises(ValueError, match="stamps are for ROS recordings"):
+    with pytest.raises(ValueError, match="stamps and joint_fields are for ROS recordings"):
         manigraph.read_recording(FIXTURES / "hiro_snap/success/S-02", stamps="log")
 
 

@@ -221,7 +221,7 @@ fn unreadable_choices_are_refused_by_topic() {
     let hiro = fixtures().join("hiro_snap/success/S-02");
     let err = read(&hiro, &["imu"]).expect_err("refused").to_string();
     assert!(
-        err.contains("topics and stamps are for ROS recordings"),
+        err.contains("topics, stamps and joint fields are for ROS recordings"),
         "{err}"
     );
 }

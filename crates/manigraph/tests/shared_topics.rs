@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 use common::{
     JOINT_STATE_ROS1, Ros1Channel, WRENCH_STAMPED_ROS1, fixtures, ros1_header, write_ros1_mcap,
 };
+use manigraph::io::joint_states::JointFields;
 use manigraph::io::recording::{self, Choice};
 use manigraph::io::rosmsg::TopicChoice;
 use manigraph::io::{ReadError, ros1};
@@ -227,4 +228,49 @@ fn a_chosen_topic_whose_channels_define_it_differently_is_refused() {
         err.contains("topic /wrench, message 1: the topic's channels (a ROS 1 bag's connections) carry different definitions of geometry_msgs/msg/WrenchStamped"),
         "{err}"
     );
+}
+
+#[test]
+fn velocities_and_efforts_are_streams_of_their_own_where_chosen() {
+    let choice = |fields: &str| Choice {
+        topics: TopicChoice {
+            joint_fields: JointFields::parse(fields).expect("fields"),
+            ..TopicChoice::default()
+        },
+        ..Choice::default()
+    };
+    for bag in bags() {
+        let r = recording::read_chosen(&bag, None, &choice("position,effort"))
+            .unwrap_or_else(|e| panic!("{e}"));
+        let names: Vec<&str> = r.streams.iter().map(|s| s.name.as_str()).collect();
+        assert_eq!(
+            names,
+            [
+                "joint_states/arm_joint_1",
+                "joint_states/arm_joint_1/effort",
+                "joint_states/finger_left",
+                "wrench"
+            ]
+        );
+        // The estimator's efforts of the arm's joints, at its own times; the positions as
+        // without them.
+        let effort = stream(&r, "joint_states/arm_joint_1/effort");
+        assert_eq!(
+            effort.channels,
+            stream(&r, "joint_states/arm_joint_1").channels
+        );
+        assert_eq!(effort.times.len(), 200);
+        for k in 0..200 {
+            assert!(close(effort.times[k], 10.005 + 0.01 * k as f64), "{k}");
+            assert_eq!(effort.row(k), [0.0, -1.0, -2.0, -3.0, -4.0, -5.0]);
+        }
+        let plain = read(&bag).expect("reads");
+        assert_eq!(
+            stream(&r, "joint_states/arm_joint_1"),
+            stream(&plain, "joint_states/arm_joint_1")
+        );
+        // No message carries velocities.
+        let r = recording::read_chosen(&bag, None, &choice("velocity")).expect("reads");
+        assert_eq!(r.streams.len(), 3);
+    }
 }

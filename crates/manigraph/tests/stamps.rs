@@ -106,7 +106,7 @@ fn log_stamps_read_every_message_at_its_log_time() {
     .expect_err("refused")
     .to_string();
     assert!(
-        err.contains("topics and stamps are for ROS recordings"),
+        err.contains("topics, stamps and joint fields are for ROS recordings"),
         "{err}"
     );
 }

@@ -5,7 +5,7 @@
 //! |---|---|---|
 //! | [`StreamKind::Pose`], [`StreamKind::ObjectPose`] | `/NAME` | `geometry_msgs/msg/PoseStamped` |
 //! | [`StreamKind::Wrench`] | `/NAME` | `geometry_msgs/msg/WrenchStamped` |
-//! | [`StreamKind::Other`] | `/NAME` | `sensor_msgs/msg/JointState` (positions; where publishers share the topic, each with joints of its own, a stream `NAME/JOINT` per set of joints: [`super::joint_states`]) |
+//! | [`StreamKind::Other`] | `/NAME` | `sensor_msgs/msg/JointState` (positions, and where chosen velocities and efforts as `NAME/velocity`, `NAME/effort`; where publishers share the topic, each with joints of its own, a stream `NAME/JOINT` per set of joints: [`super::joint_states`]) |
 //! | `P/electrodes`, `P/pressure`, `P/temperature`, `P/vibration` | `/P/biotac` | `manigraph_msgs/msg/BioTac`, one per 10 ms frame |
 //! | the same four per BioTac of a hand, `T/btN/…` for board position N | `/T` | `biotac_sensors/msg/BioTacHand` (read only: the SynTouch driver's message, [`super::biotac_hand`]) |
 //!
@@ -525,10 +525,15 @@ impl RosStreams {
             }
             ros2::JOINT_STATE => {
                 let m = decode::<JointState, ros1::JointState>(encoding, data)?;
+                let fields = self.topics.joint_fields;
                 self.joints
                     .entry(channel)
-                    .or_insert_with(|| JointTopic::new(topic))
-                    .add(time(m.header.stamp.seconds()), &m.name, &m.position)?;
+                    .or_insert_with(|| JointTopic::new(topic, fields))
+                    .add(
+                        time(m.header.stamp.seconds()),
+                        &m.name,
+                        [&m.position, &m.velocity, &m.effort],
+                    )?;
             }
             ros2::BIOTAC => {
                 let m = decode::<BioTac, ros1::BioTac>(encoding, data)?;

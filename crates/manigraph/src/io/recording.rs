@@ -203,7 +203,7 @@ fn checked_format(
     if !format.is_ros() && !choice.topics.is_empty() {
         return Err(ReadError::new(
             path,
-            "topics and stamps are for ROS recordings (MCAP, ROS 1 and ROS 2 bags), and this is none",
+            "topics, stamps and joint fields are for ROS recordings (MCAP, ROS 1 and ROS 2 bags), and this is none",
         ));
     }
     if !format.is_ros() && !choice.tf.is_empty() {

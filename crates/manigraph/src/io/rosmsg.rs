@@ -13,6 +13,7 @@
 use std::collections::BTreeMap;
 
 use super::ReadError;
+use super::joint_states::JointFields;
 use crate::signals::{Stream, StreamKind};
 
 /// A primitive field type.
@@ -514,20 +515,24 @@ impl Stamps {
 }
 
 /// What to read of a ROS recording's topics: those to read by their definitions, each as
-/// a stream of a kind (`--ros-topic TOPIC[=KIND]` on the command line), and the time each
-/// message is read at.
+/// a stream of a kind (`--ros-topic TOPIC[=KIND]` on the command line), the time each
+/// message is read at, and the fields of joint states read.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct TopicChoice {
     /// Topic (without its leading `/`) → the kind of its stream.
     pub kinds: BTreeMap<String, StreamKind>,
     /// The time each message of any topic is read at.
     pub stamps: Stamps,
+    /// The fields of `sensor_msgs/JointState` messages read ([`super::joint_states`]).
+    pub joint_fields: JointFields,
 }
 
 impl TopicChoice {
-    /// No topic chosen, and the header stamps.
+    /// No topic chosen, the header stamps and the joints' positions alone.
     pub fn is_empty(&self) -> bool {
-        self.kinds.is_empty() && self.stamps == Stamps::Header
+        self.kinds.is_empty()
+            && self.stamps == Stamps::Header
+            && self.joint_fields == JointFields::POSITIONS
     }
 
     /// Adds `TOPIC` or `TOPIC=KIND` (a kind's name, [`StreamKind::name`]; `other` if none).
