@@ -1,5 +1,6 @@
 //! MCAP recordings with ROS 2 (CDR) messages: one channel per stream, each with its schema,
-//! readable by Foxglove, `ros2 bag` and the official `mcap` libraries.
+//! readable by Foxglove, `ros2 bag` and the official `mcap` libraries. Read with their
+//! chunks uncompressed or compressed by zstd or lz4, as those write them.
 //!
 //! | stream kind | topic | message |
 //! |---|---|---|
