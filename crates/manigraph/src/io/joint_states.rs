@@ -138,13 +138,13 @@ impl JointTopic {
     /// Adds one message at `t` (s): its joints' `names` and its positions, velocities and
     /// efforts (each empty or one per name).
     pub fn add(&mut self, t: f64, names: &[String], values: [&[f64]; 3]) -> Result<(), String> {
-        let read: Vec<usize> = (0..3)
-            .filter(|&f| self.fields.reads(f) && !values[f].is_empty())
-            .collect();
-        if read.is_empty() {
+        // The fields read that the message fills; no allocation, as this runs per message.
+        let fields = self.fields;
+        let read = move |f: &usize| fields.reads(*f) && !values[*f].is_empty();
+        if !(0..3).any(|f| read(&f)) {
             return Ok(());
         }
-        for &f in &read {
+        for f in (0..3).filter(read) {
             if values[f].len() != names.len() {
                 return Err(format!(
                     "{} {} for {} joint names",
@@ -156,7 +156,7 @@ impl JointTopic {
         }
         let (set, order) = self.set_of(names)?;
         let set = &mut self.sets[set];
-        for f in read {
+        for f in (0..3).filter(read) {
             let stream = set.fields[f].get_or_insert_with(|| {
                 Stream::empty(&self.topic, StreamKind::Other, set.names.clone())
             });
