@@ -162,6 +162,7 @@ def read_recording(
     ros_topics: Optional[Mapping[str, _StreamKind]] = None,
     stamps: Literal["header", "log"] = "header",
     joint_fields: Optional[Sequence[Literal["position", "velocity", "effort"]]] = None,
+    urdf: Optional[_Path] = None,
 ) -> dict[str, Stream]:
     """The streams of a robot recording (MCAP of ROS 2 or ROS 1 messages, ROS 1 bag, ROS 2
     bag folder or .db3 file, CSV folder, HIRO trial, LeRobot dataset or Parquet file); of a
@@ -170,8 +171,10 @@ def read_recording(
     streams `tf/FRAME`, in the frame `tf_base` (the root of the tool's tree by default),
     `ros_topics` maps topics of any message type to the kind of the stream each gives,
     read by the definition the recording carries, `stamps` is the time each message is read
-    at: its header's stamp (unset: its log time) or the time the recording logged it, and
-    `joint_fields` lists the JointState fields read beside the positions."""
+    at: its header's stamp (unset: its log time) or the time the recording logged it,
+    `joint_fields` lists the JointState fields read beside the positions, and `urdf` is the
+    robot's URDF file, whose joints at the joint states' positions place its links as
+    frames for `tf_tool`, `tf_object` and `tf_base`."""
 
 def inspect_recording(
     path: _Path,
@@ -184,6 +187,7 @@ def inspect_recording(
     ros_topics: Optional[Mapping[str, _StreamKind]] = None,
     stamps: Literal["header", "log"] = "header",
     joint_fields: Optional[Sequence[Literal["position", "velocity", "effort"]]] = None,
+    urdf: Optional[_Path] = None,
 ) -> Contents:
     """What a recording holds, read as `read_recording` reads it: its streams (without their
     values), and of a ROS recording its /tf transforms, the topics that give no stream and
@@ -223,6 +227,7 @@ def recorded_skills(
     ros_topics: Optional[Mapping[str, _StreamKind]] = None,
     stamps: Literal["header", "log"] = "header",
     joint_fields: Optional[Sequence[Literal["position", "velocity", "effort"]]] = None,
+    urdf: Optional[_Path] = None,
 ) -> list[RecordedSkill]:
     """What the monitor takes from each skill of a recorded execution, read as
     `read_recording` reads it (the same arguments)."""

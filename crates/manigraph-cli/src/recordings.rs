@@ -9,6 +9,7 @@ use manigraph::io::lerobot::LeRobotOptions;
 use manigraph::io::recording::{self, Choice, LeRobotChoice, RecordingFormat as Format};
 use manigraph::io::rosmsg::{Stamps, TopicChoice};
 use manigraph::io::tf::TfChoice;
+use manigraph::io::urdf::RobotDescription;
 use manigraph::signals::{Recording, StreamKind};
 
 /// Multi-stream recording formats.
@@ -91,6 +92,12 @@ pub(crate) struct RosArgs {
     /// tool's transform tree).
     #[arg(long = "tf-base", value_name = "FRAME")]
     base: Option<String>,
+    /// ROS recordings: the robot's URDF file; its joints, at the positions of the
+    /// recording's sensor_msgs/JointState messages, place its links as robot_state_publisher
+    /// would, as frames for --tf-tool, --tf-object and --tf-base (for a recording without
+    /// the robot's /tf).
+    #[arg(long, value_name = "FILE", value_parser = robot_description)]
+    urdf: Option<RobotDescription>,
     /// ROS recordings: a topic of any message type to read by the definition the recording
     /// carries, as one stream of KIND (default other): every number of its messages a
     /// channel named by its field path; a pose takes position.x/y/z and orientation.w/x/y/z,
@@ -126,6 +133,7 @@ impl RosArgs {
             tool: self.tool.clone(),
             object: self.object.clone(),
             base: self.base.clone(),
+            robot: self.urdf.clone(),
         }
     }
 
@@ -145,6 +153,11 @@ impl RosArgs {
     fn is_empty(&self) -> bool {
         self.tf().is_empty() && self.topics().is_empty()
     }
+}
+
+/// `--urdf`: the description the file holds.
+fn robot_description(path: &str) -> Result<RobotDescription, String> {
+    RobotDescription::read(Path::new(path)).map_err(|e| e.to_string())
 }
 
 fn column_kind(text: &str) -> Result<(String, StreamKind), String> {
@@ -200,7 +213,7 @@ impl RecordingChoice {
         }
         if !format.is_some_and(Format::is_ros) && !self.ros.is_empty() {
             bail!(
-                "{}: --tf-tool, --tf-object, --tf-base, --ros-topic, --stamps and --joint-fields are for ROS recordings (MCAP, ROS 1 and ROS 2 bags)",
+                "{}: --tf-tool, --tf-object, --tf-base, --urdf, --ros-topic, --stamps and --joint-fields are for ROS recordings (MCAP, ROS 1 and ROS 2 bags)",
                 path.display()
             );
         }

@@ -892,7 +892,7 @@ fn a_tf_frame_is_the_tool_pose_of_a_ros_recording() {
     ]);
     assert!(
         !ok && stderr.contains(
-            "--tf-tool, --tf-object, --tf-base, --ros-topic, --stamps and --joint-fields are for ROS recordings"
+            "--tf-tool, --tf-object, --tf-base, --urdf, --ros-topic, --stamps and --joint-fields are for ROS recordings"
         ),
         "{stderr}"
     );
@@ -1106,4 +1106,24 @@ fn inspect_reads_the_joint_fields_chosen() {
         stderr.contains("`torque` is not a JointState field (one of position, velocity, effort)"),
         "{stderr}"
     );
+}
+
+#[test]
+fn inspect_places_the_robots_links_by_its_urdf() {
+    let bag = fixtures().join("rosbag2/shared_topics");
+    let urdf = fixtures().join("urdf/arm.urdf");
+    let (bag, urdf) = (bag.to_str().expect("utf-8"), urdf.to_str().expect("utf-8"));
+    let (ok, table, stderr) = manigraph(&["inspect", bag, "--urdf", urdf, "--tf-tool", "tool0"]);
+    assert!(ok, "{stderr}");
+    assert!(
+        table.contains("tf/tool0  pose  200 samples, 10.000 s to 11.990 s"),
+        "{table}"
+    );
+    assert!(table.contains("flange → tool0  static"), "{table}");
+    // Without it the bag has no transforms.
+    let (ok, table, _) = manigraph(&["inspect", bag]);
+    assert!(ok && !table.contains("tool0"), "{table}");
+    let (ok, _, stderr) = manigraph(&["inspect", bag, "--urdf", "no/such.urdf"]);
+    assert!(!ok);
+    assert!(stderr.contains("no/such.urdf: cannot read"), "{stderr}");
 }

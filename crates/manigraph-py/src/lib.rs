@@ -15,6 +15,7 @@
 
 use manigraph::explore::{ArmStop, TactileSignature};
 use manigraph::io::tf::TfChoice;
+use manigraph::io::urdf::RobotDescription;
 use manigraph::io::write_atomic;
 use manigraph::manipulation::{
     Assessment, ManipulationGraph, ManipulationGraphParams, Observation,
@@ -207,9 +208,11 @@ fn segment<'py>(
 /// without a header, or whose stamp is unset, at its log time), or `"log"`, the time the
 /// recording logged it; `joint_fields` lists the fields of `sensor_msgs/JointState` read
 /// beside the positions (`["velocity", "effort"]`: the streams `TOPIC/velocity`,
-/// `TOPIC/effort`).
+/// `TOPIC/effort`); `urdf` is the robot's URDF file, whose joints, at the joint states'
+/// positions, place its links as frames for `tf_tool`, `tf_object` and `tf_base` (as
+/// robot_state_publisher would, for a recording without the robot's `/tf`).
 #[pyfunction]
-#[pyo3(signature = (path, format=None, episode=None, column_kinds=None, tf_tool=None, tf_object=None, tf_base=None, ros_topics=None, stamps="header", joint_fields=None))]
+#[pyo3(signature = (path, format=None, episode=None, column_kinds=None, tf_tool=None, tf_object=None, tf_base=None, ros_topics=None, stamps="header", joint_fields=None, urdf=None))]
 // One argument per Python keyword.
 #[allow(clippy::too_many_arguments)]
 fn read_recording<'py>(
@@ -224,6 +227,7 @@ fn read_recording<'py>(
     ros_topics: Option<BTreeMap<String, String>>,
     stamps: &str,
     joint_fields: Option<Vec<String>>,
+    urdf: Option<PathBuf>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (format, choice) = RecordingKeywords {
         format,
@@ -235,6 +239,7 @@ fn read_recording<'py>(
         ros_topics,
         stamps,
         joint_fields,
+        urdf,
     }
     .choice(&path)?;
     let recording = py
@@ -265,7 +270,7 @@ fn read_recording<'py>(
 /// the topics of messages whose header stamps were unset, read at their log times) — also
 /// where no topic gives a stream, to see which frame to name.
 #[pyfunction]
-#[pyo3(signature = (path, format=None, episode=None, column_kinds=None, tf_tool=None, tf_object=None, tf_base=None, ros_topics=None, stamps="header", joint_fields=None))]
+#[pyo3(signature = (path, format=None, episode=None, column_kinds=None, tf_tool=None, tf_object=None, tf_base=None, ros_topics=None, stamps="header", joint_fields=None, urdf=None))]
 // One argument per Python keyword.
 #[allow(clippy::too_many_arguments)]
 fn inspect_recording<'py>(
@@ -280,6 +285,7 @@ fn inspect_recording<'py>(
     ros_topics: Option<BTreeMap<String, String>>,
     stamps: &str,
     joint_fields: Option<Vec<String>>,
+    urdf: Option<PathBuf>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (format, choice) = RecordingKeywords {
         format,
@@ -291,6 +297,7 @@ fn inspect_recording<'py>(
         ros_topics,
         stamps,
         joint_fields,
+        urdf,
     }
     .choice(&path)?;
     let contents = py
@@ -351,6 +358,7 @@ struct RecordingKeywords<'a> {
     ros_topics: Option<BTreeMap<String, String>>,
     stamps: &'a str,
     joint_fields: Option<Vec<String>>,
+    urdf: Option<PathBuf>,
 }
 
 impl RecordingKeywords<'_> {
@@ -377,11 +385,17 @@ impl RecordingKeywords<'_> {
             ros_topics,
             stamps,
             joint_fields,
+            urdf,
         } = self;
+        let robot = urdf
+            .map(|file| RobotDescription::read(&file))
+            .transpose()
+            .map_err(|e| value_error(format!("urdf: {e}")))?;
         let tf = TfChoice {
             tool: tf_tool,
             object: tf_object,
             base: tf_base,
+            robot,
         };
         let format = match format {
             None => RecordingFormat::infer(path),
@@ -435,7 +449,7 @@ impl RecordingKeywords<'_> {
         let chosen_ros = !tf.is_empty() || !topics.is_empty();
         if chosen_ros && !format.is_some_and(RecordingFormat::is_ros) {
             return Err(value_error(format!(
-                "{}: tf_tool, tf_object, tf_base, ros_topics, stamps and joint_fields are for ROS recordings (MCAP, ROS 1 and ROS 2 bags)",
+                "{}: tf_tool, tf_object, tf_base, urdf, ros_topics, stamps and joint_fields are for ROS recordings (MCAP, ROS 1 and ROS 2 bags)",
                 path.display()
             )));
         }
@@ -671,7 +685,7 @@ fn arm_stop<'py>(
 /// arm stopped against its goal, mm, or None), in the order executed — each ready for
 /// `ManipulationGraph.monitor`.
 #[pyfunction]
-#[pyo3(signature = (path, format=None, episode=None, column_kinds=None, tf_tool=None, tf_object=None, tf_base=None, ros_topics=None, stamps="header", joint_fields=None))]
+#[pyo3(signature = (path, format=None, episode=None, column_kinds=None, tf_tool=None, tf_object=None, tf_base=None, ros_topics=None, stamps="header", joint_fields=None, urdf=None))]
 // One argument per Python keyword.
 #[allow(clippy::too_many_arguments)]
 fn recorded_skills<'py>(
@@ -686,6 +700,7 @@ fn recorded_skills<'py>(
     ros_topics: Option<BTreeMap<String, String>>,
     stamps: &str,
     joint_fields: Option<Vec<String>>,
+    urdf: Option<PathBuf>,
 ) -> PyResult<Bound<'py, PyList>> {
     let (format, choice) = RecordingKeywords {
         format,
@@ -697,6 +712,7 @@ fn recorded_skills<'py>(
         ros_topics,
         stamps,
         joint_fields,
+        urdf,
     }
     .choice(&path)?;
     let recording = py

@@ -163,6 +163,27 @@ def test_read_recording_gives_each_publishers_joints_a_stream():
         manigraph.read_recording(FIXTURES / "rosbag1/shared_topics.bag", joint_fields=["torque"])
 
 
+def test_read_recording_places_the_robots_links_by_its_urdf():
+    bag, urdf = FIXTURES / "rosbag2/shared_topics", FIXTURES / "urdf/arm.urdf"
+    streams = manigraph.read_recording(bag, urdf=urdf, tf_tool="tool0")
+    assert streams["tf/tool0"]["kind"] == "pose"
+    assert streams["tf/tool0"]["values"].shape == (200, 7)
+    # The left finger in the flange: its prismatic joint's shift alone, as the gripper's
+    # driver publishes it (0.02 + 0.0001 g at 10.003 s + 20 ms × g), interpolated between.
+    finger = manigraph.read_recording(bag, urdf=str(urdf), tf_tool="finger_left_link",
+                                      tf_base="flange")["tf/finger_left_link"]
+    t = finger["times"]
+    np.testing.assert_allclose(finger["values"][:, 1], 0.02 + 0.0001 * (t - 10.003) / 0.02,
+                               atol=1e-9)
+    np.testing.assert_allclose(finger["values"][:, 2], 0.05, atol=1e-12)
+    frames = {f["child"] for f in manigraph.inspect_recording(bag, urdf=urdf)["transforms"]}
+    assert "tool0" in frames and "finger_right_link" in frames
+    with pytest.raises(ValueError, match="urdf: .*no_such.urdf: cannot read"):
+        manigraph.read_recording(bag, urdf=FIXTURES / "no_such.urdf")
+    with pytest.raises(ValueError, match="urdf, ros_topics, stamps and joint_fields are for ROS"):
+        manigraph.read_recording(FIXTURES / "hiro_snap/success/S-02", urdf=urdf)
+
+
 def test_read_recording_reads_at_the_stamps_chosen():
     bag = FIXTURES / "rosbag2/unstamped"
     bag_times = 3.0 + 0.02 * np.arange(100)

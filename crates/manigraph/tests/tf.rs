@@ -21,6 +21,7 @@ fn chosen(tool: Option<&str>, object: Option<&str>, base: Option<&str>) -> TfCho
         tool: tool.map(str::to_owned),
         object: object.map(str::to_owned),
         base: base.map(str::to_owned),
+        robot: None,
     }
 }
 
@@ -229,7 +230,8 @@ fn frames_that_cannot_be_placed_are_refused_by_name() {
     };
     let err = recording::read_chosen(&trial, None, &choice).expect_err("not ROS");
     assert!(
-        err.message.contains("/tf frames are for ROS recordings"),
+        err.message
+            .contains("/tf frames and robot descriptions are for ROS recordings"),
         "{err}"
     );
     // Through the reading of any recording, the same as the bag reader's.

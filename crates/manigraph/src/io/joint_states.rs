@@ -225,6 +225,12 @@ impl JointTopic {
     /// (`TOPIC` for a topic of one set, `TOPIC/JOINT` (its first joint) for each of
     /// several), then its velocities and efforts (`…/velocity`, `…/effort`).
     pub fn into_streams(self) -> Vec<Stream> {
+        self.into_fields().into_iter().map(|(_, s)| s).collect()
+    }
+
+    /// As [`Self::into_streams`], each stream with the field it holds (an index into
+    /// [`JointFields::NAMES`]: 0 for positions).
+    pub fn into_fields(self) -> Vec<(usize, Stream)> {
         let many = self.sets.len() > 1;
         let mut out = Vec::new();
         for set in self.sets {
@@ -239,7 +245,7 @@ impl JointTopic {
                         0 => name.clone(),
                         _ => format!("{name}/{}", JointFields::NAMES[f]),
                     };
-                    out.push(stream);
+                    out.push((f, stream));
                 }
             }
         }

@@ -720,11 +720,31 @@ impl RosStreams {
                 .or_default()
                 .extend(chosen.into_stream());
         }
-        for (channel, joints) in std::mem::take(&mut self.joints) {
+        let joints: Vec<(u32, Vec<(usize, Stream)>)> = std::mem::take(&mut self.joints)
+            .into_iter()
+            .map(|(channel, joints)| (channel, joints.into_fields()))
+            .collect();
+        if let Some(robot) = &tf.robot {
+            let positions: Vec<&Stream> = joints
+                .iter()
+                .flat_map(|(_, fields)| fields.iter().filter(|(f, _)| *f == 0).map(|(_, s)| s))
+                .collect();
+            let frames: Vec<&str> = [&tf.tool, &tf.object, &tf.base]
+                .into_iter()
+                .flatten()
+                .map(String::as_str)
+                .collect();
+            robot
+                .add_transforms(&mut self.tf, &positions, &frames)
+                .map_err(|e| {
+                    ReadError::new(path, format!("robot description {}: {e}", robot.name()))
+                })?;
+        }
+        for (channel, fields) in joints {
             self.streams
                 .entry(channel)
                 .or_default()
-                .extend(joints.into_streams());
+                .extend(fields.into_iter().map(|(_, s)| s));
         }
         let mut streams: Vec<Stream> = self.streams.into_values().flatten().collect();
         if tf.base.is_some() && tf.tool.is_none() && tf.object.is_none() {

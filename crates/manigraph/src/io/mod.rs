@@ -19,6 +19,7 @@ pub mod rosbag2;
 pub mod rosmsg;
 pub mod tcpd;
 pub mod tf;
+pub mod urdf;
 
 use std::fmt;
 use std::path::{Path, PathBuf};

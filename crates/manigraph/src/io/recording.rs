@@ -209,7 +209,7 @@ fn checked_format(
     if !format.is_ros() && !choice.tf.is_empty() {
         return Err(ReadError::new(
             path,
-            "/tf frames are for ROS recordings (MCAP, ROS 1 and ROS 2 bags), and this is none",
+            "/tf frames and robot descriptions are for ROS recordings (MCAP, ROS 1 and ROS 2 bags), and this is none",
         ));
     }
     Ok(format)

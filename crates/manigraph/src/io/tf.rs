@@ -12,10 +12,11 @@ use std::collections::BTreeMap;
 
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
 
+use super::urdf::RobotDescription;
 use crate::signals::{Stream, StreamKind};
 
 /// Which frames of a recording's transform tree become pose streams, named `tf/FRAME`.
-#[derive(Debug, Clone, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct TfChoice {
     /// The tool's frame: a [`StreamKind::Pose`] stream.
     pub tool: Option<String>,
@@ -23,6 +24,10 @@ pub struct TfChoice {
     pub object: Option<String>,
     /// The frame both are expressed in; the root of the tool's tree when `None`.
     pub base: Option<String>,
+    /// The robot's description: its joints' transforms, from the recording's joint states,
+    /// join the recording's `/tf` ([`super::urdf`]), as `robot_state_publisher` would
+    /// have published them.
+    pub robot: Option<RobotDescription>,
 }
 
 impl TfChoice {
@@ -91,6 +96,11 @@ impl TfTree {
                 }
             })
             .collect()
+    }
+
+    /// Whether a transform places `frame` (as its child).
+    pub fn places(&self, frame: &str) -> bool {
+        self.edges.contains_key(frame_name(frame))
     }
 
     /// Every frame named, sorted.

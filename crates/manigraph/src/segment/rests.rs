@@ -349,7 +349,10 @@ mod tests {
             motion_onsets(&timed, &[0], &[10], &negative),
             Err(SegmentError::Setting(m)) if m.contains("ahead")
         ));
-        assert_eq!(rests(&timed, &[], &settings).expect("rests"), vec![]);
+        assert_eq!(
+            rests(&timed, &[], &settings).expect("rests"),
+            Vec::<std::ops::Range<usize>>::new()
+        );
     }
 
     #[test]
