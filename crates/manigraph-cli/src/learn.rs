@@ -223,7 +223,7 @@ fn segment_demo(demo: &Demo, args: &LearnArgs) -> Result<DemoSegments> {
             ),
             f if f.is_ros() && args.ros.tf().tool.is_none() => {
                 format!(
-                    "{} (a ROS recording's tool pose is a PoseStamped topic, a /tf frame given by --tf-tool FRAME, or a topic of another type given by --ros-topic TOPIC=pose)",
+                    "{} (a ROS recording's tool pose is a PoseStamped topic, a /tf frame given by --tf-tool FRAME (a link of the robot's URDF, given by --urdf FILE, where only joint states were recorded), or a topic of another type given by --ros-topic TOPIC=pose)",
                     demo.place()
                 )
             }

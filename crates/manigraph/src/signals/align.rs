@@ -149,7 +149,7 @@ impl Alignment {
     /// streams cover, at [`Alignment::rate`] (or on the first non-vibration stream's
     /// timestamps).
     ///
-    /// Pose streams must have 7 channels (x y z w qx qy qz). Returns `None` when the streams
+    /// Pose streams must have 7 channels (x y z qw qx qy qz). Returns `None` when the streams
     /// share no time span.
     pub fn align(&self, recording: &Recording) -> Option<Series> {
         self.align_by_stream(recording).map(|(series, _)| series)

@@ -417,7 +417,7 @@ impl DemoSegmentation {
 fn no_pose_stream(id: &str) -> SkillError {
     SkillError::Recording(
         id.to_owned(),
-        "no end-effector pose stream (x y z w qx qy qz); goal poses need it".into(),
+        "no end-effector pose stream (x y z qw qx qy qz); goal poses need it".into(),
     )
 }
 
