@@ -1127,3 +1127,130 @@ fn inspect_places_the_robots_links_by_its_urdf() {
     assert!(!ok);
     assert!(stderr.contains("no/such.urdf: cannot read"), "{stderr}");
 }
+
+/// The gantry's joint positions (fixtures/urdf/gantry.urdf) that place its tool at the
+/// pose `row` (x y z qw qx qy qz): the position, then yaw, pitch and roll.
+fn gantry_joints(row: &[f64]) -> [f64; 6] {
+    let q = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+        row[3], row[4], row[5], row[6],
+    ));
+    let (roll, pitch, yaw) = q.euler_angles();
+    [row[0], row[1], row[2], yaw, pitch, roll]
+}
+
+#[test]
+fn learn_from_joint_states_and_a_urdf_finds_the_skills_the_tool_pose_gives() {
+    use manigraph::io::mcap;
+    use manigraph::signals::{Stream, StreamKind};
+    let scratch_dir = scratch("learn_urdf");
+    let dir = scratch_dir.path();
+    let sim = dir.join("sim");
+    let (ok, _, stderr) = manigraph(&[
+        "simulate",
+        "--task",
+        "unscrew",
+        "--demos",
+        "3",
+        "--seed",
+        "4",
+        "--out",
+        sim.to_str().expect("utf-8"),
+    ]);
+    assert!(ok, "{stderr}");
+    // Each demonstration twice: with its tool pose and the gantry's joints that place the
+    // tool there, and with the joints alone (the pose left for the URDF to make).
+    let (posed, jointed) = (dir.join("posed"), dir.join("jointed"));
+    for d in [&posed, &jointed] {
+        std::fs::create_dir_all(d).expect("mkdir");
+    }
+    let mut files: Vec<_> = std::fs::read_dir(sim.join("demos"))
+        .expect("demos")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "mcap"))
+        .collect();
+    files.sort();
+    assert_eq!(files.len(), 3);
+    for file in &files {
+        let mut recording = mcap::read(file).unwrap_or_else(|e| panic!("{e}"));
+        let pose = recording
+            .streams
+            .iter()
+            .position(|s| s.kind == StreamKind::Pose)
+            .expect("a tool pose");
+        let tool = &recording.streams[pose];
+        let names = [
+            "gantry_x",
+            "gantry_y",
+            "gantry_z",
+            "gantry_yaw",
+            "gantry_pitch",
+            "gantry_roll",
+        ];
+        let mut joints = Stream::empty(
+            "arm/joints",
+            StreamKind::Other,
+            names.map(str::to_owned).to_vec(),
+        );
+        joints.times = tool.times.clone();
+        joints.values = (0..tool.times.len())
+            .flat_map(|i| gantry_joints(tool.row(i)))
+            .collect();
+        recording.streams.push(joints);
+        let name = file.file_name().expect("name");
+        mcap::write(&posed.join(name), &recording).expect("writes");
+        recording.streams.remove(pose);
+        mcap::write(&jointed.join(name), &recording).expect("writes");
+    }
+    let learn = |demos: &Path, extra: &[&str]| -> serde_json::Value {
+        let out = demos.join("model");
+        let mut args = vec![
+            "learn",
+            demos.to_str().expect("utf-8"),
+            "--out",
+            out.to_str().expect("utf-8"),
+        ];
+        args.extend_from_slice(extra);
+        let (ok, _, stderr) = manigraph(&args);
+        assert!(ok, "{stderr}");
+        serde_json::from_str(&std::fs::read_to_string(out.join("skill_graph.json")).expect("read"))
+            .expect("json")
+    };
+    let urdf = fixtures().join("urdf/gantry.urdf");
+    let by_pose = learn(&posed, &[]);
+    let by_joints = learn(
+        &jointed,
+        &["--urdf", urdf.to_str().expect("utf-8"), "--tf-tool", "tool"],
+    );
+    assert_eq!(by_pose["nodes"].as_array().map(Vec::len), Some(3));
+    assert_eq!(
+        by_pose["nodes"].as_array().map(Vec::len),
+        by_joints["nodes"].as_array().map(Vec::len)
+    );
+    assert_eq!(by_pose["edges"], by_joints["edges"]);
+    let demos = |j: &serde_json::Value| j["demos"].as_array().expect("demos").clone();
+    for (a, b) in demos(&by_pose).iter().zip(&demos(&by_joints)) {
+        let (sa, sb) = (
+            a["segments"].as_array().expect("a"),
+            b["segments"].as_array().expect("b"),
+        );
+        assert_eq!(sa.len(), sb.len(), "{}", a["id"]);
+        for (x, y) in sa.iter().zip(sb) {
+            assert_eq!(
+                (&x["start"], &x["end"], &x["skill"]),
+                (&y["start"], &y["end"], &y["skill"])
+            );
+            let number = |v: &serde_json::Value| v.as_f64().expect("number");
+            let (p, q) = (&x["goal_pose"]["position"], &y["goal_pose"]["position"]);
+            for k in 0..3 {
+                assert!((number(&p[k]) - number(&q[k])).abs() < 1e-9, "{p} {q}");
+            }
+            // One rotation, whatever the quaternion's sign.
+            let (p, q) = (
+                &x["goal_pose"]["orientation"],
+                &y["goal_pose"]["orientation"],
+            );
+            let dot: f64 = (0..4).map(|k| number(&p[k]) * number(&q[k])).sum();
+            assert!((dot.abs() - 1.0).abs() < 1e-9, "{p} {q}");
+        }
+    }
+}
