@@ -11,7 +11,9 @@
 //!
 //! The baseline in the same process is the HIRO text reader; the ratios are what the
 //! Parquet and rosbag2 readers cost against it. The files are read from disk each time (the page
-//! cache holds them). `cargo bench -p manigraph-bench --bench readers`
+//! cache holds them). A second group reads a minute of joint states with and without the
+//! tool pose a URDF makes of them (`joint_states`). `cargo bench -p manigraph-bench --bench
+//! readers`
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use manigraph::io::hiro;
@@ -95,5 +97,55 @@ fn bench(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench);
+/// A minute of an arm's six joint states at 500 Hz (30 000 messages, an MCAP file written
+/// by the project's writer), read as it is — the baseline — and with the tool's pose made
+/// from them by the fixture arm's URDF (`--urdf fixtures/urdf/arm.urdf --tf-tool tool0`):
+/// what the robot description's transforms, composed at every message, cost.
+fn joint_states(c: &mut Criterion) {
+    use manigraph::io::tf::TfChoice;
+    use manigraph::io::urdf::RobotDescription;
+    use manigraph::signals::{Recording, Stream};
+    let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("../fixtures");
+    let robot = RobotDescription::read(&fixtures.join("urdf/arm.urdf")).expect("urdf");
+    let names: Vec<String> = (1..=6).map(|j| format!("arm_joint_{j}")).collect();
+    let mut joints = Stream::empty("joint_states", StreamKind::Other, names);
+    let n = 30_000;
+    joints.times = (0..n).map(|i| i as f64 / 500.0).collect();
+    joints.values = (0..n)
+        .flat_map(|i| (0..6).map(move |j| (0.3 * i as f64 / 500.0 + j as f64).sin()))
+        .collect();
+    let scratch = tempfile::tempdir().expect("tempdir");
+    let file = scratch.path().join("joints.mcap");
+    manigraph::io::mcap::write(
+        &file,
+        &Recording {
+            streams: vec![joints],
+        },
+    )
+    .expect("writes");
+    let with_pose = Choice {
+        tf: TfChoice {
+            tool: Some("tool0".into()),
+            robot: Some(robot),
+            ..TfChoice::default()
+        },
+        ..Choice::default()
+    };
+    let posed = recording::read_chosen(&file, None, &with_pose).expect("reads");
+    assert_eq!(
+        posed.stream(StreamKind::Pose).map(|s| s.times.len()),
+        Some(n)
+    );
+    let mut group = c.benchmark_group("joint_states_60s");
+    group.sample_size(20);
+    group.bench_function("mcap", |b| {
+        b.iter(|| recording::read(&file, None).expect("reads"))
+    });
+    group.bench_function("mcap_urdf_tool_pose", |b| {
+        b.iter(|| recording::read_chosen(&file, None, &with_pose).expect("reads"))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench, joint_states);
 criterion_main!(benches);

@@ -165,6 +165,43 @@ impl TfTree {
         Ok(())
     }
 
+    /// Adds the moving transform placing `child` in `parent` at each of `samples` (time in
+    /// s, transform), in one go: for a transform computed, not read, so with no check of
+    /// each sample (a URDF joint's, [`super::urdf`]).
+    pub(crate) fn add_moving(
+        &mut self,
+        parent: &str,
+        child: &str,
+        samples: Vec<(f64, Isometry3<f64>)>,
+    ) -> Result<(), String> {
+        let (parent, child) = (frame_name(parent), frame_name(child));
+        match self.edges.get_mut(child) {
+            None => {
+                self.edges.insert(
+                    child.to_owned(),
+                    Edge {
+                        parent: parent.to_owned(),
+                        fixed: false,
+                        samples,
+                    },
+                );
+            }
+            Some(edge) if edge.parent != parent => {
+                return Err(format!(
+                    "frame {child} has two parents in the transforms, {} and {parent}",
+                    edge.parent
+                ));
+            }
+            Some(edge) if edge.fixed => {
+                return Err(format!(
+                    "the transform {parent} → {child} is on both /tf and /tf_static"
+                ));
+            }
+            Some(edge) => edge.samples.extend(samples),
+        }
+        Ok(())
+    }
+
     /// The edges from `frame` up to the root of its tree (each named by its child frame).
     fn chain<'a>(&'a self, frame: &'a str) -> Result<Vec<&'a str>, String> {
         let mut chain = Vec::new();
@@ -300,9 +337,12 @@ impl TfTree {
         let (moving_up, moving_down) =
             moving.split_at(up.iter().filter(|c| !self.edges[**c].fixed).count());
         let mut values = Vec::with_capacity(times.len() * 7);
+        // Where each moving edge's samples stand at the time before: the times ascend.
+        let (mut cursors_up, mut cursors_down) =
+            (vec![0; moving_up.len()], vec![0; moving_down.len()]);
         for &t in &times {
-            let frame_in_ancestor = compose(&up, &self.edges, moving_up, t);
-            let base_in_ancestor = compose(&down, &self.edges, moving_down, t);
+            let frame_in_ancestor = compose(&up, &self.edges, moving_up, &mut cursors_up, t);
+            let base_in_ancestor = compose(&down, &self.edges, moving_down, &mut cursors_down, t);
             let pose = base_in_ancestor.inverse() * frame_in_ancestor;
             let (p, q) = (pose.translation.vector, pose.rotation.into_inner());
             values.extend_from_slice(&[p.x, p.y, p.z, q.w, q.i, q.j, q.k]);
@@ -322,14 +362,15 @@ impl TfTree {
 
 /// The pose of a chain's first frame in its ancestor at `t`: its edges (frame first)
 /// composed from the ancestor down, the moving ones' samples taken from `moving` in chain
-/// order, the static ones' last value.
+/// order (each with its cursor, [`interpolate`]), the static ones' last value.
 fn compose(
     chain: &[&str],
     edges: &BTreeMap<String, Edge>,
     moving: &[Vec<(f64, Isometry3<f64>)>],
+    cursors: &mut [usize],
     t: f64,
 ) -> Isometry3<f64> {
-    let mut next_moving = moving.iter();
+    let mut next_moving = moving.iter().zip(cursors.iter_mut());
     let transforms: Vec<Isometry3<f64>> = chain
         .iter()
         .map(|child| {
@@ -339,7 +380,9 @@ fn compose(
             } else {
                 next_moving
                     .next()
-                    .map_or(Isometry3::identity(), |s| interpolate(s, t))
+                    .map_or(Isometry3::identity(), |(s, cursor)| {
+                        interpolate(s, t, cursor)
+                    })
             }
         })
         .collect();
@@ -350,9 +393,15 @@ fn compose(
 }
 
 /// The transform at `t` from samples sorted by time with `t` within their span: the sample
-/// itself at its stamp, else the two about it interpolated.
-fn interpolate(samples: &[(f64, Isometry3<f64>)], t: f64) -> Isometry3<f64> {
-    let i = samples.partition_point(|(s, _)| *s <= t);
+/// itself at its stamp, else the two about it interpolated. `cursor` is the number of
+/// samples at or before the time asked for last, no later than `t`: it moves on from there,
+/// so that a stream of ascending times walks the samples once instead of searching them
+/// each time.
+fn interpolate(samples: &[(f64, Isometry3<f64>)], t: f64, cursor: &mut usize) -> Isometry3<f64> {
+    while *cursor < samples.len() && samples[*cursor].0 <= t {
+        *cursor += 1;
+    }
+    let i = *cursor;
     if i == 0 {
         return samples[0].1;
     }

@@ -333,6 +333,7 @@ impl RobotDescription {
                 continue;
             };
             let d = stream.channels.len();
+            let mut samples = Vec::with_capacity(stream.times.len());
             for (row, &time) in stream.times.iter().enumerate() {
                 let q = stream.values[row * d + column];
                 if !q.is_finite() {
@@ -341,9 +342,9 @@ impl RobotDescription {
                         joint.name, stream.name
                     ));
                 }
-                let (t, r) = parts(&joint.transform(multiplier * q + offset));
-                tree.add(&joint.parent, &joint.child, time, t, r, false)?;
+                samples.push((time, joint.transform(multiplier * q + offset)));
             }
+            tree.add_moving(&joint.parent, &joint.child, samples)?;
         }
         Ok(())
     }
