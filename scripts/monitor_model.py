@@ -60,6 +60,13 @@ outcome instead of its (skill, mode) state's majority. Other variants change one
     V+stopball (V any variant) the gate as a ball about each of the class's training
                stops, its radius the class's largest gap between neighbouring stops, at
                least 0.5 mm (measured and not kept)
+    V+stoptol  (V any variant) the gate as each axis's two-sided normal tolerance
+               interval of the class's training stops, mean ± k(n)·sd holding
+               MONITOR_TOL_COVER (0.99) of the stops with confidence
+               MONITOR_TOL_CONFIDENCE (0.95), k by Howe's approximation, at least
+               MONITOR_TOL_FLOOR_MM (0.05 mm); the range gate for a class of fewer than 3
+               stops; with MONITOR_TOL_BOTH set, the stop must lie within both the range
+               and the interval (measured and not kept)
     V+fmax     (V own, own_reach or own_between) beside a training failure, the larger of
                the skill's novelty distance and that failure's class's (`class`)
                (measured and not kept)
@@ -168,8 +175,46 @@ STOP_MARGIN_FLOOR_MM = float(os.environ.get("MONITOR_STOP_FLOOR_MM", "0.5"))
 STOP_MARGIN_SHARE = 0.5
 
 
-def stop_gated(training, monitor, ball=False):
-    """`monitor` with the stop gate (variant `V+stop`, or `V+stopball` if `ball`)."""
+TOL_COVER = float(os.environ.get("MONITOR_TOL_COVER", "0.99"))
+TOL_CONFIDENCE = float(os.environ.get("MONITOR_TOL_CONFIDENCE", "0.95"))
+TOL_FLOOR_MM = float(os.environ.get("MONITOR_TOL_FLOOR_MM", "0.05"))
+
+
+def normal_quantile(q):
+    """The standard normal's quantile (Acklam's rational approximation, |error| < 1.2e-9)."""
+    a = [-3.969683028665376e+01, 2.209460984245205e+02, -2.759285104469687e+02,
+         1.383577518672690e+02, -3.066479806614716e+01, 2.506628277459239e+00]
+    b = [-5.447609879822406e+01, 1.615858368580409e+02, -1.556989798598866e+02,
+         6.680131188771972e+01, -1.328068155288572e+01]
+    c = [-7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e+00,
+         -2.549732539343734e+00, 4.374664141464968e+00, 2.938163982698783e+00]
+    d = [7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00,
+         3.754408661907416e+00]
+    if q < 0.02425:
+        t = np.sqrt(-2 * np.log(q))
+        return (((((c[0]*t+c[1])*t+c[2])*t+c[3])*t+c[4])*t+c[5]) / ((((d[0]*t+d[1])*t+d[2])*t+d[3])*t+1)
+    if q > 1 - 0.02425:
+        return -normal_quantile(1 - q)
+    t = q - 0.5
+    r = t * t
+    return (((((a[0]*r+a[1])*r+a[2])*r+a[3])*r+a[4])*r+a[5])*t / (((((b[0]*r+b[1])*r+b[2])*r+b[3])*r+b[4])*r+1)
+
+
+def tolerance_factor(n):
+    """Howe's two-sided normal tolerance factor: mean ± k·sd holds TOL_COVER of the
+    population with confidence TOL_CONFIDENCE, from n samples (the χ² quantile by
+    Wilson–Hilferty)."""
+    nu = n - 1
+    z = normal_quantile((1 + TOL_COVER) / 2)
+    zc = normal_quantile(1 - TOL_CONFIDENCE)
+    chi2 = nu * (1 - 2 / (9 * nu) + zc * np.sqrt(2 / (9 * nu))) ** 3
+    return np.sqrt(nu * (1 + 1 / n) * z * z / max(chi2, 1e-12))
+
+
+def stop_gated(training, monitor, ball=False, tolerance=False):
+    """`monitor` with the stop gate (variant `V+stop`, `V+stopball` if `ball`, `V+stoptol`
+    if `tolerance`: each axis's tolerance interval, mean ± k(n)·sd, at least
+    TOL_FLOOR_MM, the range gate where a class has one stop)."""
     stops = collections.defaultdict(list)
     for r in training:
         if r.get("stop") is not None:
@@ -184,6 +229,14 @@ def stop_gated(training, monitor, ball=False):
         lo, hi = np.min(v, 0), np.max(v, 0)
         margin = np.maximum(STOP_MARGIN_FLOOR_MM, STOP_MARGIN_SHARE * (hi - lo))
         box[k] = (lo - margin, hi + margin)
+        if tolerance and len(v) > 2:
+            mean, sd = np.mean(v, 0), np.std(v, 0, ddof=1)
+            half = np.maximum(TOL_FLOOR_MM, tolerance_factor(len(v)) * sd)
+            if os.environ.get("MONITOR_TOL_BOTH"):
+                lo, hi = box[k]
+                box[k] = (np.maximum(lo, mean - half), np.minimum(hi, mean + half))
+            else:
+                box[k] = (mean - half, mean + half)
 
     def gated(skill, values, stop=None):
         label = monitor(skill, values, stop)
@@ -203,6 +256,8 @@ def learn(training, variant):
     """The monitor: a function (skill, values[, stop]) -> label ("novel", "success" or a kind)."""
     if variant.endswith("+stop"):
         return stop_gated(training, learn(training, variant[: -len("+stop")]))
+    if variant.endswith("+stoptol"):
+        return stop_gated(training, learn(training, variant[: -len("+stoptol")]), tolerance=True)
     if variant.endswith("+stopball"):
         return stop_gated(training, learn(training, variant[: -len("+stopball")]), ball=True)
     if variant == "gauss":
@@ -372,7 +427,7 @@ def main():
     if len(sys.argv) < 3:
         sys.exit(__doc__)
     variant = sys.argv[1]
-    base = variant.removesuffix("+stopball").removesuffix("+stop")
+    base = variant.removesuffix("+stopball").removesuffix("+stoptol").removesuffix("+stop")
     if base not in ("global", "skill", "within", "successes", "class", "quantile", "reach",
                        "gauss", "own", "own_reach", "own2", "own_between",
                        "own_between_mode") \
