@@ -457,6 +457,17 @@ mod tests {
     }
 
     #[test]
+    fn a_document_cut_short_anywhere_is_refused_never_read_nor_a_panic() {
+        // A file cut short (a copy stopped half-way) is refused, not read as a robot of
+        // fewer joints.
+        let read: Vec<usize> = (0..ARM.len())
+            .filter(|&end| RobotDescription::parse(&ARM[..end]).is_ok())
+            .collect();
+        assert_eq!(read, Vec::<usize>::new());
+        assert!(RobotDescription::parse(ARM).is_ok());
+    }
+
+    #[test]
     fn refusals_name_the_joint_or_link() {
         let refused = |text: &str| RobotDescription::parse(text).expect_err("refused");
         assert!(
