@@ -11,6 +11,7 @@ import numpy.typing as npt
 __all__ = [
     "__version__",
     "segment",
+    "OnlineSegmenter",
     "read_recording",
     "inspect_recording",
     "lerobot_episodes",
@@ -150,6 +151,38 @@ def segment(
     online: bool = False,
 ) -> npt.NDArray[np.int64]:
     """The indices where segments begin, as `manigraph segment` finds them."""
+
+@final
+class OnlineSegmenter:
+    """Changepoints decided as the samples come (one `update` per sample), each `lag`
+    samples after it happened, as `segment(..., online=True)` decides them; `calibration`
+    (a few seconds of the stream's channels) sets the z-score and the prior."""
+
+    def __new__(
+        cls,
+        calibration: _Floats,
+        period: Optional[float] = None,
+        hazard: Union[int, float, str, None] = None,
+        model: Literal["niw", "diag"] = "niw",
+        mean: Literal["constant", "linear", "mixed"] = "mixed",
+        exact: bool = False,
+        lag: int = 10,
+    ) -> "OnlineSegmenter": ...
+    def update(self, row: _Floats) -> npt.NDArray[np.int64]:
+        """Takes one sample; the changepoints decided with it."""
+    def update_many(self, rows: _Floats) -> npt.NDArray[np.int64]:
+        """Takes a block of samples (rows); the changepoints decided with them."""
+    @property
+    def changepoints(self) -> npt.NDArray[np.int64]:
+        """Every changepoint decided so far."""
+    def finish(self) -> npt.NDArray[np.int64]:
+        """The changepoints so far and the current segment's start if not yet decided."""
+    @property
+    def samples(self) -> int:
+        """How many samples it has taken."""
+    @property
+    def run_length(self) -> int:
+        """How long ago (samples) the most probable current segment began."""
 
 def read_recording(
     path: _Path,

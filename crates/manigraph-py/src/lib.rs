@@ -119,6 +119,42 @@ fn hazard_of(obj: &Bound<'_, PyAny>) -> PyResult<Hazard> {
     Hazard::parse(&text).map_err(|e| value_error(format!("hazard: {e}")))
 }
 
+/// The segmenter's settings for the z-scored `series`: its defaults (with times, the hazard
+/// in seconds) with the keywords of `segment` over them.
+fn settings_of(
+    series: &Series,
+    hazard: Option<&Bound<'_, PyAny>>,
+    model: &str,
+    mean: &str,
+    exact: bool,
+) -> PyResult<SegmentSettings> {
+    let base = SegmentSettings::default_for(series);
+    Ok(SegmentSettings {
+        hazard: hazard.map(hazard_of).transpose()?.unwrap_or(base.hazard),
+        covariance: match model {
+            "niw" => Covariance::Full,
+            "diag" => Covariance::Diagonal,
+            other => {
+                return Err(value_error(format!(
+                    "model: {other:?} is not \"niw\" or \"diag\""
+                )));
+            }
+        },
+        mean: match mean {
+            "constant" => MeanModel::Constant,
+            "linear" => MeanModel::Linear,
+            "mixed" => MeanModel::Mixed,
+            other => {
+                return Err(value_error(format!(
+                    "mean: {other:?} is not \"constant\", \"linear\" or \"mixed\""
+                )));
+            }
+        },
+        pruning: if exact { None } else { base.pruning },
+        ..base
+    })
+}
+
 /// Changepoints of `values` by Bayesian online changepoint detection, as
 /// `manigraph segment` finds them: the series z-scored, the segmenter's defaults for it
 /// (with `times`, the hazard in seconds), the offline MAP segmentation — or with
@@ -144,31 +180,7 @@ fn segment<'py>(
     online: bool,
 ) -> PyResult<Bound<'py, PyArray1<i64>>> {
     let series = series_of(values, times)?.standardized();
-    let base = SegmentSettings::default_for(&series);
-    let settings = SegmentSettings {
-        hazard: hazard.map(hazard_of).transpose()?.unwrap_or(base.hazard),
-        covariance: match model {
-            "niw" => Covariance::Full,
-            "diag" => Covariance::Diagonal,
-            other => {
-                return Err(value_error(format!(
-                    "model: {other:?} is not \"niw\" or \"diag\""
-                )));
-            }
-        },
-        mean: match mean {
-            "constant" => MeanModel::Constant,
-            "linear" => MeanModel::Linear,
-            "mixed" => MeanModel::Mixed,
-            other => {
-                return Err(value_error(format!(
-                    "mean: {other:?} is not \"constant\", \"linear\" or \"mixed\""
-                )));
-            }
-        },
-        pruning: if exact { None } else { base.pruning },
-        ..base
-    };
+    let settings = settings_of(&series, hazard, model, mean, exact)?;
     let params = settings.params_for(&series).map_err(value_error)?;
     let mut detector: Bocpd = params.build().map_err(value_error)?;
     let changepoints = py
@@ -750,6 +762,195 @@ fn save_text(path: &Path, text: &str) -> PyResult<()> {
 }
 
 /// A skill graph, as `manigraph learn` writes it (`skill_graph.json`).
+/// Changepoints decided as the samples come, for a robot's live streams: one `update` per
+/// sample (or `update_many` per block of them), each returning the changepoints decided
+/// with it — each `lag` samples after it happened, when the most probable segment then began
+/// exactly that long ago, as `segment(..., online=True)` decides them.
+///
+/// `calibration` (rows are samples, the channels of the stream to come) sets what a batch
+/// segmentation takes from the whole series: each channel's mean and scale for the z-score,
+/// and the prior's noise — a few seconds of the robot's typical signals (not fed to the
+/// detector). `period` (s) gives the calibration a time base, so that `hazard` may be in
+/// seconds (`"2.5s"`); `hazard`, `model`, `mean` and `exact` are `segment`'s.
+///
+/// ```python
+/// seg = manigraph.OnlineSegmenter(calibration, period=0.01, hazard="1.5s")
+/// for row in stream:          # each a 1-D array of the calibration's channels
+///     for c in seg.update(row):
+///         print("a new segment began at sample", c)
+/// ```
+#[pyclass(name = "OnlineSegmenter", module = "manigraph")]
+struct PyOnlineSegmenter {
+    detector: Bocpd,
+    mean: Vec<f64>,
+    std: Vec<f64>,
+    /// How many of the detector's online changepoints were returned already.
+    returned: usize,
+    /// The z-scored row, reused.
+    row: Vec<f64>,
+    /// The most probable run length after the last sample.
+    run_length: usize,
+}
+
+#[pymethods]
+impl PyOnlineSegmenter {
+    #[new]
+    #[pyo3(signature = (calibration, period=None, hazard=None, model="niw", mean="mixed", exact=false, lag=10))]
+    // One Rust argument per Python keyword argument.
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        calibration: &Bound<'_, PyAny>,
+        period: Option<f64>,
+        hazard: Option<&Bound<'_, PyAny>>,
+        model: &str,
+        mean: &str,
+        exact: bool,
+        lag: usize,
+    ) -> PyResult<Self> {
+        let mut series = series_of(calibration, None)?;
+        if let Some(period) = period {
+            if !(period.is_finite() && period > 0.0) {
+                return Err(value_error(format!(
+                    "period: expected a time > 0 s, got {period}"
+                )));
+            }
+            series.times = Some((0..series.n_obs()).map(|i| i as f64 * period).collect());
+        }
+        let scale = series.standardization();
+        let series = series.standardized();
+        let settings = SegmentSettings {
+            decision_lag: lag,
+            ..settings_of(&series, hazard, model, mean, exact)?
+        };
+        let params = settings.params_for(&series).map_err(value_error)?;
+        let detector = params.build().map_err(value_error)?;
+        Ok(Self {
+            row: vec![0.0; scale.mean.len()],
+            detector,
+            mean: scale.mean,
+            std: scale.std,
+            returned: 0,
+            run_length: 0,
+        })
+    }
+
+    /// Takes one sample (a 1-D array of the calibration's channels, NaN for a missing
+    /// value); returns the changepoints decided with it (sample indices from 0, the first
+    /// sample given), usually none.
+    fn update<'py>(
+        &mut self,
+        py: Python<'py>,
+        row: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<i64>>> {
+        let values = floats(row, "row")?;
+        self.step(&values, 0)?;
+        Ok(self.decided().into_pyarray(py))
+    }
+
+    /// Takes a block of samples (rows are samples); returns the changepoints decided with
+    /// them.
+    fn update_many<'py>(
+        &mut self,
+        py: Python<'py>,
+        rows: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<i64>>> {
+        let block = float_array(rows, "rows")?;
+        let view = block.as_array();
+        let d = self.mean.len();
+        let [n, width] = match *view.shape() {
+            [n] if d == 1 => [n, 1],
+            [n, width] => [n, width],
+            _ => {
+                return Err(value_error(format!(
+                    "rows: expected a 2-D array of {d} columns, got shape {:?}",
+                    view.shape()
+                )));
+            }
+        };
+        if width != d {
+            return Err(value_error(format!(
+                "rows: {width} columns, the calibration has {d}"
+            )));
+        }
+        let values: Vec<f64> = view.iter().copied().collect();
+        for i in 0..n {
+            self.step(&values[i * d..(i + 1) * d], i)?;
+        }
+        Ok(self.decided().into_pyarray(py))
+    }
+
+    /// Every changepoint decided so far.
+    #[getter]
+    fn changepoints<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
+        let all: Vec<i64> = self
+            .detector
+            .online_changepoints()
+            .iter()
+            .map(|&c| c as i64)
+            .collect();
+        all.into_pyarray(py)
+    }
+
+    /// The changepoints decided so far and, at the end of a stream, the start of the
+    /// current segment where it began too recently to be decided yet.
+    fn finish<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
+        let all: Vec<i64> = self
+            .detector
+            .finish_online()
+            .into_iter()
+            .map(|c| c as i64)
+            .collect();
+        all.into_pyarray(py)
+    }
+
+    /// How many samples it has taken.
+    #[getter]
+    fn samples(&self) -> usize {
+        self.detector.len()
+    }
+
+    /// How long ago (in samples) the most probable current segment began.
+    #[getter]
+    fn run_length(&self) -> usize {
+        self.run_length
+    }
+}
+
+impl PyOnlineSegmenter {
+    /// Steps the detector by one sample (`at`: its row in a block, for errors).
+    fn step(&mut self, values: &[f64], at: usize) -> PyResult<()> {
+        let d = self.mean.len();
+        if values.len() != d {
+            return Err(value_error(format!(
+                "row: {} values, the calibration has {d} channels",
+                values.len()
+            )));
+        }
+        if let Some(j) = values.iter().position(|v| v.is_infinite()) {
+            return Err(value_error(format!(
+                "row {at}: column {j} is infinite (NaN marks a missing value)"
+            )));
+        }
+        for (j, v) in values.iter().enumerate() {
+            self.row[j] = (v - self.mean[j]) / self.std[j];
+        }
+        self.run_length = self
+            .detector
+            .step(&self.row)
+            .map_err(value_error)?
+            .map_run_length();
+        Ok(())
+    }
+
+    /// The online changepoints not returned yet.
+    fn decided(&mut self) -> Vec<i64> {
+        let all = self.detector.online_changepoints();
+        let new = all[self.returned..].iter().map(|&c| c as i64).collect();
+        self.returned = all.len();
+        new
+    }
+}
+
 #[pyclass(name = "SkillGraph", module = "manigraph", frozen)]
 struct PySkillGraph {
     graph: SkillGraph,
@@ -988,6 +1189,7 @@ fn manigraph_py(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(tactile_signature, m)?)?;
     m.add_function(wrap_pyfunction!(arm_stop, m)?)?;
     m.add_function(wrap_pyfunction!(recorded_skills, m)?)?;
+    m.add_class::<PyOnlineSegmenter>()?;
     m.add_class::<PySkillGraph>()?;
     m.add_class::<PyManipulationGraph>()?;
     Ok(())

@@ -59,6 +59,50 @@ def test_segment_refuses_bad_input_by_name():
         manigraph.segment(steps(), hazard="soon")
 
 
+def test_online_segmenter_decides_what_segment_decides_online():
+    x = steps()
+    times = np.arange(len(x)) * 0.01
+    # Calibrated on the whole series, it z-scores and sets its prior as `segment` does.
+    seg = manigraph.OnlineSegmenter(x, period=0.01, hazard="1.5s")
+    decided = [(i, c) for i, row in enumerate(x) for c in seg.update(row)]
+    batch = manigraph.segment(x, times=times, hazard="1.5s", online=True)
+    assert [c for _, c in decided] == list(seg.changepoints) == list(batch)
+    assert len(batch) == 2
+    # Each decided the lag (10 samples) after it happened.
+    assert all(i == c + 10 for i, c in decided)
+    assert seg.samples == len(x) and seg.run_length == len(x) - 1 - batch[-1]
+    # In blocks, the same; and the end of a stream gives the segment too recent to decide.
+    blocks = manigraph.OnlineSegmenter(x, period=0.01, hazard="1.5s")
+    found = np.concatenate([blocks.update_many(x[i:i + 64]) for i in range(0, len(x), 64)])
+    assert list(found) == list(batch)
+    cut = manigraph.OnlineSegmenter(x, period=0.01, hazard="1.5s")
+    cut.update_many(x[:305])
+    assert list(cut.changepoints) == [batch[0]]
+    assert list(cut.finish()) == list(manigraph.segment(x[:305], times=times[:305],
+                                                        hazard="1.5s", online=True))
+
+
+def test_online_segmenter_calibrated_on_a_rest_finds_the_steps_after_it():
+    x = steps(5)
+    seg = manigraph.OnlineSegmenter(x[:100], hazard=150)
+    found = seg.update_many(x)
+    assert len(found) == 2 and abs(found[0] - 150) <= 3 and abs(found[1] - 300) <= 3
+
+
+def test_online_segmenter_refuses_bad_input_by_name():
+    seg = manigraph.OnlineSegmenter(steps())
+    with pytest.raises(ValueError, match="row: 3 values, the calibration has 2 channels"):
+        seg.update([0.0, 1.0, 2.0])
+    with pytest.raises(ValueError, match="column 1 is infinite"):
+        seg.update([0.0, float("inf")])
+    with pytest.raises(ValueError, match="rows: 3 columns, the calibration has 2"):
+        seg.update_many(np.zeros((4, 3)))
+    with pytest.raises(ValueError, match="period: expected a time > 0 s"):
+        manigraph.OnlineSegmenter(steps(), period=0.0)
+    with pytest.raises(ValueError, match="model"):
+        manigraph.OnlineSegmenter(steps(), model="gauss")
+
+
 @pytest.mark.skipif(BIN is None, reason="MANIGRAPH_BIN not set")
 def test_segment_agrees_with_the_command_line(tmp_path):
     x = steps(11)
