@@ -21,7 +21,7 @@ use manigraph::manipulation::{
     Assessment, ManipulationGraph, ManipulationGraphParams, Observation,
 };
 use manigraph::segment::defaults::{Hazard, MeanModel, SegmentSettings};
-use manigraph::segment::{Bocpd, Covariance};
+use manigraph::segment::{Bocpd, Covariance, StreamSegmenter};
 use manigraph::signals::{Series, StreamKind};
 use manigraph::skills::SkillGraph;
 use numpy::ndarray::Array2;
@@ -781,15 +781,14 @@ fn save_text(path: &Path, text: &str) -> PyResult<()> {
 /// ```
 #[pyclass(name = "OnlineSegmenter", module = "manigraph")]
 struct PyOnlineSegmenter {
-    detector: Bocpd,
-    mean: Vec<f64>,
-    std: Vec<f64>,
-    /// How many of the detector's online changepoints were returned already.
-    returned: usize,
-    /// The z-scored row, reused.
-    row: Vec<f64>,
-    /// The most probable run length after the last sample.
-    run_length: usize,
+    stream: StreamSegmenter,
+}
+
+fn indices<'py>(py: Python<'py>, c: &[usize]) -> Bound<'py, PyArray1<i64>> {
+    c.iter()
+        .map(|&c| c as i64)
+        .collect::<Vec<_>>()
+        .into_pyarray(py)
 }
 
 #[pymethods]
@@ -816,22 +815,12 @@ impl PyOnlineSegmenter {
             }
             series.times = Some((0..series.n_obs()).map(|i| i as f64 * period).collect());
         }
-        let scale = series.standardization();
-        let series = series.standardized();
         let settings = SegmentSettings {
             decision_lag: lag,
             ..settings_of(&series, hazard, model, mean, exact)?
         };
-        let params = settings.params_for(&series).map_err(value_error)?;
-        let detector = params.build().map_err(value_error)?;
-        Ok(Self {
-            row: vec![0.0; scale.mean.len()],
-            detector,
-            mean: scale.mean,
-            std: scale.std,
-            returned: 0,
-            run_length: 0,
-        })
+        let stream = StreamSegmenter::new(&series, &settings).map_err(value_error)?;
+        Ok(Self { stream })
     }
 
     /// Takes one sample (a 1-D array of the calibration's channels, NaN for a missing
@@ -843,8 +832,11 @@ impl PyOnlineSegmenter {
         row: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<i64>>> {
         let values = floats(row, "row")?;
-        self.step(&values, 0)?;
-        Ok(self.decided().into_pyarray(py))
+        let decided = self
+            .stream
+            .update(&values)
+            .map_err(|e| value_error(format!("row: {e}")))?;
+        Ok(indices(py, decided))
     }
 
     /// Takes a block of samples (rows are samples); returns the changepoints decided with
@@ -856,7 +848,7 @@ impl PyOnlineSegmenter {
     ) -> PyResult<Bound<'py, PyArray1<i64>>> {
         let block = float_array(rows, "rows")?;
         let view = block.as_array();
-        let d = self.mean.len();
+        let d = self.stream.dim();
         let [n, width] = match *view.shape() {
             [n] if d == 1 => [n, 1],
             [n, width] => [n, width],
@@ -873,81 +865,39 @@ impl PyOnlineSegmenter {
             )));
         }
         let values: Vec<f64> = view.iter().copied().collect();
+        let mut decided = Vec::new();
         for i in 0..n {
-            self.step(&values[i * d..(i + 1) * d], i)?;
+            let new = self
+                .stream
+                .update(&values[i * d..(i + 1) * d])
+                .map_err(|e| value_error(format!("rows[{i}]: {e}")))?;
+            decided.extend_from_slice(new);
         }
-        Ok(self.decided().into_pyarray(py))
+        Ok(indices(py, &decided))
     }
 
     /// Every changepoint decided so far.
     #[getter]
     fn changepoints<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
-        let all: Vec<i64> = self
-            .detector
-            .online_changepoints()
-            .iter()
-            .map(|&c| c as i64)
-            .collect();
-        all.into_pyarray(py)
+        indices(py, self.stream.changepoints())
     }
 
     /// The changepoints decided so far and, at the end of a stream, the start of the
     /// current segment where it began too recently to be decided yet.
     fn finish<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
-        let all: Vec<i64> = self
-            .detector
-            .finish_online()
-            .into_iter()
-            .map(|c| c as i64)
-            .collect();
-        all.into_pyarray(py)
+        indices(py, &self.stream.finish())
     }
 
     /// How many samples it has taken.
     #[getter]
     fn samples(&self) -> usize {
-        self.detector.len()
+        self.stream.samples()
     }
 
     /// How long ago (in samples) the most probable current segment began.
     #[getter]
     fn run_length(&self) -> usize {
-        self.run_length
-    }
-}
-
-impl PyOnlineSegmenter {
-    /// Steps the detector by one sample (`at`: its row in a block, for errors).
-    fn step(&mut self, values: &[f64], at: usize) -> PyResult<()> {
-        let d = self.mean.len();
-        if values.len() != d {
-            return Err(value_error(format!(
-                "row: {} values, the calibration has {d} channels",
-                values.len()
-            )));
-        }
-        if let Some(j) = values.iter().position(|v| v.is_infinite()) {
-            return Err(value_error(format!(
-                "row {at}: column {j} is infinite (NaN marks a missing value)"
-            )));
-        }
-        for (j, v) in values.iter().enumerate() {
-            self.row[j] = (v - self.mean[j]) / self.std[j];
-        }
-        self.run_length = self
-            .detector
-            .step(&self.row)
-            .map_err(value_error)?
-            .map_run_length();
-        Ok(())
-    }
-
-    /// The online changepoints not returned yet.
-    fn decided(&mut self) -> Vec<i64> {
-        let all = self.detector.online_changepoints();
-        let new = all[self.returned..].iter().map(|&c| c as i64).collect();
-        self.returned = all.len();
-        new
+        self.stream.run_length()
     }
 }
 

@@ -91,9 +91,9 @@ def test_online_segmenter_calibrated_on_a_rest_finds_the_steps_after_it():
 
 def test_online_segmenter_refuses_bad_input_by_name():
     seg = manigraph.OnlineSegmenter(steps())
-    with pytest.raises(ValueError, match="row: 3 values, the calibration has 2 channels"):
+    with pytest.raises(ValueError, match="row: a sample has 3 values, the detector expects 2"):
         seg.update([0.0, 1.0, 2.0])
-    with pytest.raises(ValueError, match="column 1 is infinite"):
+    with pytest.raises(ValueError, match="row: sample 0: channel 1 is infinite"):
         seg.update([0.0, float("inf")])
     with pytest.raises(ValueError, match="rows: 3 columns, the calibration has 2"):
         seg.update_many(np.zeros((4, 3)))

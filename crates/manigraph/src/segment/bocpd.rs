@@ -511,6 +511,12 @@ impl Bocpd {
         }
     }
 
+    /// How many samples after a changepoint the online read-out decides it
+    /// ([`BocpdParams::decision_lag`]).
+    pub fn decision_lag(&self) -> usize {
+        self.lag
+    }
+
     /// Changepoints decided online so far, each `decision_lag` samples after it happened.
     pub fn online_changepoints(&self) -> &[usize] {
         &self.online

@@ -5,7 +5,9 @@
 //! the offline MAP segmentation ([`Bocpd::map_changepoints`], Viterbi over run lengths).
 //! [`earliest_onsets`] moves changepoints back to where one group of channels alone saw the
 //! change begin; [`motion_onsets`] moves them to where the motion after a rest begins
-//! ([`rests`]); [`best_split`] finds the one best changepoint inside a stretch.
+//! ([`rests`]); [`best_split`] finds the one best changepoint inside a stretch;
+//! [`StreamSegmenter`] decides changepoints sample by sample on a live stream, z-scored by a
+//! calibration.
 //! [`defaults`] holds the documented default settings used by the command line.
 
 mod bocpd;
@@ -15,12 +17,14 @@ mod onsets;
 mod prior;
 mod rests;
 mod split;
+mod stream;
 
 pub use bocpd::{Bocpd, BocpdParams, Pruning, RunLengthPosterior, map_segmentation};
 pub use onsets::earliest_onsets;
 pub use prior::{Covariance, ModelSpec, Prior, Trend};
 pub use rests::{RestSettings, motion_onsets, rests};
 pub use split::best_split;
+pub use stream::StreamSegmenter;
 
 /// What can go wrong in segmentation.
 #[derive(Debug, thiserror::Error, PartialEq)]
