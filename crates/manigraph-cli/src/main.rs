@@ -13,6 +13,7 @@ mod plot;
 mod recordings;
 mod segment;
 mod simulate;
+mod stream;
 
 use clap::{Parser, Subcommand};
 
@@ -32,6 +33,9 @@ enum Command {
     /// Find changepoints in a series or recording (TCPD JSON, CSV, HIRO trial, MCAP, ROS 2 or
     /// ROS 1 bag, LeRobot dataset, folder of CSV streams).
     Segment(segment::SegmentArgs),
+    /// Decide changepoints as CSV rows come in (a file, or a pipe on standard input), each
+    /// printed as a JSON line when decided.
+    Stream(stream::StreamArgs),
     /// Segment every TCPD series below DIR with the default setting and score it.
     ScoreTcpd(segment::ScoreArgs),
     /// Segment the successful demonstrations in DIR and learn the skill graph.
@@ -60,6 +64,7 @@ fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Segment(args) => segment::run_segment(&args),
+        Command::Stream(args) => stream::run_stream(&args),
         Command::ScoreTcpd(args) => segment::run_score(&args),
         Command::Learn(args) => learn::run_learn(&args),
         Command::Simulate(args) => simulate::run_simulate(&args),

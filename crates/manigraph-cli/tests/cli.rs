@@ -1254,3 +1254,130 @@ fn learn_from_joint_states_and_a_urdf_finds_the_skills_the_tool_pose_gives() {
         }
     }
 }
+
+/// CSV rows of two channels whose means jump at rows 150 and 300, with Gaussian noise (σ
+/// 0.3, seeded), and a time column at 100 Hz.
+fn step_rows() -> Vec<String> {
+    use rand::{SeedableRng, rngs::StdRng};
+    use rand_distr::{Distribution, Normal};
+    let mut rng = StdRng::seed_from_u64(7);
+    let noise = Normal::new(0.0, 0.3).expect("normal");
+    (0..450)
+        .map(|i: usize| {
+            let level = [0.0, 2.0, -1.0][i / 150];
+            let (a, b) = (noise.sample(&mut rng), noise.sample(&mut rng));
+            format!("{:.2},{:.4},{:.4}", i as f64 * 0.01, level + a, -level + b)
+        })
+        .collect()
+}
+
+#[test]
+fn stream_decides_as_rows_come_what_segment_decides_online() {
+    let dir = scratch("stream");
+    let csv = dir.path().join("steps.csv");
+    std::fs::write(&csv, format!("t,a,b\n{}\n", step_rows().join("\n"))).expect("writes");
+    let csv = csv.to_str().expect("utf-8");
+    let (ok, batch, stderr) = manigraph(&["segment", csv, "--online"]);
+    assert!(ok, "{stderr}");
+    // Calibrated on every row, it z-scores and sets its prior as `segment` does.
+    let (ok, streamed, stderr) = manigraph(&["stream", csv, "--calibrate", "450"]);
+    assert!(ok, "{stderr}");
+    let lines: Vec<serde_json::Value> = streamed
+        .lines()
+        .map(|l| serde_json::from_str(l).expect("a JSON line"))
+        .collect();
+    let last = lines.last().expect("a last line");
+    let batch: serde_json::Value = serde_json::from_str(&batch).expect("json");
+    assert_eq!(last, &batch);
+    let decided: Vec<u64> = lines[..lines.len() - 1]
+        .iter()
+        .map(|l| {
+            let c = l["changepoint"].as_u64().expect("changepoint");
+            assert_eq!(l["decided_at"].as_u64(), Some(c + 10), "{l}");
+            c
+        })
+        .collect();
+    assert_eq!(serde_json::json!(decided), batch["changepoints"]);
+    assert_eq!(decided.len(), 2, "{streamed}");
+}
+
+#[test]
+fn stream_prints_each_changepoint_before_the_input_ends() {
+    use std::io::{BufRead, BufReader, Write};
+    use std::process::Stdio;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_manigraph"))
+        .args(["stream", "-", "--calibrate", "100"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("runs");
+    let mut stdin = child.stdin.take().expect("stdin");
+    let stdout = child.stdout.take().expect("stdout");
+    let (tx, rx) = std::sync::mpsc::channel();
+    let reader = std::thread::spawn(move || {
+        for line in BufReader::new(stdout).lines() {
+            if tx.send(line.expect("reads")).is_err() {
+                break;
+            }
+        }
+    });
+    let rows = step_rows();
+    // The first step, and the 10 rows after it that decide it: the pipe stays open.
+    writeln!(stdin, "t,a,b\n{}", rows[..170].join("\n")).expect("writes");
+    stdin.flush().expect("flushes");
+    let first = rx
+        .recv_timeout(std::time::Duration::from_secs(60))
+        .expect("a changepoint while the input is still open");
+    let first: serde_json::Value = serde_json::from_str(&first).expect("json");
+    assert_eq!(first["changepoint"].as_u64(), Some(150), "{first}");
+    assert_eq!(first["decided_time"].as_f64(), Some(1.6), "{first}");
+    writeln!(stdin, "{}", rows[170..].join("\n")).expect("writes");
+    drop(stdin);
+    let rest: Vec<String> = rx.iter().collect();
+    reader.join().expect("reader");
+    assert!(child.wait().expect("exits").success());
+    assert_eq!(rest.len(), 2, "{rest:?}");
+    assert!(rest[0].contains("\"changepoint\":300"), "{rest:?}");
+}
+
+#[test]
+fn stream_names_the_line_and_column_at_fault() {
+    use std::io::Write;
+    use std::process::Stdio;
+    let run = |input: &str, args: &[&str]| {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_manigraph"))
+            .args(["stream", "-"])
+            .args(args)
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("runs");
+        child
+            .stdin
+            .take()
+            .expect("stdin")
+            .write_all(input.as_bytes())
+            .expect("writes");
+        let out = child.wait_with_output().expect("exits");
+        assert!(!out.status.success());
+        String::from_utf8_lossy(&out.stderr).into_owned()
+    };
+    let err = run("t,a\n0.0,1\n0.1,x\n", &[]);
+    assert!(
+        err.contains("standard input, line 3, column 2 (a): not a number: \"x\""),
+        "{err}"
+    );
+    let err = run("t,a\n0.0,1\n0.1,2,3\n", &[]);
+    assert!(
+        err.contains("line 3: 3 fields, the first line has 2"),
+        "{err}"
+    );
+    let err = run("t,a\n0.0,1\n0.1,2\n0.1,3\n", &[]);
+    assert!(err.contains("line 4: time 0.1 does not increase"), "{err}");
+    let err = run("1,2\n3,4\n", &["--calibrate", "2s"]);
+    assert!(err.contains("--calibrate 2s needs a time column"), "{err}");
+    let err = run("1,2\n", &["--calibrate", "1"]);
+    assert!(err.contains("expected rows (200) or seconds (2s)"), "{err}");
+}

@@ -77,6 +77,19 @@ pub fn parse(path: &Path, text: &str) -> Result<Series, ReadError> {
     })
 }
 
+/// The value of one CSV field as the readers take it: a finite number, or NaN (missing)
+/// for an empty field and `nan`, `NA`, `null`; `None` for anything else.
+///
+/// ```
+/// use manigraph::io::csv::field_value;
+/// assert_eq!(field_value(" 2.5 "), Some(2.5));
+/// assert!(field_value("NA").is_some_and(f64::is_nan));
+/// assert_eq!(field_value("inf"), None);
+/// ```
+pub fn field_value(text: &str) -> Option<f64> {
+    parse_field(text)
+}
+
 fn csv_error(path: &Path, e: &::csv::Error) -> ReadError {
     let mut err = match e.kind() {
         ::csv::ErrorKind::UnequalLengths {
