@@ -239,18 +239,6 @@ impl RobotDescription {
         &self.name
     }
 
-    /// Every link the description names, sorted.
-    pub fn links(&self) -> Vec<&str> {
-        let mut links: Vec<&str> = self
-            .joints
-            .values()
-            .flat_map(|j| [j.parent.as_str(), j.child.as_str()])
-            .collect();
-        links.sort_unstable();
-        links.dedup();
-        links
-    }
-
     fn joint(&self, name: &str) -> Option<&Joint> {
         self.joints.values().find(|j| j.name == name)
     }
@@ -373,6 +361,7 @@ fn joint_state_list(states: &[&Stream]) -> String {
 mod tests {
     use super::*;
     use crate::signals::StreamKind;
+    use std::f64::consts::FRAC_PI_2;
 
     fn states(names: &[&str], times: &[f64], rows: &[&[f64]]) -> Stream {
         let mut s = Stream::empty(
@@ -465,6 +454,55 @@ mod tests {
             .collect();
         assert_eq!(read, Vec::<usize>::new());
         assert!(RobotDescription::parse(ARM).is_ok());
+    }
+
+    #[test]
+    fn a_floating_base_comes_from_the_recordings_tf_and_the_arm_from_the_description() {
+        // A mobile base: odom → base by the robot's localisation on /tf, the arm on it by
+        // the description.
+        let robot = RobotDescription::parse(
+            r#"<robot name="mobile"><link name="odom"/><link name="base"/><link name="arm"/>
+            <joint name="odom_base" type="floating"><parent link="odom"/><child link="base"/></joint>
+            <joint name="turn" type="continuous"><parent link="base"/><child link="arm"/>
+              <origin xyz="0 0 0.5"/><axis xyz="0 0 1"/></joint></robot>"#,
+        )
+        .expect("parses");
+        let js = states(&["turn"], &[0.0, 1.0], &[&[0.0], &[FRAC_PI_2]]);
+        let err = robot
+            .add_transforms(&mut TfTree::default(), &[&js], &["arm"])
+            .expect_err("no base");
+        assert!(
+            err.contains("link base is placed by `odom_base`, a floating joint, which joint states do not give"),
+            "{err}"
+        );
+        let mut tree = TfTree::default();
+        for t in [0.0, 1.0] {
+            tree.add(
+                "odom",
+                "base",
+                t,
+                [t, 0.0, 0.0],
+                [0.0, 0.0, 0.0, 1.0],
+                false,
+            )
+            .expect("adds");
+        }
+        robot
+            .add_transforms(&mut tree, &[&js], &["arm"])
+            .expect("adds");
+        let arm = tree
+            .pose_stream("arm", None, StreamKind::Pose)
+            .expect("arm");
+        let end = arm.row(1);
+        let turned = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), FRAC_PI_2);
+        let got = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+            end[3], end[4], end[5], end[6],
+        ));
+        assert!(
+            (end[0] - 1.0).abs() < 1e-12 && (end[2] - 0.5).abs() < 1e-12,
+            "{end:?}"
+        );
+        assert!(got.angle_to(&turned) < 1e-12);
     }
 
     #[test]
