@@ -205,7 +205,10 @@ pub(crate) fn run_stream(args: &StreamArgs) -> Result<()> {
         state.detector = Some(calibrate(&state, args)?);
         feed(&mut state, &mut out)?;
     }
-    let detector = state.detector.as_ref().context("calibrated")?;
+    let detector = state
+        .detector
+        .as_ref()
+        .context("the detector is calibrated by now")?;
     let changepoints = detector.finish();
     let finished = Finished {
         n_obs: state.fed,

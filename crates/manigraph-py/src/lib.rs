@@ -119,8 +119,8 @@ fn hazard_of(obj: &Bound<'_, PyAny>) -> PyResult<Hazard> {
     Hazard::parse(&text).map_err(|e| value_error(format!("hazard: {e}")))
 }
 
-/// The segmenter's settings for the z-scored `series`: its defaults (with times, the hazard
-/// in seconds) with the keywords of `segment` over them.
+/// The segmenter's settings for `series`: its defaults (with times, the hazard in seconds)
+/// with the keywords of `segment` over them.
 fn settings_of(
     series: &Series,
     hazard: Option<&Bound<'_, PyAny>>,
@@ -153,6 +153,14 @@ fn settings_of(
         pruning: if exact { None } else { base.pruning },
         ..base
     })
+}
+
+/// Sample indices (changepoints) as a numpy array of int64.
+fn indices<'py>(py: Python<'py>, c: &[usize]) -> Bound<'py, PyArray1<i64>> {
+    c.iter()
+        .map(|&c| c as i64)
+        .collect::<Vec<_>>()
+        .into_pyarray(py)
 }
 
 /// Changepoints of `values` by Bayesian online changepoint detection, as
@@ -195,11 +203,7 @@ fn segment<'py>(
             })
         })
         .map_err(value_error)?;
-    Ok(changepoints
-        .into_iter()
-        .map(|c| c as i64)
-        .collect::<Vec<_>>()
-        .into_pyarray(py))
+    Ok(indices(py, &changepoints))
 }
 
 /// The streams of a robot recording — an `.mcap` file of ROS 2 or ROS 1 messages, a ROS 1
@@ -761,7 +765,6 @@ fn save_text(path: &Path, text: &str) -> PyResult<()> {
         .map_err(|e| PyOSError::new_err(format!("{}: cannot write: {e}", path.display())))
 }
 
-/// A skill graph, as `manigraph learn` writes it (`skill_graph.json`).
 /// Changepoints decided as the samples come, for a robot's live streams: one `update` per
 /// sample (or `update_many` per block of them), each returning the changepoints decided
 /// with it — each `lag` samples after it happened, when the most probable segment then began
@@ -782,13 +785,6 @@ fn save_text(path: &Path, text: &str) -> PyResult<()> {
 #[pyclass(name = "OnlineSegmenter", module = "manigraph")]
 struct PyOnlineSegmenter {
     stream: StreamSegmenter,
-}
-
-fn indices<'py>(py: Python<'py>, c: &[usize]) -> Bound<'py, PyArray1<i64>> {
-    c.iter()
-        .map(|&c| c as i64)
-        .collect::<Vec<_>>()
-        .into_pyarray(py)
 }
 
 #[pymethods]
@@ -840,7 +836,8 @@ impl PyOnlineSegmenter {
     }
 
     /// Takes a block of samples (rows are samples); returns the changepoints decided with
-    /// them.
+    /// them. On a bad row, the rows before it have been taken (their changepoints are in
+    /// `changepoints`).
     fn update_many<'py>(
         &mut self,
         py: Python<'py>,
@@ -901,6 +898,7 @@ impl PyOnlineSegmenter {
     }
 }
 
+/// A skill graph, as `manigraph learn` writes it (`skill_graph.json`).
 #[pyclass(name = "SkillGraph", module = "manigraph", frozen)]
 struct PySkillGraph {
     graph: SkillGraph,
