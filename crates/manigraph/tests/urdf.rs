@@ -198,25 +198,38 @@ fn refusals_name_the_joint_the_frame_or_the_link() {
     // Frames that do not need it are read.
     read(&bags()[0], &choice(robot, "wrist_2_link"));
 
-    // A link that the recording's own /tf places too.
-    let robot = RobotDescription::parse(
-        r#"<robot name="twice"><link name="base"/><link name="link1"/>
-        <joint name="mount" type="fixed"><parent link="base"/><child link="link1"/></joint>
-        </robot>"#,
-    )
-    .expect("parses");
-    let err = recording::read_chosen(
-        &fixtures().join("rosbag2/tf"),
-        None,
-        &choice(robot.clone(), "tool"),
-    )
-    .expect_err("refused");
+    // A link that the recording's own /tf places too: in the description's parent, the
+    // recording's transform stands; in another, refused.
+    let mount = |parent: &str| {
+        RobotDescription::parse(&format!(
+            r#"<robot name="mounted"><link name="{parent}"/><link name="link1"/>
+            <joint name="mount" type="fixed"><parent link="{parent}"/><child link="link1"/></joint>
+            </robot>"#
+        ))
+        .expect("parses")
+    };
+    let tf_bag = fixtures().join("rosbag2/tf");
+    let with = read(&tf_bag, &choice(mount("base"), "tool"));
+    let without = read(
+        &tf_bag,
+        &Choice {
+            tf: TfChoice {
+                tool: Some("tool".into()),
+                ..TfChoice::default()
+            },
+            ..Choice::default()
+        },
+    );
+    assert_eq!(stream(&with, "tf/tool"), stream(&without, "tf/tool"));
+    let err = recording::read_chosen(&tf_bag, None, &choice(mount("camera"), "tool"))
+        .expect_err("refused");
     assert!(
         err.message.contains(
-            "link link1 is placed both by the recording's /tf and by joint `mount` of the robot description"
+            "link link1 is placed in base by the recording's /tf, but in camera by joint `mount` of the robot description"
         ),
         "{err}"
     );
+    let robot = mount("base");
 
     // A recording that is not ROS.
     let err = recording::read_chosen(

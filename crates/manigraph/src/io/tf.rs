@@ -98,9 +98,9 @@ impl TfTree {
             .collect()
     }
 
-    /// Whether a transform places `frame` (as its child).
-    pub fn places(&self, frame: &str) -> bool {
-        self.edges.contains_key(frame_name(frame))
+    /// The frame a transform places `frame` in, if one does.
+    pub fn parent_of(&self, frame: &str) -> Option<&str> {
+        self.edges.get(frame_name(frame)).map(|e| e.parent.as_str())
     }
 
     /// Every frame named, sorted.

@@ -13,12 +13,14 @@
 //! A mimic joint follows the joint it mimics (`multiplier × position + offset`) when the
 //! joint states do not give it. Floating, planar and spherical joints are not given by joint
 //! states: their child links come from the recording's `/tf` (an `odom → base_link` from
-//! the robot's localisation) or are not placed. Refused, naming the joint or link: a link
-//! placed by two joints, by a joint and by the recording's `/tf` too (a recording whose
-//! state publisher ran has the robot's transforms already), a chosen frame whose chain
-//! takes a moving joint that no joint state gives, a mimic of an unknown joint or of a
-//! mimic, an axis of zero length, and xacro (expand it first, `xacro robot.urdf.xacro >
-//! robot.urdf`).
+//! the robot's localisation) or are not placed. A link that the recording's own `/tf` or
+//! `/tf_static` places already, in the parent the description gives it, keeps the
+//! recording's transform (a bag of `/tf_static` and the joint states: the description
+//! fills in the moving joints). Refused, naming the joint or link: a link placed by two
+//! joints, or by the recording in another parent than the description's, a chosen frame
+//! whose chain takes a moving joint that no joint state gives, a mimic of an unknown joint
+//! or of a mimic, an axis of zero length, and xacro (expand it first, `xacro
+//! robot.urdf.xacro > robot.urdf`).
 //!
 //! ```
 //! use manigraph::io::tf::TfTree;
@@ -282,7 +284,7 @@ impl RobotDescription {
         for frame in frames {
             let mut at = frame.trim_start_matches('/');
             while let Some(joint) = self.joints.get(at) {
-                if tree.places(at) {
+                if tree.parent_of(at).is_some() {
                     break;
                 }
                 match &joint.motion {
@@ -309,11 +311,16 @@ impl RobotDescription {
             if !(matches!(joint.motion, Motion::Fixed) || joint.moves() && source.is_some()) {
                 continue;
             }
-            if tree.places(&joint.child) {
-                return Err(format!(
-                    "link {} is placed both by the recording's /tf and by joint `{}` of the robot description: the recording has the robot's transforms already (leave out the URDF)",
-                    joint.child, joint.name
-                ));
+            // What the recording has already stands, where it agrees with the description.
+            match tree.parent_of(&joint.child) {
+                Some(parent) if parent == joint.parent.trim_start_matches('/') => continue,
+                Some(parent) => {
+                    return Err(format!(
+                        "link {} is placed in {parent} by the recording's /tf, but in {} by joint `{}` of the robot description",
+                        joint.child, joint.parent, joint.name
+                    ));
+                }
+                None => {}
             }
             let Some((stream, column, multiplier, offset)) = source else {
                 let (t, r) = parts(&joint.origin);
@@ -533,19 +540,44 @@ mod tests {
             err.contains("frame left: joint `elbow` (placing link fore) has no position in the recording's joint states (joint_states: shoulder, lift, finger_left)"),
             "{err}"
         );
-        // A link the recording's /tf places already.
+        // A link the recording's /tf places already: in another parent, refused; in the
+        // description's, the recording's transform stands (here 1 m up, not the
+        // description's 0.1 m).
         let mut tree = TfTree::default();
-        tree.add("base", "upper", 0.0, [0.0; 3], [0.0, 0.0, 0.0, 1.0], false)
+        tree.add("fore", "upper", 0.0, [0.0; 3], [0.0, 0.0, 0.0, 1.0], false)
             .expect("adds");
-        let js = states(&["shoulder", "elbow"], &[0.0], &[&[0.0, 0.0]]);
+        let js = states(
+            &["shoulder", "elbow"],
+            &[0.0, 1.0],
+            &[&[0.0, 0.0], &[0.0, 0.0]],
+        );
         let err = robot
             .add_transforms(&mut tree, &[&js], &["tip"])
-            .expect_err("twice");
+            .expect_err("two parents");
         assert!(
             err.contains(
-                "link upper is placed both by the recording's /tf and by joint `shoulder`"
+                "link upper is placed in fore by the recording's /tf, but in base by joint `shoulder`"
             ),
             "{err}"
         );
+        let mut tree = TfTree::default();
+        for t in [0.0, 1.0] {
+            tree.add(
+                "base",
+                "upper",
+                t,
+                [0.0, 0.0, 1.0],
+                [0.0, 0.0, 0.0, 1.0],
+                false,
+            )
+            .expect("adds");
+        }
+        robot
+            .add_transforms(&mut tree, &[&js], &["tip"])
+            .expect("the recording's upper arm");
+        let tip = tree
+            .pose_stream("tip", None, StreamKind::Pose)
+            .expect("tip");
+        assert!((tip.row(0)[2] - 1.0).abs() < 1e-12, "{:?}", tip.row(0));
     }
 }
