@@ -46,6 +46,26 @@ struct Edge {
     samples: Vec<(f64, Isometry3<f64>)>,
 }
 
+impl Edge {
+    /// An error unless more samples of the transform placing `child` in `parent` (static
+    /// if `fixed`) belong to this edge: a frame has one parent, and a transform is on `/tf`
+    /// or on `/tf_static`, not both.
+    fn joins(&self, parent: &str, child: &str, fixed: bool) -> Result<(), String> {
+        if self.parent != parent {
+            return Err(format!(
+                "frame {child} has two parents in the transforms, {} and {parent}",
+                self.parent
+            ));
+        }
+        if self.fixed != fixed {
+            return Err(format!(
+                "the transform {parent} → {child} is on both /tf and /tf_static"
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// One transform of a tree, as [`TfTree::transforms`] sums it up.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TransformSummary {
@@ -150,17 +170,7 @@ impl TfTree {
             self.edges.insert(child.to_owned(), edge);
             return Ok(());
         };
-        if edge.parent != parent {
-            return Err(format!(
-                "frame {child} has two parents in the transforms, {} and {parent}",
-                edge.parent
-            ));
-        }
-        if edge.fixed != fixed {
-            return Err(format!(
-                "the transform {parent} → {child} is on both /tf and /tf_static"
-            ));
-        }
+        edge.joins(parent, child, fixed)?;
         edge.samples.push((t, pose));
         Ok(())
     }
@@ -186,18 +196,10 @@ impl TfTree {
                     },
                 );
             }
-            Some(edge) if edge.parent != parent => {
-                return Err(format!(
-                    "frame {child} has two parents in the transforms, {} and {parent}",
-                    edge.parent
-                ));
+            Some(edge) => {
+                edge.joins(parent, child, false)?;
+                edge.samples.extend(samples);
             }
-            Some(edge) if edge.fixed => {
-                return Err(format!(
-                    "the transform {parent} → {child} is on both /tf and /tf_static"
-                ));
-            }
-            Some(edge) => edge.samples.extend(samples),
         }
         Ok(())
     }
