@@ -47,7 +47,7 @@ impl StreamSegmenter {
     /// with the prior set by it (its times, if any, turn a hazard in seconds into samples).
     pub fn new(calibration: &Series, settings: &SegmentSettings) -> Result<Self, SegmentError> {
         let scale = calibration.standardization();
-        let params = settings.params_for(&calibration.standardized())?;
+        let params = settings.params_for(&calibration.standardized_by(&scale))?;
         Ok(Self {
             detector: params.build()?,
             row: vec![0.0; scale.mean.len()],

@@ -118,7 +118,12 @@ impl Series {
 
     /// This series with every channel z-scored (NaN stays NaN).
     pub fn standardized(&self) -> Series {
-        let z = self.standardization();
+        self.standardized_by(&self.standardization())
+    }
+
+    /// This series with every channel z-scored by the means and scales `z`, its own
+    /// [`Self::standardization`] (one entry per channel).
+    pub(crate) fn standardized_by(&self, z: &Standardization) -> Series {
         let d = self.dim();
         let values = self
             .values
